@@ -1,0 +1,46 @@
+# xcsf-arm: the two entry points of the README, and the pieces they are made of.
+#   make run    install what is missing, build (Release), run the main job
+#   make test   install what is missing, build, run every test (Release, then ASan+UBSan)
+# Run ./scripts/setup.sh first on a machine without make (the README's commands do).
+
+JOBS ?= $(shell nproc)
+CTEST_ARGS ?=
+
+.PHONY: setup build run test test-release test-asan test-tsan bench format format-check clean
+
+setup:
+	bash scripts/setup.sh
+
+build: setup
+	cmake --preset release
+	cmake --build --preset release -j $(JOBS)
+
+run: build
+	bash scripts/run_main_job.sh
+
+test: setup test-release test-asan
+
+test-release: build
+	ctest --preset release $(CTEST_ARGS)
+
+test-asan: setup
+	cmake --preset asan
+	cmake --build --preset asan -j $(JOBS)
+	ctest --preset asan $(CTEST_ARGS)
+
+test-tsan: setup
+	cmake --preset tsan
+	cmake --build --preset tsan -j $(JOBS)
+	ctest --preset tsan $(CTEST_ARGS)
+
+bench: build
+	./build/release/bench/xcsfarm_bench
+
+format:
+	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
+
+format-check:
+	clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.hpp')
+
+clean:
+	rm -rf build

@@ -1,0 +1,142 @@
+#include "arm/arm_model.hpp"
+
+#include <cmath>
+#include <set>
+#include <utility>
+
+#include "core/json_reader.hpp"
+
+namespace xcsfarm::arm {
+
+ArmSpec paper7_spec() {
+  ArmSpec spec;
+  spec.name = "paper7";
+  spec.velocity_limit = 0.01;
+  spec.shoulder_in_view = {0.15, -0.10, 0.0};
+  // name, axis, min, max, length of the following segment (DESIGN.md section 3, paper Fig. 3).
+  spec.joints = {
+      {"q1", Axis::kY, -1.0, 2.9, 0.00},  // shoulder flexion-extension
+      {"q2", Axis::kZ, -1.5, 1.5, 0.00},  // shoulder abduction-adduction
+      {"q3", Axis::kX, -1.0, 1.0, 0.40},  // shoulder internal-external rotation; upper arm
+      {"q4", Axis::kY, 0.0, 2.8, 0.00},   // elbow flexion-extension
+      {"q5", Axis::kX, -0.7, 1.0, 0.35},  // pronation-supination; forearm
+      {"q6", Axis::kZ, -1.5, 1.5, 0.00},  // wrist abduction-adduction
+      {"q7", Axis::kY, -0.5, 0.7, 0.25},  // wrist flexion-extension; hand
+  };
+  return spec;
+}
+
+ArmSpec with_active_joints(ArmSpec spec, const std::vector<std::string>& names,
+                           const std::string& where) {
+  if (names.empty()) throw InputError(where, "must name at least one joint");
+  std::set<std::string> wanted(names.begin(), names.end());
+  for (const auto& name : names) {
+    bool found = false;
+    for (const auto& joint : spec.joints) found = found || joint.name == name;
+    if (!found) throw InputError(where, "names no joint of the arm: \"" + name + "\"");
+  }
+  for (auto& joint : spec.joints) joint.active = wanted.count(joint.name) != 0;
+  return spec;
+}
+
+std::vector<InputProblem> validate(const ArmSpec& spec) {
+  std::vector<InputProblem> problems;
+  auto add = [&problems](std::string where, std::string rule) {
+    problems.push_back({std::move(where), std::move(rule)});
+  };
+  if (spec.name.empty()) add("/name", "must not be empty");
+  if (!(std::isfinite(spec.velocity_limit) && spec.velocity_limit > 0)) {
+    add("/velocity_limit", "must be a finite number greater than 0");
+  }
+  if (!spec.shoulder_in_view.allFinite()) add("/shoulder_in_view", "must be finite");
+  const auto n = spec.joints.size();
+  if (n == 0 || n > static_cast<std::size_t>(kMaxJoints)) {
+    add("/joints",
+        "must hold 1 to " + std::to_string(kMaxJoints) + " joints (got " + std::to_string(n) + ")");
+  }
+  std::set<std::string> names;
+  int active = 0;
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const JointSpec& j = spec.joints[i];
+    const std::string at = "/joints/" + std::to_string(i);
+    if (j.name.empty()) add(at + "/name", "must not be empty");
+    if (!j.name.empty() && !names.insert(j.name).second) {
+      add(at + "/name", "duplicates the name of an earlier joint (\"" + j.name + "\")");
+    }
+    if (!std::isfinite(j.min)) add(at + "/min", "must be a finite number");
+    if (!std::isfinite(j.max)) add(at + "/max", "must be a finite number");
+    if (std::isfinite(j.min) && std::isfinite(j.max) && !(j.min < j.max)) {
+      add(at + "/max", "must be greater than min (min " + format_number(j.min) + ", max " +
+                           format_number(j.max) + ")");
+    }
+    if (!(std::isfinite(j.length) && j.length >= 0)) {
+      add(at + "/length", "must be a finite number of at least 0");
+    } else {
+      total += j.length;
+    }
+    if (!(std::isfinite(j.max_velocity) && j.max_velocity >= 0)) {
+      add(at + "/max_velocity", "must be a finite number greater than 0 (0: velocity_limit)");
+    }
+    active += j.active ? 1 : 0;
+  }
+  if (n > 0 && active == 0) add("/joints", "must have at least one active joint");
+  if (n > 0 && !(total > 0)) add("/joints", "segment lengths must add up to more than 0");
+  return problems;
+}
+
+ArmModel::ArmModel(ArmSpec spec) : spec_(std::move(spec)) {
+  if (auto problems = validate(spec_); !problems.empty()) throw InputError(std::move(problems));
+  active_of_joint_.assign(spec_.joints.size(), -1);
+  for (std::size_t i = 0; i < spec_.joints.size(); ++i) {
+    length_ += spec_.joints[i].length;
+    if (!spec_.joints[i].active) continue;
+    active_of_joint_[i] = static_cast<int>(active_.size());
+    active_.push_back(static_cast<int>(i));
+  }
+  const int n = dof();
+  lower_.resize(n);
+  upper_.resize(n);
+  max_velocity_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const JointSpec& j = active_joint(i);
+    lower_[i] = j.min;
+    upper_[i] = j.max;
+    max_velocity_[i] = j.max_velocity > 0 ? j.max_velocity : spec_.velocity_limit;
+  }
+  centre_ = 0.5 * (lower_ + upper_);
+  range_ = upper_ - lower_;
+}
+
+int ArmModel::active_index(const std::string& name) const {
+  for (std::size_t i = 0; i < spec_.joints.size(); ++i) {
+    if (spec_.joints[i].name == name) return active_of_joint_[i];
+  }
+  return -1;
+}
+
+double ArmModel::full_angle(int joint, const JointVector& q) const {
+  const int a = active_of_joint_[static_cast<std::size_t>(joint)];
+  if (a >= 0) return q[a];
+  const JointSpec& j = spec_.joints[static_cast<std::size_t>(joint)];
+  return 0.5 * (j.min + j.max);
+}
+
+JointVector ArmModel::normalise(const JointVector& q) const {
+  return (q - lower_).cwiseQuotient(range_);
+}
+
+JointVector ArmModel::denormalise(const JointVector& x) const {
+  return lower_ + x.cwiseProduct(range_);
+}
+
+JointVector ArmModel::clamp(const JointVector& q) const {
+  JointVector out(dof());
+  for (int i = 0; i < dof(); ++i) {
+    const double v = (i < q.size() && std::isfinite(q[i])) ? q[i] : centre_[i];
+    out[i] = std::min(std::max(v, lower_[i]), upper_[i]);
+  }
+  return out;
+}
+
+}  // namespace xcsfarm::arm

@@ -1,0 +1,107 @@
+#pragma once
+// The kinematic chain of a simulated arm, described by data (DESIGN.md section 3).
+//
+// ArmSpec is the plain description (what a JSON arm file holds); ArmModel is built from a validated
+// spec and is immutable, so the trials of a study share one model and own their state (STYLE.md
+// item 3). Units: metres and radians; velocities are per control step.
+//
+// Postures and commands are in *active coordinates*: one entry per active joint, in chain order.
+// Inactive joints are fixed at the centre of their range and never move.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/errors.hpp"
+
+namespace xcsfarm::arm {
+
+// The most joints a chain may have. Postures and Jacobians use fixed-capacity Eigen storage of
+// this size, so no kinematics or control step touches the heap.
+inline constexpr int kMaxJoints = 16;
+
+// A posture, a joint velocity or a joint-space vector in active coordinates (dof entries).
+using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxJoints, 1>;
+// A task-space Jacobian: 3 x dof, task units per radian.
+using Jacobian = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxJoints>;
+
+enum class Axis { kX, kY, kZ };
+
+// One revolute joint and the segment that follows it.
+struct JointSpec {
+  std::string name;      // e.g. "q1"; unique within the arm
+  Axis axis = Axis::kY;  // rotation axis in the joint's local frame (the frame after the previous
+                         // joint's rotation and segment)
+  double min = 0.0;      // lower limit, rad
+  double max = 0.0;      // upper limit, rad; min < max
+  double length = 0.0;   // m, >= 0: translation along the local +x axis after this joint's
+                         // rotation (the segment to the next joint or the end effector)
+  bool active = true;    // inactive joints stay fixed at (min + max) / 2
+  double max_velocity = 0.0;  // rad per step; 0 means ArmSpec::velocity_limit
+};
+
+struct ArmSpec {
+  std::string name = "paper7";
+  std::vector<JointSpec> joints;  // from the shoulder outward, 1 to kMaxJoints of them
+  double velocity_limit = 0.01;   // rad per step for every joint without its own max_velocity
+  // The shoulder (origin of the Cartesian task space) in the egocentric frame, whose origin is the
+  // centre of view (paper section 4.2: [15, -10, 0] cm). Axes are parallel to the shoulder frame.
+  Eigen::Vector3d shoulder_in_view{0.15, -0.10, 0.0};
+};
+
+// The paper's 7-DoF anthropomorphic arm as read in DESIGN.md section 3: upper arm 0.40 m,
+// forearm 0.35 m, hand 0.25 m; q1 about y, q2 about z, q3 about x, q4 about y, q5 about x, q6 about
+// z, q7 about y; the paper's joint limits; 0.01 rad per step.
+ArmSpec paper7_spec();
+
+// `spec` with exactly the named joints active (the others fixed at their centres). Throws
+// InputError naming `where` for an unknown name or an empty list.
+ArmSpec with_active_joints(ArmSpec spec, const std::vector<std::string>& names,
+                           const std::string& where = "active");
+
+// Every violated rule of `spec`, each named by its JSON pointer in an arm file ("/joints/2/min").
+std::vector<InputProblem> validate(const ArmSpec& spec);
+
+class ArmModel {
+ public:
+  // Throws InputError listing every problem when the spec is invalid.
+  explicit ArmModel(ArmSpec spec);
+
+  const ArmSpec& spec() const { return spec_; }
+  const std::string& name() const { return spec_.name; }
+  int dof() const { return static_cast<int>(active_.size()); }  // active joints
+  int joint_count() const { return static_cast<int>(spec_.joints.size()); }
+  // Index into spec().joints of active joint i.
+  int joint_index(int active) const { return active_[static_cast<std::size_t>(active)]; }
+  // Active index of the joint called `name`, or -1 when it is unknown or inactive.
+  int active_index(const std::string& name) const;
+  const JointSpec& active_joint(int i) const { return spec_.joints[joint_index(i)]; }
+
+  // Limits, centres, ranges and velocity limits in active coordinates (dof entries each).
+  const JointVector& lower() const { return lower_; }
+  const JointVector& upper() const { return upper_; }
+  const JointVector& centre() const { return centre_; }
+  const JointVector& range() const { return range_; }
+  const JointVector& max_velocity() const { return max_velocity_; }
+
+  // Angle of every joint of the chain (joint_count entries): the active ones from `q`, the others
+  // at their fixed centres.
+  double full_angle(int joint, const JointVector& q) const;
+  // Sum of the segment lengths (the paper's "arm length"), m.
+  double length() const { return length_; }
+
+  // Maps a posture to [0, 1]^dof by each joint's range, and back.
+  JointVector normalise(const JointVector& q) const;
+  JointVector denormalise(const JointVector& x) const;
+  // `q` clamped to the joint limits, with non-finite entries replaced by the joint's centre.
+  JointVector clamp(const JointVector& q) const;
+
+ private:
+  ArmSpec spec_;
+  std::vector<int> active_;
+  std::vector<int> active_of_joint_;  // -1 for inactive joints
+  JointVector lower_, upper_, centre_, range_, max_velocity_;
+  double length_ = 0.0;
+};
+
+}  // namespace xcsfarm::arm

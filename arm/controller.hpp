@@ -1,0 +1,90 @@
+#pragma once
+// Inverse velocity kinematics over a set of local linear models (paper eqs. 4 and 5):
+//
+//   q_dot_i = J_i^+ xi_dot + (I - J_i^+ J_i) q_dot_0      for every model i
+//   q_dot   = sum_i a_i q_dot_i / sum_i a_i               (eq. 5, activity-weighted average)
+//
+// With one model of weight 1 this is plain pseudoinverse control with null-space redundancy
+// resolution. The pseudoinverse is computed from the eigen-decomposition of J J^T (3 x 3), which
+// gives J's singular values sigma_k = sqrt(lambda_k) and left singular vectors: J^+ = J^T U W U^T.
+// Truncated (default): W_kk = 1 / lambda_k for sigma_k > max(absolute_cutoff, relative_cutoff *
+// sigma_max), else 0 -- a zero Jacobian (an untrained model) gives J^+ = 0 and the command q_dot_0.
+// Damped least squares (damping mu > 0): W_kk = 1 / (lambda_k + mu^2), i.e. J^T (J J^T + mu^2
+// I)^-1. Either way the command is finite and, per model, bounded by |xi_dot| / cutoff + 2
+// |q_dot_0|. Nothing here allocates on the heap.
+
+#include <Eigen/Core>
+#include <string>
+
+#include "arm/arm_model.hpp"
+#include "core/local_models.hpp"
+
+namespace xcsfarm::arm {
+
+// dof x 3: a pseudoinverse of a Jacobian.
+using JacobianInverse = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxJoints, 3>;
+
+struct PseudoinverseOptions {
+  // Singular values at or below relative_cutoff * sigma_max are treated as zero (truncated SVD).
+  double relative_cutoff = 1e-3;
+  // Singular values at or below this (task units per rad) are always zero; a Jacobian whose largest
+  // singular value is below it inverts to zero.
+  double absolute_cutoff = 1e-9;
+  // Damped least squares factor mu (task units per rad); 0 selects truncation.
+  double damping = 0.0;
+};
+
+struct ControllerOptions {
+  PseudoinverseOptions inverse;
+  // Joint-limit awareness (an extension; the paper's controller has none, so it is off by default):
+  // a joint that sits at a limit and is commanded further into it is taken out of the inversion
+  // (its Jacobian column and its q_dot_0 entry are zeroed) and the command is solved again, so the
+  // remaining joints do the task. Without it the greedy controller can stall a few millimetres from
+  // a goal when clamping cancels the task motion (see docs and tests/arm/controller_test.cpp).
+  bool limit_aware = false;
+};
+
+// The pseudoinverse of `jacobian` (3 x dof) as described in the file comment.
+JacobianInverse pseudoinverse(const Jacobian& jacobian, const PseudoinverseOptions& options);
+
+// The secondary task q_dot_0 = gain (target - q) (paper section 2.1): target is the centre of each
+// joint's range, except for joints given a preferred angle (paper section 4.4). Switch tasks during
+// a movement by passing a different one to Controller::command().
+struct SecondaryTask {
+  double gain = 0.1;   // s, 0 < s <= 1 in the paper; 0 disables null-space motion
+  JointVector target;  // rad, dof entries
+
+  // The centre constraint for `model`.
+  static SecondaryTask centre(const ArmModel& model, double gain = 0.1);
+  // This task with joint `joint_name` preferring `angle` (clamped to its limits). Throws
+  // InputError naming `where` when the joint is unknown or inactive.
+  SecondaryTask& prefer(const ArmModel& model, const std::string& joint_name, double angle,
+                        const std::string& where = "joint");
+
+  // q_dot_0 at posture q.
+  JointVector velocity(const JointVector& q) const { return gain * (target - q); }
+};
+
+class Controller {
+ public:
+  explicit Controller(const ArmModel& model, ControllerOptions options = {});
+
+  // The joint velocity (dof entries, rad per step, before velocity limiting) that moves the end
+  // effector by `xi_dot` according to `models`, resolving redundancy with `task` at posture `q`.
+  // An empty set (nothing learnt yet) gives zero. Non-positive or non-finite activities are
+  // replaced by equal weights. `models` must be 3 x dof.
+  JointVector command(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
+                      const JointVector& q, const SecondaryTask& task) const;
+
+  const ControllerOptions& options() const { return options_; }
+
+ private:
+  // One pass of eqs. 4 and 5 with the joints in `frozen` (1 = frozen) taken out.
+  JointVector solve(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
+                    const JointVector& q0, const JointVector& frozen) const;
+
+  const ArmModel& model_;
+  ControllerOptions options_;
+};
+
+}  // namespace xcsfarm::arm

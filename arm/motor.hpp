@@ -1,0 +1,67 @@
+#pragma once
+// Executing a joint-velocity command on the simulated arm (paper sections 3.2 and 4): the command
+// is scaled down to the per-joint velocity limit keeping its direction, Gaussian motor noise is
+// added, and the new posture is clamped to the joint limits. Nothing non-finite leaves this code:
+// NaN entries of a command count as 0, infinite ones dominate the direction, and a non-finite
+// posture entry is replaced by the joint's centre.
+
+#include <Eigen/Core>
+#include <random>
+#include <string>
+
+#include "arm/arm_model.hpp"
+#include "core/random.hpp"
+
+namespace xcsfarm::arm {
+
+// What the noise's standard deviation is a fraction of (DESIGN.md section 3). The paper says
+// sigma = 0.05 (q_max - q_min), "the range of the configuration space"; read literally that is 20
+// times the velocity limit, while the text says the noise "merely disturbs the movement".
+enum class NoiseBasis {
+  kCommandRange,  // sigma_j = fraction * 2 * max_velocity_j (default: 0.001 rad for the paper arm)
+  kJointRange,    // sigma_j = fraction * (max_j - min_j), the literal reading
+};
+
+std::string noise_basis_name(NoiseBasis basis);
+
+struct MotorNoiseOptions {
+  double fraction = 0.05;                        // the paper's 0.05; 0 switches noise off
+  NoiseBasis basis = NoiseBasis::kCommandRange;  // see NoiseBasis
+};
+
+// Per-joint standard deviation (dof entries, rad per step) of the noise `options` describe.
+JointVector noise_sigma(const ArmModel& model, const MotorNoiseOptions& options);
+
+// Per-trial motor noise: the standard deviations and the normal distribution's state (which caches
+// a second draw, so a checkpoint must keep it: see DESIGN.md section 6).
+class MotorNoise {
+ public:
+  MotorNoise(const ArmModel& model, const MotorNoiseOptions& options);
+
+  const JointVector& sigma() const { return sigma_; }
+  // Writes one draw (dof entries) into `out`, using `rng`.
+  void sample(Rng& rng, JointVector& out);
+
+  std::normal_distribution<double>& distribution() { return normal_; }
+
+ private:
+  JointVector sigma_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+// `command` with non-finite entries resolved (see the file comment) and scaled by one factor so
+// that no joint exceeds its velocity limit; a command within the limits is returned unchanged.
+JointVector limit_velocity(const ArmModel& model, const JointVector& command);
+
+struct MotorStep {
+  JointVector commanded;  // the command after velocity limiting
+  JointVector noisy;      // commanded + noise
+  JointVector executed;   // the posture change that happened: posture - previous (after clamping)
+  JointVector posture;    // the new posture, within the limits
+};
+
+// One control step from posture `q`. `noise` may be null (no noise); `rng` is used only with noise.
+void execute(const ArmModel& model, const JointVector& q, const JointVector& command,
+             MotorNoise* noise, Rng* rng, MotorStep& out);
+
+}  // namespace xcsfarm::arm

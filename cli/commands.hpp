@@ -1,0 +1,12 @@
+#pragma once
+// Each subcommand registers itself on the app and, when selected, stores what to run in `action`.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace xcsfarm::cli {
+
+void add_arm_command(CLI::App& app, std::function<int()>& action);
+void add_reach_command(CLI::App& app, std::function<int()>& action);
+
+}  // namespace xcsfarm::cli

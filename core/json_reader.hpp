@@ -1,0 +1,251 @@
+#pragma once
+// Reads a JSON object field by field into an options struct, collecting every problem instead of
+// stopping at the first (STYLE.md item 4): wrong types, non-finite or out-of-range numbers, bad
+// enum names and unknown keys (typos), each named by its JSON pointer. Fields that are absent keep
+// the struct's default. Typical use:
+//
+//   JsonReader r(json, "/learner", problems);
+//   r.number("beta", options.beta, in_closed(0, 1));
+//   r.integer("max_population", options.max_population, at_least(1));
+//   r.finish();  // reports keys that were never read
+//
+// After all readers are done, throw InputError(problems) if the list is not empty.
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/errors.hpp"
+
+namespace xcsfarm {
+
+// A rule on a number: returns an empty string when the value is fine, else the rule it breaks.
+using NumberRule = std::function<std::string(double)>;
+
+inline std::string format_number(double v) {
+  nlohmann::json j = v;
+  return j.dump();
+}
+
+inline NumberRule any_number() {
+  return [](double) { return std::string(); };
+}
+inline NumberRule greater_than(double lo) {
+  return [lo](double v) { return v > lo ? "" : "must be greater than " + format_number(lo); };
+}
+inline NumberRule at_least(double lo) {
+  return [lo](double v) { return v >= lo ? "" : "must be at least " + format_number(lo); };
+}
+inline NumberRule in_closed(double lo, double hi) {
+  return [lo, hi](double v) {
+    return (v >= lo && v <= hi)
+               ? ""
+               : "must be in [" + format_number(lo) + ", " + format_number(hi) + "]";
+  };
+}
+inline NumberRule in_half_open(double lo, double hi) {  // (lo, hi]
+  return [lo, hi](double v) {
+    return (v > lo && v <= hi)
+               ? ""
+               : "must be in (" + format_number(lo) + ", " + format_number(hi) + "]";
+  };
+}
+
+// Escapes one reference token of a JSON pointer (RFC 6901).
+inline std::string pointer_token(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') {
+      out += "~0";
+    } else if (c == '/') {
+      out += "~1";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+inline std::string json_type_name(const nlohmann::json& j) {
+  if (j.is_number_integer()) return "an integer";
+  if (j.is_number()) return "a number";
+  if (j.is_boolean()) return "a boolean";
+  if (j.is_string()) return "a string";
+  if (j.is_array()) return "an array";
+  if (j.is_object()) return "an object";
+  return "null";
+}
+
+class JsonReader {
+ public:
+  // `pointer` is where `object` sits in the whole document ("" for the root).
+  JsonReader(const nlohmann::json& object, std::string pointer, std::vector<InputProblem>& problems)
+      : object_(object), pointer_(std::move(pointer)), problems_(problems) {
+    ok_ = object_.is_object();
+    if (!ok_) add(pointer_, "must be an object, not " + json_type_name(object_));
+  }
+
+  bool ok() const { return ok_; }
+  const std::string& pointer() const { return pointer_; }
+  std::string pointer_to(const std::string& key) const {
+    return pointer_ + "/" + pointer_token(key);
+  }
+  bool has(const std::string& key) const { return ok_ && object_.contains(key); }
+
+  // Marks `key` as known and returns its value, or nullptr when absent.
+  const nlohmann::json* field(const std::string& key) {
+    known_.insert(key);
+    if (!has(key)) return nullptr;
+    return &object_.at(key);
+  }
+
+  // A finite number satisfying `rule`. Returns true when the key was present and valid.
+  bool number(const std::string& key, double& out, const NumberRule& rule = any_number()) {
+    const nlohmann::json* j = field(key);
+    if (j == nullptr) return false;
+    if (!j->is_number()) return type_problem(key, "a number", *j);
+    const double v = j->get<double>();
+    if (!std::isfinite(v)) return problem(key, "must be a finite number");
+    if (const std::string broken = rule(v); !broken.empty()) {
+      return problem(key, broken + " (got " + format_number(v) + ")");
+    }
+    out = v;
+    return true;
+  }
+
+  // An integer (a JSON number with no fractional part) satisfying `rule`.
+  template <typename Int>
+  bool integer(const std::string& key, Int& out, const NumberRule& rule = any_number()) {
+    const nlohmann::json* j = field(key);
+    if (j == nullptr) return false;
+    if (!j->is_number()) return type_problem(key, "an integer", *j);
+    const double v = j->get<double>();
+    if (!std::isfinite(v) || std::floor(v) != v) {
+      return problem(key, "must be an integer (got " + j->dump() + ")");
+    }
+    if (v < static_cast<double>(std::numeric_limits<Int>::lowest()) ||
+        v > static_cast<double>(std::numeric_limits<Int>::max())) {
+      return problem(key, "is out of the representable range (got " + j->dump() + ")");
+    }
+    if (const std::string broken = rule(v); !broken.empty()) {
+      return problem(key, broken + " (got " + j->dump() + ")");
+    }
+    out = j->is_number_unsigned() ? static_cast<Int>(j->get<std::uint64_t>())
+                                  : static_cast<Int>(j->get<std::int64_t>());
+    if (!j->is_number_integer()) out = static_cast<Int>(v);
+    return true;
+  }
+
+  bool boolean(const std::string& key, bool& out) {
+    const nlohmann::json* j = field(key);
+    if (j == nullptr) return false;
+    if (!j->is_boolean()) return type_problem(key, "a boolean", *j);
+    out = j->get<bool>();
+    return true;
+  }
+
+  bool string(const std::string& key, std::string& out, bool allow_empty = false) {
+    const nlohmann::json* j = field(key);
+    if (j == nullptr) return false;
+    if (!j->is_string()) return type_problem(key, "a string", *j);
+    std::string v = j->get<std::string>();
+    if (!allow_empty && v.empty()) return problem(key, "must not be empty");
+    out = std::move(v);
+    return true;
+  }
+
+  // A string naming one of `choices`; the message lists the valid names.
+  template <typename Enum>
+  bool choice(const std::string& key, Enum& out,
+              const std::vector<std::pair<std::string, Enum>>& choices) {
+    const nlohmann::json* j = field(key);
+    if (j == nullptr) return false;
+    if (!j->is_string()) return type_problem(key, "a string", *j);
+    const std::string v = j->get<std::string>();
+    for (const auto& [name, value] : choices) {
+      if (name == v) {
+        out = value;
+        return true;
+      }
+    }
+    std::string names;
+    for (const auto& c : choices) names += (names.empty() ? "" : ", ") + c.first;
+    return problem(key, "must be one of " + names + " (got \"" + v + "\")");
+  }
+
+  // A fixed-length array of finite numbers.
+  template <typename Vector>
+  bool numbers(const std::string& key, Vector& out, int length) {
+    const nlohmann::json* j = field(key);
+    if (j == nullptr) return false;
+    if (!j->is_array())
+      return type_problem(key, "an array of " + std::to_string(length) + " numbers", *j);
+    if (static_cast<int>(j->size()) != length) {
+      return problem(key, "must have " + std::to_string(length) + " elements (got " +
+                              std::to_string(j->size()) + ")");
+    }
+    bool good = true;
+    for (int i = 0; i < length; ++i) {
+      const nlohmann::json& e = (*j)[static_cast<std::size_t>(i)];
+      if (!e.is_number() || !std::isfinite(e.get<double>())) {
+        add(pointer_to(key) + "/" + std::to_string(i), "must be a finite number");
+        good = false;
+      }
+    }
+    if (!good) return false;
+    for (int i = 0; i < length; ++i) out[i] = (*j)[static_cast<std::size_t>(i)].get<double>();
+    return true;
+  }
+
+  // Reports `rule` against `key`; returns false for use in return statements.
+  bool problem(const std::string& key, const std::string& rule) {
+    add(pointer_to(key), rule);
+    return false;
+  }
+
+  // Reports every key of the object that no call above asked for, listing the valid keys.
+  void finish() {
+    if (!ok_) return;
+    for (const auto& [key, value] : object_.items()) {
+      if (known_.count(key) != 0) continue;
+      std::string valid;
+      for (const auto& k : known_) valid += (valid.empty() ? "" : ", ") + k;
+      add(pointer_to(key), "unknown key (valid keys: " + valid + ")");
+    }
+  }
+
+ private:
+  bool type_problem(const std::string& key, const std::string& expected, const nlohmann::json& j) {
+    return problem(key, "must be " + expected + ", not " + json_type_name(j));
+  }
+  void add(std::string where, std::string rule) {
+    problems_.push_back({where.empty() ? "/" : std::move(where), std::move(rule)});
+  }
+
+  const nlohmann::json& object_;
+  std::string pointer_;
+  std::vector<InputProblem>& problems_;
+  std::set<std::string> known_;
+  bool ok_ = false;
+};
+
+// Parses JSON text; a syntax error becomes an InputError naming `source` with line and column.
+inline nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    std::string what = e.what();
+    // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line L,
+    // column C: ..."; keep everything after the bracketed id.
+    if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+    throw InputError(source, "invalid JSON: " + what);
+  }
+}
+
+}  // namespace xcsfarm

@@ -1,0 +1,13 @@
+#include "engine/version.hpp"
+
+namespace xcsfarm::engine {
+
+std::string git_commit() {
+  return XCSFARM_GIT_COMMIT;
+}
+
+std::string version_string() {
+  return std::string(XCSFARM_VERSION) + " (git " + XCSFARM_GIT_COMMIT + ")";
+}
+
+}  // namespace xcsfarm::engine

@@ -1,0 +1,4 @@
+include(GoogleTest)
+add_subdirectory(arm)
+add_subdirectory(cli)
+add_subdirectory(learners)

@@ -1,0 +1,297 @@
+#include "arm/controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <random>
+
+#include "arm/kinematics.hpp"
+#include "arm/motor.hpp"
+#include "arm/task_space.hpp"
+#include "tests/arm/test_util.hpp"
+
+namespace xcsfarm::arm {
+namespace {
+
+using testing::random_posture;
+
+Jacobian random_jacobian(int n, Rng& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Jacobian j(3, n);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < n; ++c) j(r, c) = g(rng);
+  }
+  return j;
+}
+
+JointVector random_vector(int n, Rng& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  JointVector v(n);
+  for (int i = 0; i < n; ++i) v[i] = g(rng);
+  return v;
+}
+
+// J (I - J^+ J) v = 0: null-space motion leaves the end effector where it is (paper eq. 4).
+TEST(Pseudoinverse, NullSpaceIdentity) {
+  Rng rng(1);
+  for (int n = 3; n <= 7; ++n) {
+    for (int k = 0; k < 200; ++k) {
+      const Jacobian j = random_jacobian(n, rng);
+      const JointVector v = random_vector(n, rng);
+      const JacobianInverse p = pseudoinverse(j, {});
+      const Eigen::MatrixXd projector = Eigen::MatrixXd::Identity(n, n) - p * j;
+      EXPECT_LT((j * projector * v).norm(), 1e-9);
+    }
+  }
+}
+
+TEST(Pseudoinverse, EqualsCompleteOrthogonalDecomposition) {
+  Rng rng(2);
+  for (int n = 3; n <= 7; ++n) {
+    for (int k = 0; k < 50; ++k) {
+      const Jacobian j = random_jacobian(n, rng);
+      const Eigen::MatrixXd reference =
+          Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(Eigen::MatrixXd(j))
+              .pseudoInverse();
+      EXPECT_LT((Eigen::MatrixXd(pseudoinverse(j, {})) - reference).norm(),
+                1e-9 * reference.norm());
+    }
+  }
+}
+
+TEST(Pseudoinverse, PenroseConditionsForRankDeficientJacobians) {
+  Rng rng(3);
+  for (int k = 0; k < 100; ++k) {
+    Jacobian j = random_jacobian(7, rng);
+    j.row(2) = 0.3 * j.row(0) - 2.0 * j.row(1);  // rank 2
+    const JacobianInverse p = pseudoinverse(j, {});
+    const Eigen::MatrixXd jd(j), pd(p);
+    EXPECT_LT((jd * pd * jd - jd).norm(), 1e-9);
+    EXPECT_LT((pd * jd * pd - pd).norm(), 1e-9);
+    EXPECT_LT((jd * pd - (jd * pd).transpose()).norm(), 1e-9);
+    EXPECT_LT((pd * jd - (pd * jd).transpose()).norm(), 1e-9);
+  }
+}
+
+TEST(Pseudoinverse, ZeroJacobianInvertsToZero) {
+  const Jacobian zero = Jacobian::Zero(3, 7);
+  EXPECT_EQ(Eigen::MatrixXd(pseudoinverse(zero, {})), Eigen::MatrixXd::Zero(7, 3));
+  EXPECT_EQ(Eigen::MatrixXd(pseudoinverse(zero, {1e-3, 1e-9, 0.1})), Eigen::MatrixXd::Zero(7, 3));
+}
+
+TEST(Pseudoinverse, NearSingularIsBounded) {
+  Rng rng(4);
+  for (const double tiny : {1e-5, 1e-8, 1e-12, 1e-15, 0.0}) {
+    Jacobian j = random_jacobian(7, rng);
+    j.row(2) = j.row(0) + tiny * j.row(1);
+    const PseudoinverseOptions truncated{};
+    const PseudoinverseOptions damped{1e-3, 1e-9, 0.01};
+    const double sigma_max =
+        Eigen::JacobiSVD<Eigen::MatrixXd>(Eigen::MatrixXd(j)).singularValues()[0];
+    for (const auto& options : {truncated, damped}) {
+      const JacobianInverse p = pseudoinverse(j, options);
+      ASSERT_TRUE(p.allFinite());
+      // Spectral norm of J^+ at most 1 / cutoff (truncated) or 1 / (2 mu) (damped).
+      const double bound = options.damping > 0 ? 1.0 / (2 * options.damping)
+                                               : 1.0 / (options.relative_cutoff * sigma_max);
+      const double norm = Eigen::JacobiSVD<Eigen::MatrixXd>(Eigen::MatrixXd(p)).singularValues()[0];
+      EXPECT_LE(norm, bound * (1 + 1e-9)) << "tiny " << tiny;
+    }
+  }
+}
+
+class ControllerTest : public ::testing::Test {
+ protected:
+  ArmModel model{paper7_spec()};
+  Controller controller{model};
+};
+
+TEST_F(ControllerTest, SingleModelIsPseudoinverseControl) {
+  Rng rng(5);
+  const JointVector q = random_posture(model, rng);
+  const Jacobian j = random_jacobian(7, rng);
+  const Eigen::Vector3d xi_dot(0.01, -0.02, 0.005);
+  const SecondaryTask task = SecondaryTask::centre(model, 0.5);
+  LocalModelSet models(3, 7);
+  models.add(1.0, j);
+  const JacobianInverse p = pseudoinverse(j, {});
+  const Eigen::MatrixXd n = Eigen::MatrixXd::Identity(7, 7) - p * j;
+  const JointVector expected = p * xi_dot + n * task.velocity(q);
+  EXPECT_LT((controller.command(models, xi_dot, q, task) - expected).norm(), 1e-12);
+}
+
+TEST_F(ControllerTest, ActivityWeightedAverage) {
+  Rng rng(6);
+  const JointVector q = random_posture(model, rng);
+  const Eigen::Vector3d xi_dot(0.01, 0.0, -0.01);
+  const SecondaryTask task = SecondaryTask::centre(model);
+  const Jacobian a = random_jacobian(7, rng), b = random_jacobian(7, rng);
+  LocalModelSet only_a(3, 7), only_b(3, 7), both(3, 7);
+  only_a.add(1.0, a);
+  only_b.add(1.0, b);
+  both.add(0.8, a);
+  both.add(0.2, b);
+  const JointVector expected = 0.8 * controller.command(only_a, xi_dot, q, task) +
+                               0.2 * controller.command(only_b, xi_dot, q, task);
+  EXPECT_LT((controller.command(both, xi_dot, q, task) - expected).norm(), 1e-12);
+  // Bad weights fall back to equal ones.
+  LocalModelSet bad(3, 7);
+  bad.add(std::nan(""), a);
+  bad.add(0.0, b);
+  const JointVector equal = 0.5 * controller.command(only_a, xi_dot, q, task) +
+                            0.5 * controller.command(only_b, xi_dot, q, task);
+  EXPECT_LT((controller.command(bad, xi_dot, q, task) - equal).norm(), 1e-12);
+}
+
+TEST_F(ControllerTest, EmptySetCommandsNothing) {
+  const LocalModelSet none(3, 7);
+  EXPECT_EQ(controller.command(none, {0.1, 0, 0}, model.centre(), SecondaryTask::centre(model)),
+            JointVector::Zero(7));
+}
+
+TEST_F(ControllerTest, UntrainedModelGivesOnlyTheSecondaryTask) {
+  LocalModelSet models(3, 7);
+  models.append(1.0);  // a zero Jacobian
+  const JointVector q = model.lower();
+  const SecondaryTask task = SecondaryTask::centre(model, 0.1);
+  const JointVector c = controller.command(models, {0.3, 0.1, 0.0}, q, task);
+  EXPECT_TRUE(c.allFinite());
+  EXPECT_LT((c - task.velocity(q)).norm(), 1e-15);
+}
+
+TEST_F(ControllerTest, NonFiniteInputsGiveFiniteCommands) {
+  Rng rng(7);
+  LocalModelSet models(3, 7);
+  Jacobian j = random_jacobian(7, rng);
+  j(1, 2) = std::numeric_limits<double>::infinity();
+  models.add(1.0, j);
+  models.add(1.0, random_jacobian(7, rng));
+  const double nan = std::nan("");
+  const JointVector c =
+      controller.command(models, {nan, 0, 0}, model.centre(), SecondaryTask::centre(model));
+  EXPECT_TRUE(c.allFinite());
+}
+
+// With the arm's own Jacobian as the single model, repeated control steps from postures in the
+// inner 80 % of the joint ranges toward the end effector of a posture up to 0.3 rad away per joint;
+// never exceeding the velocity limit or the joint limits. Returns the share within `tolerance` (m).
+double share_reached(const ArmModel& model, TaskSpace space, const ControllerOptions& options,
+                     double gain, double tolerance) {
+  const Controller controller(model, options);
+  Rng rng(12);
+  std::uniform_real_distribution<double> offset(-0.3, 0.3);
+  std::uniform_real_distribution<double> inner(0.1, 0.9);
+  LocalModelSet models(3, model.dof());
+  MotorStep step;
+  int reached = 0;
+  constexpr int kTasks = 200;
+  for (int task = 0; task < kTasks; ++task) {
+    JointVector x(model.dof());
+    for (int i = 0; i < model.dof(); ++i) x[i] = inner(rng);
+    JointVector q = model.denormalise(x);
+    JointVector target = q;
+    for (int i = 0; i < model.dof(); ++i) target[i] += offset(rng);
+    const Eigen::Vector3d goal_cartesian = end_effector(model, model.clamp(target));
+    const Eigen::Vector3d goal = to_task(model, space, goal_cartesian);
+    const SecondaryTask centre = SecondaryTask::centre(model, gain);
+    for (int t = 0; t < 3000; ++t) {
+      Eigen::Vector3d xi;
+      Jacobian j;
+      task_kinematics(model, space, q, xi, &j);
+      models.clear();
+      models.add(1.0, j);
+      const JointVector c = controller.command(models, task_difference(space, goal, xi), q, centre);
+      execute(model, q, c, nullptr, nullptr, step);
+      EXPECT_LE(step.executed.cwiseAbs().maxCoeff(), 0.01 + 1e-15);
+      EXPECT_TRUE(((step.posture - model.lower()).array() >= 0).all());
+      EXPECT_TRUE(((model.upper() - step.posture).array() >= 0).all());
+      q = step.posture;
+    }
+    reached += (end_effector(model, q) - goal_cartesian).norm() < tolerance ? 1 : 0;
+  }
+  return static_cast<double>(reached) / kTasks;
+}
+
+// Plain pseudoinverse control (no secondary task) reaches every nearby goal to 1 mm.
+TEST(Reaching, PseudoinverseReachesWithinOneMillimetre) {
+  const ArmModel model(paper7_spec());
+  for (const TaskSpace space : {TaskSpace::kCartesian, TaskSpace::kEgocentric}) {
+    EXPECT_EQ(share_reached(model, space, {}, 0.0, 1e-3), 1.0) << task_space_name(space);
+  }
+}
+
+// With the centre constraint, the paper's controller (no limit awareness) can stall a few
+// millimetres short when a joint at its limit is pushed further and clamping cancels the task
+// motion (measured: 188 of these 200 tasks within 1 mm, all within 3 cm). It still meets the
+// paper's success criterion of 5 % arm length on every task; the limit-aware option reaches all
+// of them to 1 mm.
+TEST(Reaching, CentreConstraintMeetsThePapersCriterion) {
+  const ArmModel model(paper7_spec());
+  for (const TaskSpace space : {TaskSpace::kCartesian, TaskSpace::kEgocentric}) {
+    EXPECT_EQ(share_reached(model, space, {}, 0.1, 0.05), 1.0) << task_space_name(space);
+    EXPECT_GE(share_reached(model, space, {}, 0.1, 1e-3), 0.9) << task_space_name(space);
+  }
+}
+
+TEST(Reaching, LimitAwareCentreConstraintReachesWithinOneMillimetre) {
+  const ArmModel model(paper7_spec());
+  ControllerOptions options;
+  options.limit_aware = true;
+  for (const TaskSpace space : {TaskSpace::kCartesian, TaskSpace::kEgocentric}) {
+    EXPECT_EQ(share_reached(model, space, options, 0.1, 1e-3), 1.0) << task_space_name(space);
+  }
+}
+
+TEST(SecondaryTaskTest, PreferredAngleIsReachedInTheNullSpace) {
+  const ArmModel model(paper7_spec());
+  const Controller controller(model);
+  const Eigen::Vector3d goal(0.25, 0.0, -0.70);
+  JointVector q = JointVector::Zero(7);
+  const SecondaryTask centre = SecondaryTask::centre(model);
+  SecondaryTask wrist = centre;
+  wrist.prefer(model, "q6", -1.4);
+  LocalModelSet models(3, 7);
+  MotorStep step;
+  double worst_after_switch = 0.0;
+  for (int t = 0; t < 1500; ++t) {
+    Eigen::Vector3d xi;
+    Jacobian j;
+    task_kinematics(model, TaskSpace::kCartesian, q, xi, &j);
+    models.clear();
+    models.add(1.0, j);
+    const JointVector c = controller.command(models, goal - xi, q, t < 500 ? centre : wrist);
+    execute(model, q, c, nullptr, nullptr, step);
+    q = step.posture;
+    const double distance = (end_effector(model, q) - goal).norm();
+    if (t >= 500) worst_after_switch = std::max(worst_after_switch, distance);
+    if (t == 499) {
+      EXPECT_LT(distance, 1e-3);
+    }
+  }
+  // q6 settles near the preferred angle: not exactly at it, because the other joints' centre
+  // preferences compete for the same null space. At the equilibrium the secondary velocity has no
+  // null-space component left: (I - J^+ J) q_dot_0 = 0.
+  EXPECT_LT(q[5], -1.2);
+  Eigen::Vector3d xi;
+  Jacobian j;
+  task_kinematics(model, TaskSpace::kCartesian, q, xi, &j);
+  const Eigen::MatrixXd projector = Eigen::MatrixXd::Identity(7, 7) - pseudoinverse(j, {}) * j;
+  EXPECT_LT((projector * wrist.velocity(q)).norm(), 1e-6);
+  EXPECT_LT(worst_after_switch, 0.05);
+  EXPECT_LT((end_effector(model, q) - goal).norm(), 1e-3);
+}
+
+TEST(SecondaryTaskTest, RejectsUnknownOrInactiveJoints) {
+  const ArmModel reduced(with_active_joints(paper7_spec(), {"q1", "q4"}));
+  SecondaryTask task = SecondaryTask::centre(reduced);
+  EXPECT_THROW(task.prefer(reduced, "q6", 0.0), InputError);
+  EXPECT_THROW(task.prefer(reduced, "nope", 0.0), InputError);
+  EXPECT_NO_THROW(task.prefer(reduced, "q4", 2.0));
+  EXPECT_DOUBLE_EQ(task.target[1], 2.0);
+  task.prefer(reduced, "q4", 99.0);  // clamped to the limit
+  EXPECT_DOUBLE_EQ(task.target[1], 2.8);
+}
+
+}  // namespace
+}  // namespace xcsfarm::arm

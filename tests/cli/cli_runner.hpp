@@ -1,0 +1,52 @@
+#pragma once
+// Runs the xcsf-arm binary with arguments and captures its exit code, stdout and stderr.
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace xcsfarm::testing {
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// `args` is passed to /bin/sh after the binary's path, so quote as in a shell.
+inline CliResult run_cli(const std::string& args) {
+  static int counter = 0;
+  const std::string err_path =
+      ::testing::TempDir() + "/cli_stderr_" + std::to_string(++counter) + ".txt";
+  const std::string command =
+      std::string("'") + XCSFARM_CLI + "' " + args + " 2>'" + err_path + "'";
+  CliResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) result.out.append(buffer, n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  result.err = read_file(err_path);
+  std::remove(err_path.c_str());
+  return result;
+}
+
+inline std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace xcsfarm::testing

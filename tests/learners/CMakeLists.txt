@@ -1,0 +1,1 @@
+# XCSF tests (issue 3)
