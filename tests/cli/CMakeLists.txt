@@ -1,6 +1,7 @@
 # End-to-end tests of the xcsf-arm command line: they run the real binary.
 add_executable(cli_test arm_command_test.cpp)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(cli_test PRIVATE
   XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>" XCSFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test xcsf-arm)
