@@ -2,6 +2,7 @@
 // Runs the xcsf-arm binary with arguments and captures its exit code, stdout and stderr.
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -26,8 +27,8 @@ inline std::string read_file(const std::string& path) {
 // `args` is passed to /bin/sh after the binary's path, so quote as in a shell.
 inline CliResult run_cli(const std::string& args) {
   static int counter = 0;
-  const std::string err_path =
-      ::testing::TempDir() + "/cli_stderr_" + std::to_string(++counter) + ".txt";
+  const std::string err_path = ::testing::TempDir() + "/cli_stderr_" + std::to_string(getpid()) +
+                               "_" + std::to_string(++counter) + ".txt";
   const std::string command =
       std::string("'") + XCSFARM_CLI + "' " + args + " 2>'" + err_path + "'";
   CliResult result;
@@ -43,8 +44,9 @@ inline CliResult run_cli(const std::string& args) {
   return result;
 }
 
+// Test processes run in parallel: every temporary name carries the process id.
 inline std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name;
+  const std::string path = ::testing::TempDir() + "/" + std::to_string(getpid()) + "_" + name;
   std::ofstream(path) << text;
   return path;
 }
