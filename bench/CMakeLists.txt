@@ -1,2 +1,5 @@
 add_executable(xcsfarm_bench arm_bench.cpp)
 target_link_libraries(xcsfarm_bench PRIVATE xcsfarm::arm benchmark::benchmark)
+
+add_executable(xcsfarm_learners_bench learners_bench.cpp)
+target_link_libraries(xcsfarm_learners_bench PRIVATE xcsfarm::learners benchmark::benchmark)

@@ -1,5 +1,10 @@
 # The learners know nothing of arms: they depend on core/ only.
-add_library(xcsfarm_learners INTERFACE)
+add_library(xcsfarm_learners
+  ellipsoid.cpp
+  xcsf.cpp
+  xcsf_io.cpp
+  xcsf_options.cpp)
 add_library(xcsfarm::learners ALIAS xcsfarm_learners)
-target_include_directories(xcsfarm_learners INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(xcsfarm_learners INTERFACE xcsfarm::core Eigen3::Eigen)
+target_include_directories(xcsfarm_learners PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(xcsfarm_learners PUBLIC xcsfarm::core Eigen3::Eigen
+                      nlohmann_json::nlohmann_json)

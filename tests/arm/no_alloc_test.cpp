@@ -4,30 +4,11 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include "arm/controller.hpp"
 #include "arm/kinematics.hpp"
 #include "arm/motor.hpp"
 #include "arm/task_space.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "tests/support/counting_new.hpp"
 
 namespace xcsfarm::arm {
 namespace {
@@ -51,7 +32,7 @@ TEST(NoAllocation, ControlStep) {
     Jacobian j;
     const Eigen::Vector3d goal(0.3, 0.1, -0.6);
 
-    const long before = g_allocations.load();
+    const long before = xcsfarm::testing::heap_allocations();
     Eigen::internal::set_is_malloc_allowed(false);
     for (int t = 0; t < 200; ++t) {
       for (const TaskSpace space : {TaskSpace::kCartesian, TaskSpace::kEgocentric}) {
@@ -66,7 +47,7 @@ TEST(NoAllocation, ControlStep) {
       }
     }
     Eigen::internal::set_is_malloc_allowed(true);
-    EXPECT_EQ(g_allocations.load() - before, 0) << arm;
+    EXPECT_EQ(xcsfarm::testing::heap_allocations() - before, 0) << arm;
   }
 }
 

@@ -1,0 +1,62 @@
+#include "learners/ellipsoid.hpp"
+
+#include <cmath>
+#include <initializer_list>
+
+namespace xcsfarm::learners {
+
+void rotation_from_angles(int n, const double* angles, double* rotation) {
+  for (int i = 0; i < n * n; ++i) rotation[i] = 0.0;
+  for (int i = 0; i < n; ++i) rotation[i * n + i] = 1.0;
+  int a = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j, ++a) {
+      // R <- R G(i, j, theta): only columns i and j change.
+      const double c = std::cos(angles[a]);
+      const double s = std::sin(angles[a]);
+      double* col_i = rotation + i * n;
+      double* col_j = rotation + j * n;
+      for (int r = 0; r < n; ++r) {
+        const double ri = col_i[r];
+        const double rj = col_j[r];
+        col_i[r] = c * ri + s * rj;
+        col_j[r] = -s * ri + c * rj;
+      }
+    }
+  }
+}
+
+void shape_from_genome(int n, const double* stretches, const double* angles, double* shape,
+                       double* half_widths, double* rotation) {
+  rotation_from_angles(n, angles, rotation);
+  for (int k = 0; k < n; ++k) {
+    const double inv = 1.0 / stretches[k];
+    for (int j = 0; j < n; ++j)
+      shape[k * n + j] = rotation[k * n + j] * inv;  // row k = R e_k / s_k
+  }
+  for (int r = 0; r < n; ++r) {
+    double sum = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double v = rotation[k * n + r] * stretches[k];
+      sum += v * v;
+    }
+    half_widths[r] = std::sqrt(sum);
+  }
+}
+
+bool contains(int n, const double* outer_centre, const double* outer_shape,
+              const double* inner_centre, const double* inner_stretches,
+              const double* inner_rotation, double* scratch) {
+  constexpr double kTolerance = 1e-12;
+  for (int k = 0; k < n; ++k) {
+    const double* axis = inner_rotation + k * n;
+    for (const double sign : {1.0, -1.0}) {
+      for (int j = 0; j < n; ++j)
+        scratch[j] = inner_centre[j] + sign * inner_stretches[k] * axis[j];
+      if (squared_distance(n, outer_centre, outer_shape, scratch) > 1.0 + kTolerance) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace xcsfarm::learners

@@ -1,0 +1,665 @@
+#include "learners/xcsf.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/check.hpp"
+#include "learners/ellipsoid.hpp"
+#include "learners/rls.hpp"
+
+namespace xcsfarm::learners {
+namespace {
+
+// Uniform in [0, 1) from the top 53 bits of one draw: fixed by the engine alone, independent of
+// the standard library's distributions.
+double uniform(Rng& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+double uniform(Rng& rng, double lo, double hi) {
+  return lo + (hi - lo) * uniform(rng);
+}
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr double kCoverFitness = 0.01;     // DESIGN.md section 4
+constexpr double kOffspringFitness = 0.1;  // offspring fitness = 0.1 * parent fitness per micro
+constexpr double kMaxAngleStep = std::numbers::pi / 4.0;
+
+double wrap_angle(double a) {
+  a = std::fmod(a, kTwoPi);
+  return a < 0.0 ? a + kTwoPi : a;
+}
+
+std::vector<InputProblem> validate_dims(const XcsfDims& d) {
+  std::vector<InputProblem> problems;
+  if (d.condition_dim < 1) problems.push_back({"condition_dim", "must be at least 1"});
+  if (d.output_dim < 1) problems.push_back({"output_dim", "must be at least 1"});
+  if (d.prediction_input == PredictionInput::kSeparate && d.prediction_dim < 1) {
+    problems.push_back({"prediction_dim", "must be at least 1"});
+  }
+  if (d.prediction_input == PredictionInput::kCentredCondition &&
+      d.prediction_dim != d.condition_dim) {
+    problems.push_back({"prediction_dim", "must equal condition_dim for centred-condition input"});
+  }
+  return problems;
+}
+
+}  // namespace
+
+Xcsf::Xcsf(const XcsfDims& dims, const XcsfOptions& options, std::int64_t total_iterations)
+    : dims_(dims), options_(options) {
+  std::vector<InputProblem> problems = validate_dims(dims);
+  for (auto& p : validate(options)) problems.push_back(std::move(p));
+  if (total_iterations < 0) problems.push_back({"total_iterations", "must be at least 0"});
+  if (!problems.empty()) throw InputError(std::move(problems));
+  n_ = dims.condition_dim;
+  p_ = dims.prediction_dim;
+  m_ = dims.output_dim;
+  q_ = p_ + (options.offset ? 1 : 0);
+  geo_stride_ = 2 * n_ + n_ * n_;
+  gen_stride_ = n_ + angle_count(n_);
+  w_stride_ = m_ * q_;
+  v_stride_ = q_ * q_;
+  if (total_iterations > 0) {
+    condensation_iteration_ = static_cast<std::int64_t>(
+        std::llround(options.condensation_start * static_cast<double>(total_iterations)));
+  }
+  // Covering adds one field and the GA two before deletion restores the bound.
+  capacity_ = static_cast<std::int64_t>(options.max_population) + 4;
+  reserve_storage();
+  window_error_.assign(static_cast<std::size_t>(options_.stats_window), 0.0);
+  window_learned_.assign(static_cast<std::size_t>(options_.stats_window), 0);
+  system_.assign(m_, 0.0);
+  error_.assign(m_, 0.0);
+  input_.assign(q_, 0.0);
+  v_phi_.assign(q_, 0.0);
+  point_.assign(n_, 0.0);
+  for (Child& c : children_) {
+    c.geometry.assign(geo_stride_, 0.0);
+    c.genome.assign(gen_stride_, 0.0);
+    c.weights.assign(w_stride_, 0.0);
+    c.gain.assign(v_stride_, 0.0);
+    c.rotation.assign(n_ * n_, 0.0);
+  }
+}
+
+void Xcsf::reserve_storage() {
+  const auto cap = static_cast<std::size_t>(capacity_);
+  geometry_.reserve(cap * geo_stride_);
+  genome_.reserve(cap * gen_stride_);
+  weights_.reserve(cap * w_stride_);
+  gains_.reserve(cap * v_stride_);
+  stats_.reserve(cap);
+  match_.reserve(cap);
+  match_predictions_.reserve(cap * m_);
+  scratch_.reserve(cap);
+}
+
+// ---- matching and prediction -------------------------------------------------------------------
+
+double Xcsf::match_distance_of(int i, const double* x) const {
+  return match_distance(n_, centre(i), half_widths(i), shape(i), x);
+}
+
+int Xcsf::closest(const double* x) const {
+  int best = -1;
+  double best_distance = 0.0;
+  for (int i = 0; i < macro_size(); ++i) {
+    const double d = squared_distance(n_, centre(i), shape(i), x);
+    if (best < 0 || d < best_distance) {
+      best = i;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+void Xcsf::field_input(int i, const double* x, const double* phi, double* out) const {
+  if (dims_.prediction_input == PredictionInput::kCentredCondition) {
+    const double* c = centre(i);
+    for (int j = 0; j < n_; ++j) out[j] = x[j] - c[j];
+  } else {
+    for (int j = 0; j < p_; ++j) out[j] = phi[j];
+  }
+  if (options_.offset) out[p_] = 1.0;
+}
+
+void Xcsf::field_predict(int i, const double* x, const double* phi, double* out) const {
+  for (int o = 0; o < m_; ++o) out[o] = 0.0;
+  field_accumulate(i, x, phi, 1.0, out);
+}
+
+void Xcsf::field_accumulate(int i, const double* x, const double* phi, double weight,
+                            double* out) const {
+  const double* w = weights(i);
+  const bool centred = dims_.prediction_input == PredictionInput::kCentredCondition;
+  const double* c = centre(i);
+  if (options_.offset) {
+    for (int o = 0; o < m_; ++o) out[o] += weight * w[p_ * m_ + o];
+  }
+  for (int j = 0; j < p_; ++j) {
+    const double v = weight * (centred ? x[j] - c[j] : phi[j]);
+    const double* column = w + j * m_;
+    for (int o = 0; o < m_; ++o) out[o] += column[o] * v;
+  }
+}
+
+int Xcsf::accumulate_matching(const double* x, const double* phi, bool weighted, double* out,
+                              double& weight_sum) const {
+  for (int o = 0; o < m_; ++o) out[o] = 0.0;
+  weight_sum = 0.0;
+  int matched = 0;
+  for (int i = 0; i < macro_size(); ++i) {
+    if (match_distance_of(i, x) >= 1.0) continue;
+    const double weight = weighted ? stats_[i].fitness : 1.0;
+    field_accumulate(i, x, phi, weight, out);
+    weight_sum += weight;
+    ++matched;
+  }
+  return matched;
+}
+
+void Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
+                   const Eigen::Ref<const Eigen::VectorXd>& phi,
+                   Eigen::Ref<Eigen::VectorXd> out) const {
+  XCSFARM_CHECK(x.size() == n_ && out.size() == m_, "predict: wrong input or output size");
+  const bool separate = dims_.prediction_input == PredictionInput::kSeparate;
+  XCSFARM_CHECK(!separate || phi.size() == p_, "predict: phi has the wrong size");
+  const double* px = x.data();
+  const double* pphi = separate ? phi.data() : nullptr;
+  double weight_sum = 0.0;
+  int matched = accumulate_matching(px, pphi, true, out.data(), weight_sum);
+  if (matched > 0 && weight_sum <= 0.0) {  // every fitness zero: the plain mean
+    matched = accumulate_matching(px, pphi, false, out.data(), weight_sum);
+  }
+  if (matched > 0) {
+    out /= weight_sum;
+    return;
+  }
+  out.setZero();
+  if (const int c = closest(px); c >= 0) field_accumulate(c, px, pphi, 1.0, out.data());
+}
+
+Eigen::VectorXd Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
+                              const Eigen::Ref<const Eigen::VectorXd>& phi) const {
+  Eigen::VectorXd out(m_);
+  predict(x, phi, out);
+  return out;
+}
+
+void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out) const {
+  XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
+  XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
+  const std::int64_t experienced = control_experience();
+  for (int i = 0; i < macro_size(); ++i) {
+    if (stats_[i].experience < experienced) continue;
+    const double d = match_distance_of(i, x.data());
+    if (d >= 1.0) continue;
+    out.append(std::exp(-d)) = Eigen::Map<const Eigen::MatrixXd>(weights(i), m_, p_);
+  }
+}
+
+// ---- learning ----------------------------------------------------------------------------------
+
+bool Xcsf::learn(const Eigen::Ref<const Eigen::VectorXd>& x,
+                 const Eigen::Ref<const Eigen::VectorXd>& phi,
+                 const Eigen::Ref<const Eigen::VectorXd>& y, Rng& rng) {
+  const bool separate = dims_.prediction_input == PredictionInput::kSeparate;
+  XCSFARM_CHECK(x.size() == n_ && y.size() == m_, "learn: wrong input or output size");
+  XCSFARM_CHECK(!separate || phi.size() == p_, "learn: phi has the wrong size");
+  const double* px = x.data();
+  const double* pphi = separate ? phi.data() : nullptr;
+  ++iteration_;
+  if (!condensing_ && condensation_iteration_ >= 0 && iteration_ > condensation_iteration_) {
+    start_condensation();
+  }
+  form_match_set(px);
+  if (match_.empty() && condensing_ && macro_size() > 0) match_.push_back(closest(px));
+  if (match_.empty()) cover(px, rng);
+
+  system_prediction(px, pphi, system_.data());
+  double error = 0.0;
+  for (int o = 0; o < m_; ++o) error += std::abs(system_[o] - y[o]);
+  error /= m_;
+  const bool learned = !options_.learn_only_from_failures || error >= options_.eps0;
+  record(error, learned);
+  if (!learned) return false;
+  ++learning_iterations_;
+  update_match_set(px, pphi, y.data());
+  run_ga(px, rng);
+  return true;
+}
+
+void Xcsf::form_match_set(const double* x) {
+  match_.clear();
+  for (int i = 0; i < macro_size(); ++i) {
+    if (match_distance_of(i, x) < 1.0) match_.push_back(i);
+  }
+}
+
+void Xcsf::cover(const double* x, Rng& rng) {
+  Child& c = children_[0];
+  double* stretch = c.genome.data();
+  double* angle = stretch + n_;
+  for (int j = 0; j < n_; ++j) {
+    stretch[j] = uniform(rng, options_.cover_stretch_min, options_.cover_stretch_max);
+  }
+  for (int a = 0; a < angle_count(n_); ++a) angle[a] = uniform(rng, 0.0, kTwoPi);
+  std::copy(x, x + n_, c.geometry.begin());
+  shape_from_genome(n_, stretch, angle, c.geometry.data() + 2 * n_, c.geometry.data() + n_,
+                    c.rotation.data());
+  std::fill(c.weights.begin(), c.weights.end(), 0.0);
+  std::fill(c.gain.begin(), c.gain.end(), 0.0);
+  for (int k = 0; k < q_; ++k) c.gain[k * q_ + k] = options_.rls_init;
+  FieldStats s;
+  s.fitness = kCoverFitness;
+  s.time_stamp = iteration_;
+  make_room(1, rng);
+  append_field(c.geometry.data(), c.genome.data(), c.weights.data(), c.gain.data(), s);
+  match_.push_back(macro_size() - 1);
+}
+
+void Xcsf::system_prediction(const double* x, const double* phi, double* out) {
+  match_predictions_.resize(match_.size() * m_);
+  double fitness_sum = 0.0;
+  for (int o = 0; o < m_; ++o) out[o] = 0.0;
+  for (std::size_t a = 0; a < match_.size(); ++a) {
+    const int i = match_[a];
+    double* p = match_predictions_.data() + a * m_;
+    field_predict(i, x, phi, p);
+    for (int o = 0; o < m_; ++o) out[o] += stats_[i].fitness * p[o];
+    fitness_sum += stats_[i].fitness;
+  }
+  if (fitness_sum > 0.0) {
+    for (int o = 0; o < m_; ++o) out[o] /= fitness_sum;
+    return;
+  }
+  // All fitness zero: the plain mean.
+  for (int o = 0; o < m_; ++o) out[o] = 0.0;
+  for (std::size_t a = 0; a < match_.size(); ++a) {
+    for (int o = 0; o < m_; ++o) out[o] += match_predictions_[a * m_ + o];
+  }
+  for (int o = 0; o < m_; ++o) out[o] /= static_cast<double>(match_.size());
+}
+
+void Xcsf::update_match_set(const double* x, const double* phi, const double* y) {
+  double numerosity_sum = 0.0;
+  for (const int i : match_) numerosity_sum += static_cast<double>(stats_[i].numerosity);
+  scratch_.resize(match_.size());
+  double accuracy_sum = 0.0;
+  for (std::size_t a = 0; a < match_.size(); ++a) {
+    const int i = match_[a];
+    FieldStats& s = stats_[i];
+    const double* p = match_predictions_.data() + a * m_;
+    for (int o = 0; o < m_; ++o) error_[o] = y[o] - p[o];
+    ++s.experience;
+    field_input(i, x, phi, input_.data());
+    rls_update(q_, m_, input_.data(), error_.data(), options_.rls_lambda, weights(i), gain(i),
+               v_phi_.data());
+    // The error estimate uses the updated prediction (a-posteriori error), as the authors' Java
+    // implementation does; moyenne adaptive modifiee: plain averages for the first 1/beta samples.
+    linear_predict(q_, m_, weights(i), input_.data(), error_.data());
+    double abs_error = 0.0;
+    for (int o = 0; o < m_; ++o) abs_error += std::abs(y[o] - error_[o]);
+    abs_error /= m_;
+    const double rate = std::max(1.0 / static_cast<double>(s.experience), options_.beta);
+    s.error += rate * (abs_error - s.error);
+    s.set_size += rate * (numerosity_sum - s.set_size);
+    const double kappa = s.error <= options_.eps0
+                             ? 1.0
+                             : options_.alpha * std::pow(s.error / options_.eps0, -options_.nu);
+    scratch_[a] = kappa * static_cast<double>(s.numerosity);
+    accuracy_sum += scratch_[a];
+  }
+  if (accuracy_sum <= 0.0) return;
+  for (std::size_t a = 0; a < match_.size(); ++a) {
+    FieldStats& s = stats_[match_[a]];
+    s.fitness += options_.beta * (scratch_[a] / accuracy_sum - s.fitness);
+  }
+}
+
+// ---- genetic algorithm -------------------------------------------------------------------------
+
+void Xcsf::run_ga(const double* x, Rng& rng) {
+  double stamp_sum = 0.0, numerosity_sum = 0.0;
+  for (const int i : match_) {
+    const auto num = static_cast<double>(stats_[i].numerosity);
+    stamp_sum += static_cast<double>(stats_[i].time_stamp) * num;
+    numerosity_sum += num;
+  }
+  if (static_cast<double>(iteration_) - stamp_sum / numerosity_sum <= options_.theta_ga) return;
+  for (const int i : match_) stats_[i].time_stamp = iteration_;
+
+  init_child(children_[0], select_parent(rng));
+  init_child(children_[1], select_parent(rng));
+  if (!condensing_) {
+    if (uniform(rng) < options_.chi) crossover(children_[0], children_[1], rng);
+    mutate(children_[0], rng);
+    mutate(children_[1], rng);
+  }
+  // As in the authors' implementation, room is made before insertion, so offspring survive it.
+  make_room(2, rng);
+  for (Child& c : children_) {
+    finish_child(c);
+    place_child(c, x, rng);
+  }
+}
+
+// Tournament selection: every micro-classifier enters with probability tau, so a field of
+// numerosity k enters with 1 - (1 - tau)^k; the entrant with the highest fitness per
+// micro-classifier wins. Repeats when nobody entered.
+int Xcsf::select_parent(Rng& rng) const {
+  while (true) {
+    int best = -1;
+    double best_fitness = 0.0;
+    for (const int i : match_) {
+      const FieldStats& s = stats_[i];
+      const double enter = 1.0 - std::pow(1.0 - options_.tau, static_cast<double>(s.numerosity));
+      if (uniform(rng) >= enter) continue;
+      const double f = s.fitness / static_cast<double>(s.numerosity);
+      if (best < 0 || f > best_fitness) {
+        best = i;
+        best_fitness = f;
+      }
+    }
+    if (best >= 0) return best;
+  }
+}
+
+void Xcsf::init_child(Child& child, int parent) {
+  child.parent = parent;
+  std::copy_n(centre(parent), geo_stride_, child.geometry.begin());
+  std::copy_n(stretches(parent), gen_stride_, child.genome.begin());
+  std::copy_n(weights(parent), w_stride_, child.weights.begin());
+  std::copy_n(gains_.data() + parent * v_stride_, v_stride_, child.gain.begin());
+  shift_offset(child, -1.0);
+  const FieldStats& p = stats_[parent];
+  child.stats = FieldStats{};
+  child.stats.fitness = kOffspringFitness * p.fitness / static_cast<double>(p.numerosity);
+  child.stats.error = p.error;
+  child.stats.set_size = p.set_size;
+  child.stats.time_stamp = iteration_;
+}
+
+// Uniform crossover of centre, stretches and angles; both offspring get the parents' mean
+// weights, error and fitness.
+void Xcsf::crossover(Child& a, Child& b, Rng& rng) {
+  for (int j = 0; j < n_; ++j) {
+    if (uniform(rng) < 0.5) std::swap(a.geometry[j], b.geometry[j]);
+  }
+  for (int j = 0; j < gen_stride_; ++j) {
+    if (uniform(rng) < 0.5) std::swap(a.genome[j], b.genome[j]);
+  }
+  for (int j = 0; j < w_stride_; ++j) {
+    const double mean = 0.5 * (a.weights[j] + b.weights[j]);
+    a.weights[j] = mean;
+    b.weights[j] = mean;
+  }
+  const double error = 0.5 * (a.stats.error + b.stats.error);
+  const double fitness = 0.5 * (a.stats.fitness + b.stats.fitness);
+  a.stats.error = b.stats.error = error;
+  a.stats.fitness = b.stats.fitness = fitness;
+}
+
+// Per-allele mutation with probability mu (DESIGN.md section 4): the centre moves by the
+// ellipsoid's own transform R S applied to u, u_k ~ U[-1, 1) for each mutated centre allele k
+// (else 0), clamped to [0, 1]; a stretch is multiplied by U[1, 2) or U[0.5, 1); an angle moves by
+// +-U(0, pi/4), wrapped to [0, 2 pi).
+void Xcsf::mutate(Child& child, Rng& rng) {
+  double* c = child.geometry.data();
+  double* stretch = child.genome.data();
+  double* angle = stretch + n_;
+  rotation_from_angles(n_, angle, child.rotation.data());
+  for (int k = 0; k < n_; ++k) {
+    if (uniform(rng) >= options_.mu) continue;
+    const double step = uniform(rng, -1.0, 1.0) * stretch[k];
+    const double* axis = child.rotation.data() + k * n_;
+    for (int j = 0; j < n_; ++j) c[j] += step * axis[j];
+  }
+  for (int j = 0; j < n_; ++j) c[j] = std::clamp(c[j], 0.0, 1.0);
+  for (int k = 0; k < n_; ++k) {
+    if (uniform(rng) >= options_.mu) continue;
+    stretch[k] *= uniform(rng) < 0.5 ? uniform(rng, 1.0, 2.0) : uniform(rng, 0.5, 1.0);
+  }
+  for (int a = 0; a < angle_count(n_); ++a) {
+    if (uniform(rng) >= options_.mu) continue;
+    const double step = uniform(rng, 0.0, kMaxAngleStep);
+    angle[a] = wrap_angle(angle[a] + (uniform(rng) < 0.5 ? step : -step));
+  }
+}
+
+// With centred input and an offset, field i predicts y = W (x - c_i) + b. While the GA moves
+// centres, an offspring carries its linear function in absolute form, b - W c, so that crossover
+// averages functions and a moved centre keeps its parent's prediction: sign -1 converts to
+// absolute form with the current centre, +1 back.
+void Xcsf::shift_offset(Child& child, double sign) const {
+  if (dims_.prediction_input != PredictionInput::kCentredCondition || !options_.offset) return;
+  double* b = child.weights.data() + p_ * m_;
+  for (int j = 0; j < p_; ++j) {
+    const double* column = child.weights.data() + j * m_;
+    for (int o = 0; o < m_; ++o) b[o] += sign * column[o] * child.geometry[j];
+  }
+}
+
+void Xcsf::finish_child(Child& child) {
+  shift_offset(child, 1.0);
+  const double* stretch = child.genome.data();
+  shape_from_genome(n_, stretch, stretch + n_, child.geometry.data() + 2 * n_,
+                    child.geometry.data() + n_, child.rotation.data());
+}
+
+bool Xcsf::can_subsume(int i) const {
+  const FieldStats& s = stats_[i];
+  return static_cast<double>(s.experience) > options_.theta_sub && s.error < options_.eps0;
+}
+
+bool Xcsf::subsumes(int i, const Child& child) {
+  return can_subsume(i) && contains(n_, centre(i), shape(i), child.geometry.data(),
+                                    child.genome.data(), child.rotation.data(), point_.data());
+}
+
+int Xcsf::find_identical(const Child& child, bool in_match_set) const {
+  const auto identical = [&](int i) {
+    return std::equal(child.geometry.begin(), child.geometry.begin() + n_, centre(i)) &&
+           std::equal(child.genome.begin(), child.genome.end(), stretches(i));
+  };
+  if (in_match_set) {
+    for (const int i : match_) {
+      if (identical(i)) return i;
+    }
+    return -1;
+  }
+  for (int i = 0; i < macro_size(); ++i) {
+    if (identical(i)) return i;
+  }
+  return -1;
+}
+
+// GA subsumption of an offspring that matches x: by an offspring's parent that can subsume it,
+// else by a random match-set field that can. Otherwise insertion: an identical condition (in the
+// match set when the offspring matches x, else in the population) gains a micro-classifier, or
+// the offspring is added as a new field.
+void Xcsf::place_child(const Child& child, const double* x, Rng& rng) {
+  const bool matches = match_distance(n_, child.geometry.data(), child.geometry.data() + n_,
+                                      child.geometry.data() + 2 * n_, x) < 1.0;
+  int host = -1;
+  if (matches) {
+    for (const Child& c : children_) {
+      if (host < 0 && c.parent >= 0 && subsumes(c.parent, child)) host = c.parent;
+    }
+    if (host < 0) {
+      int candidates = 0;
+      for (const int i : match_) candidates += subsumes(i, child) ? 1 : 0;
+      if (candidates > 0) {
+        int pick = static_cast<int>(uniform(rng) * candidates);
+        for (const int i : match_) {
+          if (subsumes(i, child) && pick-- == 0) {
+            host = i;
+            break;
+          }
+        }
+      }
+    }
+  }
+  if (host < 0) host = find_identical(child, matches);
+  if (host >= 0) {
+    ++stats_[host].numerosity;
+    ++micro_;
+    return;
+  }
+  append_field(child.geometry.data(), child.genome.data(), child.weights.data(), child.gain.data(),
+               child.stats);
+}
+
+void Xcsf::append_field(const double* geometry, const double* genome, const double* w,
+                        const double* v, const FieldStats& stats) {
+  XCSFARM_CHECK(macro_size() < capacity_, "population storage overflow");
+  geometry_.insert(geometry_.end(), geometry, geometry + geo_stride_);
+  genome_.insert(genome_.end(), genome, genome + gen_stride_);
+  weights_.insert(weights_.end(), w, w + w_stride_);
+  gains_.insert(gains_.end(), v, v + v_stride_);
+  stats_.push_back(stats);
+  micro_ += stats.numerosity;
+}
+
+// Deletion by vote (roulette over micro-classifiers): vote = set_size * numerosity, times
+// mean_fitness / (fitness / numerosity) for experienced fields (experience >= theta_del) whose
+// fitness per micro-classifier is below delta * mean_fitness.
+void Xcsf::make_room(int count, Rng& rng) {
+  while (micro_ + count > options_.max_population && micro_ > 0) {
+    double fitness_sum = 0.0;
+    for (const FieldStats& s : stats_) fitness_sum += s.fitness;
+    const double mean_fitness = fitness_sum / static_cast<double>(micro_);
+    scratch_.resize(stats_.size());
+    double vote_sum = 0.0;
+    for (std::size_t i = 0; i < stats_.size(); ++i) {
+      const FieldStats& s = stats_[i];
+      const auto num = static_cast<double>(s.numerosity);
+      double vote = s.set_size * num;
+      const double fitness_per_micro = s.fitness / num;
+      if (static_cast<double>(s.experience) >= options_.theta_del &&
+          fitness_per_micro < options_.delta * mean_fitness) {
+        vote *= mean_fitness / std::max(fitness_per_micro, 1e-300);
+      }
+      scratch_[i] = vote;
+      vote_sum += vote;
+    }
+    const double pick = uniform(rng) * vote_sum;
+    int victim = macro_size() - 1;
+    double running = 0.0;
+    for (int i = 0; i < macro_size(); ++i) {
+      running += scratch_[i];
+      if (running > pick) {
+        victim = i;
+        break;
+      }
+    }
+    --micro_;
+    if (--stats_[victim].numerosity == 0) remove_field(victim);
+  }
+}
+
+// Moves the last field into slot i and fixes the match set's indices.
+void Xcsf::remove_field(int i) {
+  const int last = macro_size() - 1;
+  if (i != last) {
+    std::copy_n(geometry_.begin() + last * geo_stride_, geo_stride_,
+                geometry_.begin() + i * geo_stride_);
+    std::copy_n(genome_.begin() + last * gen_stride_, gen_stride_,
+                genome_.begin() + i * gen_stride_);
+    std::copy_n(weights_.begin() + last * w_stride_, w_stride_, weights_.begin() + i * w_stride_);
+    std::copy_n(gains_.begin() + last * v_stride_, v_stride_, gains_.begin() + i * v_stride_);
+    stats_[i] = stats_[last];
+  }
+  geometry_.resize(geometry_.size() - geo_stride_);
+  genome_.resize(genome_.size() - gen_stride_);
+  weights_.resize(weights_.size() - w_stride_);
+  gains_.resize(gains_.size() - v_stride_);
+  stats_.pop_back();
+  std::erase(match_, i);
+  for (int& index : match_) {
+    if (index == last) index = i;
+  }
+  for (Child& c : children_) {
+    if (c.parent == i) {
+      c.parent = -1;
+    } else if (c.parent == last) {
+      c.parent = i;
+    }
+  }
+}
+
+void Xcsf::start_condensation() {
+  if (condensing_) return;
+  condensing_ = true;
+  for (int i = 0; i < macro_size(); ++i) {
+    double* v = gain(i);
+    for (int k = 0; k < q_; ++k) v[k * q_ + k] += options_.rls_init;
+  }
+}
+
+// ---- statistics and export ---------------------------------------------------------------------
+
+void Xcsf::record(double error, bool learned) {
+  window_error_[window_next_] = error;
+  window_learned_[window_next_] = learned ? 1 : 0;
+  window_next_ = (window_next_ + 1) % options_.stats_window;
+  window_count_ = std::min<std::int64_t>(window_count_ + 1, options_.stats_window);
+}
+
+XcsfStatistics Xcsf::statistics() const {
+  XcsfStatistics s;
+  s.macro = macro_size();
+  s.micro = micro_;
+  s.iterations = iteration_;
+  s.learning_iterations = learning_iterations_;
+  s.learning_share =
+      iteration_ > 0 ? static_cast<double>(learning_iterations_) / static_cast<double>(iteration_)
+                     : 0.0;
+  double error_sum = 0.0, learned_sum = 0.0;
+  for (std::int64_t k = 0; k < window_count_; ++k) {
+    error_sum += window_error_[k];
+    learned_sum += window_learned_[k];
+  }
+  if (window_count_ > 0) {
+    s.recent_mae = error_sum / static_cast<double>(window_count_);
+    s.recent_learning_share = learned_sum / static_cast<double>(window_count_);
+  }
+  s.condensing = condensing_;
+  return s;
+}
+
+PopulationExport Xcsf::export_population() const {
+  PopulationExport e;
+  const int k = macro_size();
+  e.condition_dim = n_;
+  e.prediction_dim = p_;
+  e.output_dim = m_;
+  e.offset = options_.offset;
+  e.centres.resize(k, n_);
+  e.stretches.resize(k, n_);
+  e.angles.resize(k, angle_count(n_));
+  e.shapes.resize(k, n_ * n_);
+  e.jacobians.resize(k, m_ * p_);
+  e.offsets.resize(k, options_.offset ? m_ : 0);
+  for (int i = 0; i < k; ++i) {
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    const Eigen::Map<const RowMajor> a(shape(i), n_, n_);
+    const Eigen::Map<const Eigen::MatrixXd> w(weights(i), m_, q_);
+    e.centres.row(i) = Eigen::Map<const Eigen::RowVectorXd>(centre(i), n_);
+    e.stretches.row(i) = Eigen::Map<const Eigen::RowVectorXd>(stretches(i), n_);
+    e.angles.row(i) = Eigen::Map<const Eigen::RowVectorXd>(angles(i), angle_count(n_));
+    Eigen::Map<RowMajor>(e.shapes.row(i).data(), n_, n_) = a.transpose() * a;
+    Eigen::Map<RowMajor>(e.jacobians.row(i).data(), m_, p_) = w.leftCols(p_);
+    if (options_.offset) e.offsets.row(i) = w.col(p_).transpose();
+    const FieldStats& s = stats_[i];
+    e.numerosity.push_back(s.numerosity);
+    e.experience.push_back(s.experience);
+    e.fitness.push_back(s.fitness);
+    e.error.push_back(s.error);
+    e.set_size.push_back(s.set_size);
+  }
+  return e;
+}
+
+}  // namespace xcsfarm::learners

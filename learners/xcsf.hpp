@@ -1,0 +1,228 @@
+#pragma once
+// XCSF with rotating hyperellipsoid conditions and linear recursive-least-squares predictions
+// (paper section 3; Butz et al. 2008 [8]; Lanzi et al. [17]; DESIGN.md section 4 for the facts of
+// the authors' Java implementation that this follows).
+//
+// A receptive field (classifier) has a condition on the condition input x (n entries, the
+// normalised posture in [0, 1]^n), an ellipsoid (learners/ellipsoid.hpp), and a linear model on the
+// prediction input phi (p entries, the joint velocity scaled to order 1) with m outputs (the
+// task-space velocity): y_hat = J phi (+ b with the optional offset). J (m x p) is the local
+// Jacobian the controller inverts.
+//
+// One learning iteration (learn()):
+//   1. match set M = fields whose ellipsoid contains x; when empty, covering (or, during
+//      condensation, the closest field by ellipsoid distance);
+//   2. system prediction = fitness-weighted mean of the fields' predictions;
+//   3. learning only from failures: when its mean absolute error over the outputs is below eps0,
+//      stop here (nothing changes but the iteration counter and the statistics);
+//   4. update every field of M: experience, RLS weights, then error (with the updated
+//      prediction, as the authors' Java implementation does) and set size by the moyenne adaptive
+//      modifiee rule, then fitness from the relative accuracy;
+//   5. GA in M when the numerosity-weighted mean time since its last GA exceeds theta_GA:
+//      tournament selection, uniform crossover, mutation (none during condensation), deletion by
+//      vote until the offspring fit within N micro-classifiers, then GA subsumption (by a parent,
+//      else a random match-set field) or insertion.
+//
+// The learner is an ordinary value: prediction, the controller's view, statistics, export and save
+// are const. Randomness is passed in (the caller owns the RNG). After construction (and after
+// restore()), learn() allocates nothing: the population and every workspace are reserved for
+// N + 4 fields. A copy holds only what the original held, so it allocates while it regrows.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "core/local_models.hpp"
+#include "core/random.hpp"
+#include "learners/xcsf_options.hpp"
+
+namespace xcsfarm::learners {
+
+// What the linear models act on.
+enum class PredictionInput {
+  // phi is passed to learn() and predict() (p entries): the arm's joint velocity.
+  kSeparate,
+  // phi_i = x - c_i for each field i (p = n), classic XCSF function approximation; the phi
+  // arguments are ignored (pass an empty vector).
+  kCentredCondition,
+};
+
+struct XcsfDims {
+  int condition_dim = 0;   // n: entries of x, normalised to [0, 1]
+  int prediction_dim = 0;  // p: entries of phi (equal to n for kCentredCondition)
+  int output_dim = 0;      // m: entries of y
+  PredictionInput prediction_input = PredictionInput::kSeparate;
+};
+
+struct XcsfStatistics {
+  int macro = 0;                         // receptive fields (macro-classifiers)
+  std::int64_t micro = 0;                // numerosity sum, at most N
+  std::int64_t iterations = 0;           // learn() calls so far
+  std::int64_t learning_iterations = 0;  // of which triggered learning (error >= eps0)
+  double learning_share = 0.0;           // learning_iterations / iterations
+  // Over the last min(iterations, stats_window) learn() calls: the mean absolute error of the
+  // system prediction (before learning, averaged over the outputs) and the share that learnt.
+  double recent_mae = 0.0;
+  double recent_learning_share = 0.0;
+  bool condensing = false;
+};
+
+// The population for analysis, one row per receptive field (HDF5-friendly plain arrays).
+struct PopulationExport {
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  int condition_dim = 0, prediction_dim = 0, output_dim = 0;
+  bool offset = false;
+  Rows centres;    // K x n, normalised condition units
+  Rows stretches;  // K x n, semi-axis lengths
+  Rows angles;     // K x n(n-1)/2, rad
+  Rows shapes;     // K x n*n: D = A^T A of eq. 5, row-major
+  Rows jacobians;  // K x m*p: J (m x p) row-major, output units per prediction-input unit
+  Rows offsets;    // K x m (0 columns without the offset term)
+  std::vector<std::int64_t> numerosity, experience;
+  std::vector<double> fitness, error, set_size;
+};
+
+class Xcsf {
+ public:
+  // `total_iterations` (the learn() calls the run will make) places condensation at
+  // options.condensation_start * total_iterations; 0 means condensation starts only through
+  // start_condensation(). Throws InputError for invalid options or dimensions.
+  Xcsf(const XcsfDims& dims, const XcsfOptions& options, std::int64_t total_iterations = 0);
+
+  // One learning sample (x: n, phi: p or empty for kCentredCondition, y: m). Returns whether
+  // learning was triggered (the system prediction missed y by eps0 or more).
+  bool learn(const Eigen::Ref<const Eigen::VectorXd>& x,
+             const Eigen::Ref<const Eigen::VectorXd>& phi,
+             const Eigen::Ref<const Eigen::VectorXd>& y, Rng& rng);
+
+  // The system prediction (m entries) at x for input phi: fitness-weighted over the matching
+  // fields, or the closest field's when none matches, or zero for an empty population.
+  void predict(const Eigen::Ref<const Eigen::VectorXd>& x,
+               const Eigen::Ref<const Eigen::VectorXd>& phi, Eigen::Ref<Eigen::VectorXd> out) const;
+  Eigen::VectorXd predict(const Eigen::Ref<const Eigen::VectorXd>& x,
+                          const Eigen::Ref<const Eigen::VectorXd>& phi) const;
+
+  // The controller's view (paper section 3.2): appends to `out` (shape m x p) every matching field
+  // with experience >= control_experience(), with its activity exp(-d^2) and its Jacobian (the
+  // m x p weights without the offset column), in the learner's raw units.
+  void local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out) const;
+  int control_experience() const { return 2 * n_; }
+
+  // Starts condensation now (also done automatically, see the constructor): reproduction without
+  // crossover and mutation, closest-field matching instead of covering, and V0 added to every
+  // field's RLS gain matrix.
+  void start_condensation();
+  bool condensing() const { return condensing_; }
+
+  XcsfStatistics statistics() const;
+  PopulationExport export_population() const;
+  int macro_size() const { return static_cast<int>(stats_.size()); }
+  std::int64_t micro_size() const { return micro_; }
+  std::int64_t iterations() const { return iteration_; }
+  const XcsfDims& dims() const { return dims_; }
+  const XcsfOptions& options() const { return options_; }
+
+  // Exact binary image of the whole learner (options, counters, statistics window, population)
+  // with a format version and an FNV-1a checksum; restore() continues bit-identically. Throws
+  // InputError naming `source` for a truncated, corrupt or incompatible image.
+  void save(std::ostream& out) const;
+  std::string save_to_string() const;
+  static Xcsf restore(std::istream& in, const std::string& source = "checkpoint");
+  static Xcsf restore_from_string(const std::string& bytes,
+                                  const std::string& source = "checkpoint");
+
+ private:
+  struct FieldStats {
+    double fitness = 0.0;
+    double error = 0.0;
+    double set_size = 1.0;
+    std::int64_t numerosity = 1;
+    std::int64_t experience = 0;
+    std::int64_t time_stamp = 0;
+  };
+  // An offspring under construction (GA workspace).
+  struct Child {
+    std::vector<double> geometry, genome, weights, gain, rotation;
+    FieldStats stats;
+    int parent = 0;  // index of the parent field, -1 once deleted
+  };
+  class Io;
+
+  // Per-field blocks.
+  const double* centre(int i) const { return geometry_.data() + i * geo_stride_; }
+  const double* half_widths(int i) const { return centre(i) + n_; }
+  const double* shape(int i) const { return centre(i) + 2 * n_; }
+  const double* stretches(int i) const { return genome_.data() + i * gen_stride_; }
+  const double* angles(int i) const { return stretches(i) + n_; }
+  const double* weights(int i) const { return weights_.data() + i * w_stride_; }
+  double* weights(int i) { return weights_.data() + i * w_stride_; }
+  double* gain(int i) { return gains_.data() + i * v_stride_; }
+
+  double match_distance_of(int i, const double* x) const;
+  int closest(const double* x) const;
+  // The prediction input of field i (q entries) into `out`.
+  void field_input(int i, const double* x, const double* phi, double* out) const;
+  // Field i's prediction (m entries) into `out`.
+  void field_predict(int i, const double* x, const double* phi, double* out) const;
+  // Adds weight * field i's prediction to `out` (m entries).
+  void field_accumulate(int i, const double* x, const double* phi, double weight,
+                        double* out) const;
+  // Sums (fitness- or equally) weighted predictions of the matching fields into `out`; returns
+  // how many matched and the weight sum.
+  int accumulate_matching(const double* x, const double* phi, bool weighted, double* out,
+                          double& weight_sum) const;
+
+  void form_match_set(const double* x);
+  void cover(const double* x, Rng& rng);
+  void system_prediction(const double* x, const double* phi, double* out);
+  void update_match_set(const double* x, const double* phi, const double* y);
+  void run_ga(const double* x, Rng& rng);
+  int select_parent(Rng& rng) const;
+  void init_child(Child& child, int parent);
+  void crossover(Child& a, Child& b, Rng& rng);
+  void mutate(Child& child, Rng& rng);
+  void shift_offset(Child& child, double sign) const;
+  void finish_child(Child& child);
+  bool can_subsume(int i) const;
+  bool subsumes(int i, const Child& child);
+  int find_identical(const Child& child, bool in_match_set) const;
+  void place_child(const Child& child, const double* x, Rng& rng);
+  void append_field(const double* geometry, const double* genome, const double* weights,
+                    const double* gain, const FieldStats& stats);
+  // Deletes micro-classifiers by vote until `count` more fit within N.
+  void make_room(int count, Rng& rng);
+  void remove_field(int i);
+  void record(double error, bool learned);
+  void reserve_storage();
+
+  XcsfDims dims_;
+  XcsfOptions options_;
+  int n_ = 0, p_ = 0, m_ = 0, q_ = 0;  // q = p (+ 1 with the offset term)
+  int geo_stride_ = 0;                 // centre (n), half-widths (n), shape A (n x n row-major)
+  int gen_stride_ = 0;                 // stretches (n), angles (n(n-1)/2)
+  int w_stride_ = 0;                   // weights (m x q column-major; the first m*p entries are J)
+  int v_stride_ = 0;                   // RLS gain V (q x q column-major)
+  std::int64_t capacity_ = 0;
+
+  std::vector<double> geometry_, genome_, weights_, gains_;
+  std::vector<FieldStats> stats_;
+  std::int64_t micro_ = 0;
+  std::int64_t iteration_ = 0;
+  std::int64_t learning_iterations_ = 0;
+  std::int64_t condensation_iteration_ = -1;  // learn() index after which condensation starts
+  bool condensing_ = false;
+  std::vector<double> window_error_;
+  std::vector<std::uint8_t> window_learned_;
+  std::int64_t window_next_ = 0, window_count_ = 0;
+
+  // Workspaces (contents are not part of the state).
+  std::vector<int> match_;
+  std::vector<double> match_predictions_;  // |M| x m
+  std::vector<double> scratch_;            // per-field accuracy or deletion votes
+  std::vector<double> system_, error_, input_, v_phi_, point_;
+  Child children_[2];
+};
+
+}  // namespace xcsfarm::learners

@@ -1,0 +1,62 @@
+#pragma once
+// Test problems for the learner: the crossed-ridge function of the XCSF literature and a learner
+// trained on it.
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/random.hpp"
+#include "learners/xcsf.hpp"
+
+namespace xcsfarm::learners::testing {
+
+// f(x, y) = max(exp(-10 (2x-1)^2), exp(-50 (2y-1)^2), 1.25 exp(-5 ((2x-1)^2 + (2y-1)^2))).
+inline double crossed_ridge(double x, double y) {
+  const double a = 2.0 * x - 1.0, b = 2.0 * y - 1.0;
+  return std::max(
+      {std::exp(-10.0 * a * a), std::exp(-50.0 * b * b), 1.25 * std::exp(-5.0 * (a * a + b * b))});
+}
+
+inline double uniform01(Rng& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+
+inline XcsfDims crossed_ridge_dims() {
+  return {2, 2, 1, PredictionInput::kCentredCondition};
+}
+
+// The issue-3 settings (eps0 0.01, theta_GA 50, offset on), with the Java default mutation rate
+// for n = 2 (one allele of five per offspring).
+inline XcsfOptions crossed_ridge_options(int max_population) {
+  XcsfOptions o;
+  o.max_population = max_population;
+  o.eps0 = 0.01;
+  o.theta_ga = 50;
+  o.mu = 0.2;
+  o.offset = true;
+  return o;
+}
+
+// Trains `learner` for `iterations` uniform random samples.
+inline void train_crossed_ridge(Xcsf& learner, long iterations, Rng& rng) {
+  Eigen::VectorXd x(2), y(1), none(0);
+  for (long t = 0; t < iterations; ++t) {
+    x << uniform01(rng), uniform01(rng);
+    y[0] = crossed_ridge(x[0], x[1]);
+    learner.learn(x, none, y, rng);
+  }
+}
+
+// Mean absolute error on `points` fresh uniform test points.
+inline double crossed_ridge_test_mae(const Xcsf& learner, int points, Rng& rng) {
+  Eigen::VectorXd x(2), out(1), none(0);
+  double sum = 0.0;
+  for (int k = 0; k < points; ++k) {
+    x << uniform01(rng), uniform01(rng);
+    learner.predict(x, none, out);
+    sum += std::abs(out[0] - crossed_ridge(x[0], x[1]));
+  }
+  return sum / points;
+}
+
+}  // namespace xcsfarm::learners::testing

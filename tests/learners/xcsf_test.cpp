@@ -1,0 +1,268 @@
+#include "learners/xcsf.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <sstream>
+
+#include "learners/checksum.hpp"
+#include "tests/learners/test_problems.hpp"
+
+namespace xcsfarm::learners {
+namespace {
+
+using testing::crossed_ridge_dims;
+using testing::crossed_ridge_options;
+using testing::train_crossed_ridge;
+using testing::uniform01;
+
+Eigen::VectorXd random_vector(int n, Rng& rng, double lo = 0.0, double hi = 1.0) {
+  Eigen::VectorXd v(n);
+  for (int j = 0; j < n; ++j) v[j] = lo + (hi - lo) * uniform01(rng);
+  return v;
+}
+
+std::uint64_t population_hash(const Xcsf& x) {
+  return fnv1a64(x.save_to_string());
+}
+
+// A 7-D velocity-kinematics-like problem whose Jacobian is the same everywhere.
+TEST(Xcsf, LearnsAConstantJacobianIn7D) {
+  const Eigen::MatrixXd jacobian = Eigen::MatrixXd::Random(3, 7);
+  XcsfOptions o;
+  o.max_population = 200;
+  o.eps0 = 1e-9;
+  o.chi = 0.0;  // crossover averages a young parent's weights into a confident gain matrix
+  Xcsf learner({7, 7, 3}, o);
+  Rng rng(21);
+  for (int t = 0; t < 2000; ++t) {
+    const Eigen::VectorXd phi = random_vector(7, rng, -1.0, 1.0);
+    learner.learn(random_vector(7, rng), phi, jacobian * phi, rng);
+  }
+  LocalModelSet models(3, 7);
+  int seen = 0;
+  Eigen::MatrixXd weighted = Eigen::MatrixXd::Zero(3, 7);
+  double activity = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    models.clear();
+    learner.local_models(random_vector(7, rng), models);
+    for (int i = 0; i < models.size(); ++i, ++seen) {
+      EXPECT_GT(models.activity(i), std::exp(-1.0));
+      EXPECT_LE(models.activity(i), 1.0);
+      // Young fields still carry the RLS prior's bias (about 1 / (rls_init * samples)).
+      EXPECT_LT((models.jacobian(i) - jacobian).norm() / jacobian.norm(), 0.2);
+      weighted += models.activity(i) * models.jacobian(i);
+      activity += models.activity(i);
+    }
+  }
+  EXPECT_GT(seen, 0);
+  EXPECT_LT((weighted / activity - jacobian).norm() / jacobian.norm(), 1e-2);
+  EXPECT_LE(learner.micro_size(), 200);
+}
+
+TEST(Xcsf, CoveredButUntrainedFieldReachesTheControllerOnlyOnceExperienced) {
+  XcsfOptions o;
+  o.theta_ga = 1e9;  // no GA: one field only
+  o.eps0 = 1e-12;    // keeps learning from every sample after the first
+  o.cover_stretch_min = 0.2;
+  o.cover_stretch_max = 0.3;
+  Xcsf learner({2, 2, 1}, o);
+  Rng rng(22);
+  const Eigen::Vector2d x(0.5, 0.5);
+  LocalModelSet models(1, 2);
+  // A zero motion is predicted exactly by the zero Jacobian: covering, but no learning.
+  EXPECT_FALSE(learner.learn(x, Eigen::Vector2d(0.3, -0.2), Eigen::VectorXd::Zero(1), rng));
+  ASSERT_EQ(learner.macro_size(), 1);
+  learner.local_models(x, models);
+  EXPECT_TRUE(models.empty());
+  EXPECT_EQ(learner.predict(x, Eigen::Vector2d(1.0, 1.0))[0], 0.0);
+  const PopulationExport before = learner.export_population();
+  EXPECT_EQ(before.experience[0], 0);
+  EXPECT_EQ(before.jacobians.norm(), 0.0);
+
+  const Eigen::RowVector2d jacobian(0.7, -0.4);
+  for (int t = 1; t <= 6; ++t) {
+    const Eigen::Vector2d phi = random_vector(2, rng, -1.0, 1.0);
+    EXPECT_TRUE(learner.learn(x, phi, jacobian * phi, rng));
+    models.clear();
+    learner.local_models(x, models);
+    EXPECT_EQ(learner.export_population().experience[0], t);
+    EXPECT_EQ(models.size(), t >= learner.control_experience() ? 1 : 0) << t;
+  }
+  EXPECT_LT((models.jacobian(0) - jacobian).norm(), 1e-3);
+  EXPECT_NEAR(models.activity(0), 1.0, 1e-12);  // x is the centre
+}
+
+TEST(Xcsf, MicroPopulationNeverExceedsN) {
+  XcsfOptions o = crossed_ridge_options(60);
+  Xcsf learner(crossed_ridge_dims(), o, 6000);
+  Rng rng(23);
+  Eigen::VectorXd x(2), y(1), none(0);
+  for (int t = 0; t < 6000; ++t) {
+    x << uniform01(rng), uniform01(rng);
+    y[0] = testing::crossed_ridge(x[0], x[1]);
+    learner.learn(x, none, y, rng);
+    ASSERT_LE(learner.micro_size(), 60) << t;
+  }
+  const PopulationExport e = learner.export_population();
+  std::int64_t micro = 0;
+  for (const auto n : e.numerosity) micro += n;
+  EXPECT_EQ(micro, learner.micro_size());
+  EXPECT_EQ(learner.micro_size(), 60);
+  EXPECT_TRUE(learner.condensing());
+}
+
+// On an exactly linear function every field becomes accurate, and accurate experienced fields
+// subsume the offspring they contain: far fewer macro-classifiers than without subsumption.
+TEST(Xcsf, SubsumptionByAccurateGeneralFieldsCompactsThePopulation) {
+  const auto run = [](double theta_sub) {
+    XcsfOptions o = crossed_ridge_options(400);
+    o.theta_sub = theta_sub;
+    o.learn_only_from_failures = false;
+    Xcsf learner(crossed_ridge_dims(), o);
+    Rng rng(24);
+    Eigen::VectorXd x(2), y(1), none(0);
+    for (int t = 0; t < 8000; ++t) {
+      x << uniform01(rng), uniform01(rng);
+      y[0] = 0.3 + 2.0 * x[0] - x[1];
+      learner.learn(x, none, y, rng);
+    }
+    return learner.macro_size();
+  };
+  const int with = run(20);
+  const int without = run(1e12);
+  EXPECT_LT(with, without / 2) << "with " << with << " without " << without;
+}
+
+TEST(Xcsf, ProducesIdenticalBytesForTheSameSeed) {
+  const auto train = [](std::uint64_t seed) {
+    Xcsf learner(crossed_ridge_dims(), crossed_ridge_options(300), 4000);
+    Rng rng(seed);
+    train_crossed_ridge(learner, 4000, rng);
+    return learner.save_to_string();
+  };
+  const std::string a = train(5);
+  EXPECT_EQ(a, train(5));
+  EXPECT_NE(a, train(6));
+}
+
+TEST(Xcsf, SaveRestoreAndContinueEqualsNeverStopping) {
+  const XcsfOptions o = crossed_ridge_options(300);
+  Xcsf straight(crossed_ridge_dims(), o, 6000);
+  Rng rng(7);
+  train_crossed_ridge(straight, 3000, rng);
+  const std::string checkpoint = straight.save_to_string();
+  Rng rng_copy = rng;                        // the caller owns and checkpoints the RNG
+  train_crossed_ridge(straight, 3000, rng);  // passes condensation start at 5400
+
+  std::istringstream in(checkpoint);
+  Xcsf resumed = Xcsf::restore(in);
+  EXPECT_EQ(resumed.save_to_string(), checkpoint);
+  train_crossed_ridge(resumed, 3000, rng_copy);
+  EXPECT_EQ(resumed.save_to_string(), straight.save_to_string());
+  EXPECT_TRUE(resumed.condensing());
+}
+
+TEST(Xcsf, RestoreRejectsCorruptImages) {
+  Xcsf learner(crossed_ridge_dims(), crossed_ridge_options(100));
+  Rng rng(8);
+  train_crossed_ridge(learner, 500, rng);
+  const std::string good = learner.save_to_string();
+  const auto error_of = [](const std::string& bytes) -> std::string {
+    try {
+      Xcsf::restore_from_string(bytes, "ckpt.bin");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x10;
+  EXPECT_NE(error_of(flipped).find("ckpt.bin: checksum mismatch"), std::string::npos);
+  EXPECT_NE(error_of(good.substr(0, good.size() - 9)).find("ckpt.bin"), std::string::npos);
+  EXPECT_NE(error_of("not a learner at all").find("bad magic"), std::string::npos);
+  EXPECT_EQ(error_of(good), "");
+}
+
+TEST(Xcsf, PredictionAndControllerViewDoNotChangeTheLearner) {
+  Xcsf learner({3, 2, 2}, XcsfOptions{});
+  Rng rng(9);
+  for (int t = 0; t < 3000; ++t) {
+    const Eigen::VectorXd x = random_vector(3, rng);
+    const Eigen::VectorXd phi = random_vector(2, rng, -1.0, 1.0);
+    const Eigen::Vector2d y(std::sin(3 * x[0]) * phi[0] + phi[1], x[1] * phi[0] - phi[1]);
+    learner.learn(x, phi, y, rng);
+  }
+  const std::uint64_t before = population_hash(learner);
+  const Xcsf& view = learner;
+  LocalModelSet models(2, 2);
+  Eigen::VectorXd out(2);
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::VectorXd x = random_vector(3, rng);
+    view.predict(x, random_vector(2, rng), out);
+    view.local_models(x, models);
+  }
+  (void)view.statistics();
+  (void)view.export_population();
+  EXPECT_GT(models.size(), 0);
+  EXPECT_EQ(population_hash(learner), before);
+}
+
+TEST(Xcsf, ExportAgreesWithMatchingAndTheControllerView) {
+  Xcsf learner({2, 3, 2}, XcsfOptions{});
+  Rng rng(10);
+  for (int t = 0; t < 2000; ++t) {
+    const Eigen::VectorXd x = random_vector(2, rng);
+    const Eigen::VectorXd phi = random_vector(3, rng, -1.0, 1.0);
+    learner.learn(x, phi, Eigen::Vector2d(x[0] * phi[0] + phi[2], phi[1]), rng);
+  }
+  const PopulationExport e = learner.export_population();
+  ASSERT_EQ(e.centres.rows(), learner.macro_size());
+  const Eigen::Vector2d x(0.4, 0.6);
+  LocalModelSet models(2, 3);
+  learner.local_models(x, models);
+  int k = 0;
+  for (int i = 0; i < e.centres.rows(); ++i) {
+    const Eigen::Vector2d d = x - e.centres.row(i).transpose();
+    const Eigen::Matrix2d shape =
+        Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(e.shapes.row(i).data());
+    const double d2 = d.dot(shape * d);
+    if (d2 >= 1.0 || e.experience[i] < 4) continue;
+    ASSERT_LT(k, models.size());
+    EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-12);
+    const Eigen::Matrix<double, 2, 3, Eigen::RowMajor> j =
+        Eigen::Map<const Eigen::Matrix<double, 2, 3, Eigen::RowMajor>>(e.jacobians.row(i).data());
+    EXPECT_EQ((models.jacobian(k) - j).norm(), 0.0);
+    ++k;
+  }
+  EXPECT_EQ(k, models.size());
+  EXPECT_EQ(e.offsets.cols(), 0);
+}
+
+TEST(Xcsf, StatisticsCountIterationsAndLearning) {
+  Xcsf learner(crossed_ridge_dims(), crossed_ridge_options(200));
+  Rng rng(12);
+  train_crossed_ridge(learner, 3000, rng);
+  const XcsfStatistics s = learner.statistics();
+  EXPECT_EQ(s.iterations, 3000);
+  EXPECT_EQ(s.macro, learner.macro_size());
+  EXPECT_EQ(s.micro, learner.micro_size());
+  EXPECT_GT(s.learning_iterations, 0);
+  EXPECT_LE(s.learning_iterations, 3000);
+  EXPECT_DOUBLE_EQ(s.learning_share, static_cast<double>(s.learning_iterations) / 3000.0);
+  EXPECT_GT(s.recent_mae, 0.0);
+  EXPECT_LT(s.recent_mae, 0.5);
+  EXPECT_GE(s.recent_learning_share, 0.0);
+  EXPECT_LE(s.recent_learning_share, 1.0);
+}
+
+TEST(Xcsf, InvalidDimensionsAndOptionsThrowInputError) {
+  XcsfOptions bad;
+  bad.beta = 0;
+  EXPECT_THROW(Xcsf({2, 2, 1}, bad), InputError);
+  EXPECT_THROW(Xcsf({0, 2, 1}, XcsfOptions{}), InputError);
+  EXPECT_THROW(Xcsf({2, 3, 1, PredictionInput::kCentredCondition}, XcsfOptions{}), InputError);
+}
+
+}  // namespace
+}  // namespace xcsfarm::learners
