@@ -2,6 +2,8 @@ add_executable(xcsf-arm
   main.cpp
   common.cpp
   arm_command.cpp
-  reach_command.cpp)
+  reach_command.cpp
+  trial_command.cpp
+  fit_command.cpp)
 target_link_libraries(xcsf-arm PRIVATE
   xcsfarm::engine xcsfarm::arm CLI11::CLI11 nlohmann_json::nlohmann_json)

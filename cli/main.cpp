@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   std::function<int()> action;
   cli::add_arm_command(app, action);
   cli::add_reach_command(app, action);
+  cli::add_fit_command(app, action);
+  cli::add_trial_command(app, action);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,173 @@
+// xcsf-arm trial: one trial of the paper's experiment (learning by goal babbling, offline tests,
+// optionally the single movement), printed as one JSON object. The quick look at one trial.
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "cli/common.hpp"
+#include "core/errors.hpp"
+#include "core/json_reader.hpp"
+#include "engine/trial.hpp"
+
+namespace xcsfarm::cli {
+namespace {
+
+struct TrialFlags {
+  std::string config;
+  std::string learner;
+  std::string space;
+  int population = 0;
+  std::int64_t iterations = -1;
+  std::int64_t seed = -1;
+  int test_tasks = 0;
+  std::int64_t test_interval = 0;
+  bool movement = false;
+  std::string records;
+  bool progress = false;
+};
+
+nlohmann::json load_config(const std::string& path) {
+  if (path.empty()) return nlohmann::json::object();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("--config", "cannot open the trial configuration: " + path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_json_text(text.str(), path);
+}
+
+nlohmann::json rows_json(const engine::Rows& m) {
+  nlohmann::json out = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    out.push_back(std::vector<double>(m.row(r).data(), m.row(r).data() + m.cols()));
+  }
+  return out;
+}
+
+nlohmann::json test_json(const engine::TestPoint& t) {
+  return {{"iteration", t.iteration},
+          {"reach", t.result.reach_share},
+          {"path_efficiency", t.result.path_efficiency},
+          {"path_efficiency_all", t.result.path_efficiency_all},
+          {"mean_steps", t.result.mean_steps}};
+}
+
+nlohmann::json records_json(const engine::TrialRecords& r, const engine::TrialConfig& config) {
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& c : r.curve) {
+    curve.push_back({{"iteration", c.iteration},
+                     {"macro", c.macro},
+                     {"micro", c.micro},
+                     {"mean_error", c.mean_error},
+                     {"learning_share", c.learning_share}});
+  }
+  nlohmann::json tests = nlohmann::json::array();
+  for (const auto& t : r.tests) tests.push_back(test_json(t));
+  const auto& p = r.population;
+  nlohmann::json out = {{"config", engine::to_json(config)},
+                        {"tests", tests},
+                        {"curve", curve},
+                        {"population",
+                         {{"centres", rows_json(p.centres)},
+                          {"stretches", rows_json(p.stretches)},
+                          {"angles", rows_json(p.angles)},
+                          {"jacobians", rows_json(p.jacobians)},
+                          {"numerosity", p.numerosity},
+                          {"experience", p.experience},
+                          {"fitness", p.fitness},
+                          {"error", p.error}}},
+                        {"extents", rows_json(r.extents)}};
+  if (r.movement.q.rows() > 0) {
+    out["movement"] = {{"q", rows_json(r.movement.q)},
+                       {"cartesian", rows_json(r.movement.cartesian)},
+                       {"egocentric", rows_json(r.movement.egocentric)},
+                       {"distance", r.movement.distance},
+                       {"switch_at", r.movement.switch_at},
+                       {"reached_at", r.movement.reached_at}};
+  }
+  return out;
+}
+
+int run_trial(const TrialFlags& f) {
+  nlohmann::json j = load_config(f.config);
+  if (!j.is_object()) throw InputError(f.config, "must hold a JSON object");
+  // Flags override the file; the merged document is validated as a whole, so a bad flag value is
+  // reported by its JSON pointer.
+  if (!f.learner.empty()) j["learner"] = f.learner;
+  if (!f.space.empty()) j["task_space"] = f.space;
+  if (f.population != 0) j["xcsf"]["max_population"] = f.population;
+  if (f.iterations >= 0) j["iterations"] = f.iterations;
+  if (f.seed >= 0) j["seed"] = f.seed;
+  if (f.test_tasks != 0) j["test"]["tasks"] = f.test_tasks;
+  if (f.test_interval != 0) j["test"]["interval"] = f.test_interval;
+  if (f.movement) j["movement"]["enabled"] = true;
+  const std::string base_dir =
+      f.config.empty() ? "." : std::filesystem::path(f.config).parent_path().string();
+  const engine::TrialConfig config =
+      engine::trial_config_from_json(j, "", base_dir.empty() ? "." : base_dir);
+
+  engine::Trial trial(config);
+  const engine::TrialRecords records = trial.run([&](const engine::TestPoint& t) {
+    if (f.progress) {
+      std::cerr << "iteration " << t.iteration << ": reach " << t.result.reach_share
+                << ", path efficiency " << t.result.path_efficiency << "\n";
+    }
+  });
+  nlohmann::json tests = nlohmann::json::array();
+  for (const auto& t : records.tests) tests.push_back(test_json(t));
+  const engine::LearnerStatistics s = trial.learner().statistics();
+  nlohmann::json out = {
+      {"learner", engine::learner_name(config.learner)},
+      {"task_space", arm::task_space_name(config.task_space)},
+      {"arm", config.arm.name},
+      {"iterations", config.iterations},
+      {"seed", config.seed},
+      {"final_reach", records.tests.empty() ? 0.0 : records.tests.back().result.reach_share},
+      {"final_path_efficiency",
+       records.tests.empty() ? 0.0 : records.tests.back().result.path_efficiency},
+      {"macro", s.macro},
+      {"micro", s.micro},
+      {"seconds", records.seconds},
+      {"tests", tests}};
+  if (records.movement.q.rows() > 0) {
+    const auto& m = records.movement;
+    out["movement"] = {
+        {"reached_at", m.reached_at},
+        {"final_distance", m.distance.back()},
+        {"final_q", std::vector<double>(m.q.row(m.q.rows() - 1).data(),
+                                        m.q.row(m.q.rows() - 1).data() + m.q.cols())}};
+  }
+  if (!f.records.empty()) {
+    std::ofstream file(f.records);
+    if (!file) throw InputError("--records", "cannot open for writing: " + f.records);
+    file << records_json(records, config).dump() << "\n";
+  }
+  std::cout << out.dump(2) << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_trial_command(CLI::App& app, std::function<int()>& action) {
+  auto f = std::make_shared<TrialFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "trial", "Run one trial (goal babbling, offline tests every test.interval iterations)");
+  cmd->add_option("--config", f->config, "Trial configuration (JSON); flags override it");
+  cmd->add_option("--learner", f->learner, "xcsf or oracle");
+  cmd->add_option("--task-space", f->space, "cartesian or egocentric");
+  cmd->add_option("--population", f->population, "XCSF's maximum population N");
+  cmd->add_option("--iterations", f->iterations, "Learning iterations");
+  cmd->add_option("--seed", f->seed, "The trial's seed");
+  cmd->add_option("--test-tasks", f->test_tasks, "Tasks per offline test");
+  cmd->add_option("--test-interval", f->test_interval, "Iterations between offline tests");
+  cmd->add_flag("--movement", f->movement,
+                "Run the single movement (paper section 4.4) at the end");
+  cmd->add_option("--records", f->records, "Write the full records (JSON) to this file");
+  cmd->add_flag("--progress", f->progress, "Print each test point to stderr");
+  cmd->callback([f, &action] { action = [f] { return run_trial(*f); }; });
+}
+
+}  // namespace xcsfarm::cli

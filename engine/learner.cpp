@@ -1,0 +1,81 @@
+#include "engine/learner.hpp"
+
+namespace xcsfarm::engine {
+
+void OracleLearner::local_models(const arm::JointVector& q, LocalModelSet& out) const {
+  Eigen::Vector3d xi;
+  arm::Jacobian jacobian;
+  arm::task_kinematics(model_, space_, q, xi, &jacobian);
+  out.reset(3, model_.dof());
+  out.add(1.0, jacobian);
+}
+
+Eigen::Vector3d OracleLearner::predict(const arm::JointVector& q,
+                                       const arm::JointVector& q_dot) const {
+  Eigen::Vector3d xi;
+  arm::Jacobian jacobian;
+  arm::task_kinematics(model_, space_, q, xi, &jacobian);
+  return jacobian * q_dot;
+}
+
+namespace {
+
+learners::XcsfDims arm_dims(const arm::ArmModel& model) {
+  learners::XcsfDims dims;
+  dims.condition_dim = model.dof();
+  dims.prediction_dim = model.dof();
+  dims.output_dim = 3;
+  dims.prediction_input = learners::PredictionInput::kSeparate;
+  return dims;
+}
+
+}  // namespace
+
+XcsfLearner::XcsfLearner(const arm::ArmModel& model, const learners::XcsfOptions& options,
+                         std::int64_t total_iterations)
+    : model_(model), xcsf_(arm_dims(model), options, total_iterations) {
+  raw_.reset(3, model.dof());
+  raw_.reserve(static_cast<std::size_t>(options.max_population) + 4);
+}
+
+XcsfLearner::XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf)
+    : model_(model), xcsf_(std::move(xcsf)) {
+  raw_.reset(3, model.dof());
+  raw_.reserve(static_cast<std::size_t>(xcsf_.options().max_population) + 4);
+}
+
+void XcsfLearner::local_models(const arm::JointVector& q, LocalModelSet& out) const {
+  raw_.clear();
+  xcsf_.local_models(model_.normalise(q), raw_);
+  out.reset(3, model_.dof());
+  const arm::JointVector inverse_speed = model_.max_velocity().cwiseInverse();
+  for (int i = 0; i < raw_.size(); ++i) {
+    out.append(raw_.activity(i)) = raw_.jacobian(i) * inverse_speed.asDiagonal();
+  }
+}
+
+Eigen::Vector3d XcsfLearner::predict(const arm::JointVector& q,
+                                     const arm::JointVector& q_dot) const {
+  Eigen::Vector3d out;
+  xcsf_.predict(model_.normalise(q), q_dot.cwiseQuotient(model_.max_velocity()), out);
+  return out;
+}
+
+bool XcsfLearner::learn(const arm::JointVector& q, const arm::JointVector& q_dot,
+                        const Eigen::Vector3d& xi_dot, Rng& rng) {
+  return xcsf_.learn(model_.normalise(q), q_dot.cwiseQuotient(model_.max_velocity()), xi_dot, rng);
+}
+
+LearnerStatistics XcsfLearner::statistics() const {
+  return {xcsf_.macro_size(), xcsf_.micro_size()};
+}
+
+std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
+                                                const TrialConfig& config) {
+  if (config.learner == LearnerKind::kOracle) {
+    return std::make_unique<OracleLearner>(model, config.task_space);
+  }
+  return std::make_unique<XcsfLearner>(model, config.xcsf, config.iterations);
+}
+
+}  // namespace xcsfarm::engine

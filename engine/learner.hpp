@@ -1,0 +1,91 @@
+#pragma once
+// What the trial loop needs of a learner of velocity kinematics, in the arm's own units: local
+// models at a posture (Jacobians in task units per radian), learning from one sample, statistics,
+// and a checkpoint image. Two implementations: XCSF (learners/xcsf.hpp, adapted to the arm's
+// units here) and the oracle (the arm's analytic Jacobian as one local model of weight 1).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "arm/arm_model.hpp"
+#include "arm/task_space.hpp"
+#include "core/local_models.hpp"
+#include "core/random.hpp"
+#include "engine/trial_config.hpp"
+#include "learners/xcsf.hpp"
+
+namespace xcsfarm::engine {
+
+struct LearnerStatistics {
+  int macro = 0;           // receptive fields (macro-classifiers); 1 for the oracle
+  std::int64_t micro = 0;  // numerosity sum; 1 for the oracle
+};
+
+class KinematicsLearner {
+ public:
+  virtual ~KinematicsLearner() = default;
+
+  // The local models active at posture `q` (rad, dof entries): Jacobians 3 x dof, task units per
+  // rad. Replaces the contents of `out`. Never changes the learner.
+  virtual void local_models(const arm::JointVector& q, LocalModelSet& out) const = 0;
+  // The predicted task-space motion (3 entries, task units per step) of joint motion `q_dot` at
+  // `q`.
+  virtual Eigen::Vector3d predict(const arm::JointVector& q,
+                                  const arm::JointVector& q_dot) const = 0;
+  // Learns from the sample (q, q_dot executed, xi_dot observed); returns whether it triggered
+  // learning (XCSF learns only from failures).
+  virtual bool learn(const arm::JointVector& q, const arm::JointVector& q_dot,
+                     const Eigen::Vector3d& xi_dot, Rng& rng) = 0;
+  virtual LearnerStatistics statistics() const = 0;
+  // XCSF's learner, or null for the oracle.
+  virtual const learners::Xcsf* xcsf() const { return nullptr; }
+};
+
+// The arm's true Jacobian in the trial's task space. learn() changes nothing.
+class OracleLearner : public KinematicsLearner {
+ public:
+  OracleLearner(const arm::ArmModel& model, arm::TaskSpace space) : model_(model), space_(space) {}
+
+  void local_models(const arm::JointVector& q, LocalModelSet& out) const override;
+  Eigen::Vector3d predict(const arm::JointVector& q, const arm::JointVector& q_dot) const override;
+  bool learn(const arm::JointVector&, const arm::JointVector&, const Eigen::Vector3d&,
+             Rng&) override {
+    return false;
+  }
+  LearnerStatistics statistics() const override { return {1, 1}; }
+
+ private:
+  const arm::ArmModel& model_;
+  arm::TaskSpace space_;
+};
+
+// XCSF on the arm (paper section 3.2): the condition input is the posture normalised to [0, 1]^n
+// by the joint ranges, the prediction input the executed joint motion divided by each joint's
+// velocity limit (so that it is of order 1, DESIGN.md section 4), the output the observed
+// task-space motion. The learnt weights W (3 x n) map the scaled input, so the Jacobian in task
+// units per rad is J = W diag(1 / v_max).
+class XcsfLearner : public KinematicsLearner {
+ public:
+  XcsfLearner(const arm::ArmModel& model, const learners::XcsfOptions& options,
+              std::int64_t total_iterations);
+  XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf);
+
+  void local_models(const arm::JointVector& q, LocalModelSet& out) const override;
+  Eigen::Vector3d predict(const arm::JointVector& q, const arm::JointVector& q_dot) const override;
+  bool learn(const arm::JointVector& q, const arm::JointVector& q_dot,
+             const Eigen::Vector3d& xi_dot, Rng& rng) override;
+  LearnerStatistics statistics() const override;
+  const learners::Xcsf* xcsf() const override { return &xcsf_; }
+
+ private:
+  const arm::ArmModel& model_;
+  learners::Xcsf xcsf_;
+  mutable LocalModelSet raw_;  // workspace of local_models(): the learner's raw units
+};
+
+std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
+                                                const TrialConfig& config);
+
+}  // namespace xcsfarm::engine

@@ -1,0 +1,97 @@
+#include "engine/offline_test.hpp"
+
+#include <random>
+
+#include "arm/kinematics.hpp"
+#include "arm/motor.hpp"
+
+namespace xcsfarm::engine {
+
+std::vector<ReachingTask> make_test_tasks(const arm::ArmModel& model, const TestOptions& options,
+                                          Rng& rng) {
+  std::uniform_real_distribution<double> inner(options.start_margin, 1.0 - options.start_margin);
+  std::uniform_real_distribution<double> offset(-options.goal_offset, options.goal_offset);
+  const double tolerance = options.success_distance * model.length();
+  std::vector<ReachingTask> tasks;
+  tasks.reserve(static_cast<std::size_t>(options.tasks));
+  while (static_cast<int>(tasks.size()) < options.tasks) {
+    arm::JointVector x(model.dof());
+    for (int i = 0; i < model.dof(); ++i) x[i] = inner(rng);
+    const arm::JointVector start = model.denormalise(x);
+    arm::JointVector goal = start;
+    for (int i = 0; i < model.dof(); ++i) goal[i] += offset(rng) * model.range()[i];
+    const Eigen::Vector3d goal_cartesian = arm::end_effector(model, model.clamp(goal));
+    if ((goal_cartesian - arm::end_effector(model, start)).norm() < tolerance) continue;
+    tasks.push_back({start, goal_cartesian});
+  }
+  return tasks;
+}
+
+namespace {
+
+struct TaskOutcome {
+  bool reached = false;
+  int steps = 0;
+  double efficiency = 0.0;
+};
+
+TaskOutcome run_task(const TestContext& c, const KinematicsLearner& learner,
+                     const ReachingTask& task, Rng& rng, arm::MotorNoise& noise,
+                     LocalModelSet& models) {
+  const double tolerance = c.options.success_distance * c.model.length();
+  const Eigen::Vector3d goal = arm::to_task(c.model, c.space, task.goal_cartesian);
+  arm::JointVector q = task.start;
+  Eigen::Vector3d xi, cartesian, next;
+  arm::task_kinematics(c.model, c.space, q, xi, nullptr, &cartesian);
+  const Eigen::Vector3d start = cartesian;
+  double travelled = 0.0;
+  arm::MotorStep step;
+  for (int t = 0; t <= c.options.max_steps; ++t) {
+    if ((cartesian - task.goal_cartesian).norm() < tolerance) {
+      const double efficiency = travelled > 0 ? (cartesian - start).norm() / travelled : 1.0;
+      return {true, t, efficiency};
+    }
+    if (t == c.options.max_steps) break;
+    learner.local_models(q, models);
+    const arm::JointVector command =
+        c.controller.command(models, arm::task_difference(c.space, goal, xi), q, c.secondary);
+    arm::execute(c.model, q, command, c.options.noise ? &noise : nullptr, &rng, step);
+    q = step.posture;
+    arm::task_kinematics(c.model, c.space, q, xi, nullptr, &next);
+    travelled += (next - cartesian).norm();
+    cartesian = next;
+  }
+  return {false, c.options.max_steps, 0.0};
+}
+
+}  // namespace
+
+TestResult run_offline_test(const TestContext& context, const KinematicsLearner& learner,
+                            const std::vector<ReachingTask>& tasks, std::uint64_t seed) {
+  TestResult result;
+  result.tasks = static_cast<int>(tasks.size());
+  arm::MotorNoise noise(context.model, context.noise);
+  LocalModelSet models(3, context.model.dof());
+  double efficiency_sum = 0.0, steps_sum = 0.0;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    std::seed_seq seq{seed, std::uint64_t{3}, static_cast<std::uint64_t>(i)};
+    Rng rng(seq);
+    noise = arm::MotorNoise(context.model, context.noise);  // no cached normal draw carries over
+    const TaskOutcome outcome = run_task(context, learner, tasks[i], rng, noise, models);
+    if (!outcome.reached) continue;
+    ++result.reached;
+    efficiency_sum += outcome.efficiency;
+    steps_sum += outcome.steps;
+  }
+  if (result.tasks > 0) {
+    result.reach_share = static_cast<double>(result.reached) / result.tasks;
+    result.path_efficiency_all = efficiency_sum / result.tasks;
+  }
+  if (result.reached > 0) {
+    result.path_efficiency = efficiency_sum / result.reached;
+    result.mean_steps = steps_sum / result.reached;
+  }
+  return result;
+}
+
+}  // namespace xcsfarm::engine

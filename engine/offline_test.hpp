@@ -1,0 +1,63 @@
+#pragma once
+// The offline reaching test (paper section 4.1): learning is frozen and T reaching tasks measure
+// the model. The task set is drawn once per trial from the test's own random stream, so it is the
+// same at every test point and drawing it does not disturb the learning stream.
+//
+// A task: a start posture uniform in the inner (1 - 2 start_margin) of every joint's range, and as
+// goal the end effector of the start posture moved by U(-goal_offset, goal_offset) x range per
+// joint (clamped). Tasks whose goal is already within the success distance of the start are drawn
+// again, so every task needs a movement. A task succeeds once the Cartesian distance to the goal is
+// below success_distance x arm length, in either task space; it ends there or after max_steps
+// steps.
+//
+// Path efficiency of a reached task: the straight-line Cartesian distance from the start to where
+// the end effector was when the task succeeded, over the Cartesian distance it travelled until then
+// (1 for a straight path). `path_efficiency` averages it over the reached tasks; unreached tasks
+// are left out of it, and `path_efficiency_all` counts them as 0.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "arm/arm_model.hpp"
+#include "arm/controller.hpp"
+#include "arm/task_space.hpp"
+#include "engine/learner.hpp"
+#include "engine/trial_config.hpp"
+
+namespace xcsfarm::engine {
+
+struct ReachingTask {
+  arm::JointVector start;          // rad
+  Eigen::Vector3d goal_cartesian;  // m, shoulder frame
+};
+
+std::vector<ReachingTask> make_test_tasks(const arm::ArmModel& model, const TestOptions& options,
+                                          Rng& rng);
+
+struct TestResult {
+  int tasks = 0;
+  int reached = 0;
+  double reach_share = 0.0;          // reached / tasks
+  double path_efficiency = 0.0;      // mean over reached tasks (0 when none was reached)
+  double path_efficiency_all = 0.0;  // mean over all tasks, unreached counting 0
+  double mean_steps = 0.0;           // steps to success, mean over reached tasks
+};
+
+struct TestContext {
+  const arm::ArmModel& model;
+  arm::TaskSpace space;
+  const arm::Controller& controller;
+  const arm::SecondaryTask& secondary;  // the centre constraint
+  arm::MotorNoiseOptions noise;         // used when options.noise
+  const TestOptions& options;
+};
+
+// Runs every task on the const learner. Motor noise, when on, comes from one random stream per task
+// seeded by (seed, 3, task index): the result does not depend on how tasks are scheduled, and every
+// test point of a trial sees the same noise on the same tasks (common random numbers), so test
+// points differ only by what was learnt.
+TestResult run_offline_test(const TestContext& context, const KinematicsLearner& learner,
+                            const std::vector<ReachingTask>& tasks, std::uint64_t seed);
+
+}  // namespace xcsfarm::engine

@@ -1,0 +1,174 @@
+#include "engine/trial.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "arm/kinematics.hpp"
+#include "arm/task_space.hpp"
+
+namespace xcsfarm::engine {
+namespace {
+
+Rng stream(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0, std::uint64_t c = 0) {
+  std::seed_seq seq{seed, a, b, c};
+  return Rng(seq);
+}
+
+learners::XcsfOptions trial_xcsf_options(const TrialConfig& config) {
+  learners::XcsfOptions options = config.xcsf;
+  // The learning curve's error and learning share are XCSF's own window statistics.
+  options.stats_window = static_cast<int>(std::min<std::int64_t>(config.record_interval, 1 << 30));
+  return options;
+}
+
+}  // namespace
+
+Rows receptive_field_extents(const learners::PopulationExport& population) {
+  const int n = population.condition_dim;
+  const auto count = population.shapes.rows();
+  Rows extents(count, n);
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+        shape(population.shapes.row(k).data(), n, n);
+    const Eigen::MatrixXd covariance = Eigen::MatrixXd(shape).inverse();
+    for (int j = 0; j < n; ++j) {
+      extents(k, j) = std::min(1.0, 2.0 * std::sqrt(std::max(0.0, covariance(j, j))));
+    }
+  }
+  return extents;
+}
+
+Trial::Trial(TrialConfig config)
+    : config_([&] {
+        config.xcsf = trial_xcsf_options(config);
+        return std::move(config);
+      }()),
+      model_(std::make_unique<arm::ArmModel>(config_.arm)),
+      learner_(make_learner(*model_, config_)),
+      controller_(*model_, config_.controller),
+      centre_(arm::SecondaryTask::centre(*model_, config_.null_space_gain)),
+      noise_(*model_, config_.noise),
+      rng_(stream(config_.seed, 1)),
+      models_(3, model_->dof()) {
+  Rng task_rng = stream(config_.seed, 2);
+  tasks_ = make_test_tasks(*model_, config_.test, task_rng);
+  models_.reserve(static_cast<std::size_t>(config_.xcsf.max_population) + 4);
+  q_ = model_->centre();
+  draw_goal();
+}
+
+void Trial::draw_goal() {
+  arm::JointVector x(model_->dof());
+  for (int i = 0; i < model_->dof(); ++i) x[i] = unit_(rng_);
+  goal_cartesian_ = arm::end_effector(*model_, model_->denormalise(x));
+  goal_ = arm::to_task(*model_, config_.task_space, goal_cartesian_);
+  goal_steps_ = 0;
+}
+
+void Trial::learning_step() {
+  Eigen::Vector3d xi, cartesian;
+  arm::task_kinematics(*model_, config_.task_space, q_, xi, nullptr, &cartesian);
+  const double reach = config_.babbling.reach_distance * model_->length();
+  if ((cartesian - goal_cartesian_).norm() < reach || goal_steps_ >= config_.babbling.max_steps) {
+    draw_goal();
+  }
+  ++goal_steps_;
+  learner_->local_models(q_, models_);
+  const arm::JointVector command = controller_.command(
+      models_, arm::task_difference(config_.task_space, goal_, xi), q_, centre_);
+  arm::execute(*model_, q_, command, &noise_, &rng_, step_);
+  Eigen::Vector3d xi_next;
+  arm::task_kinematics(*model_, config_.task_space, step_.posture, xi_next, nullptr);
+  const Eigen::Vector3d observed = arm::task_difference(config_.task_space, xi_next, xi);
+  const Eigen::Vector3d predicted = learner_->predict(q_, step_.executed);
+  error_sum_ += (predicted - observed).cwiseAbs().mean();
+  learned_ += learner_->learn(q_, step_.executed, observed, rng_) ? 1 : 0;
+  ++window_;
+  q_ = step_.posture;
+  ++iteration_;
+  if (iteration_ % config_.record_interval == 0) {
+    const LearnerStatistics s = learner_->statistics();
+    curve_.push_back({iteration_, s.macro, s.micro, error_sum_ / static_cast<double>(window_),
+                      static_cast<double>(learned_) / static_cast<double>(window_)});
+    error_sum_ = 0.0;
+    learned_ = 0;
+    window_ = 0;
+  }
+}
+
+void Trial::learn(std::int64_t iterations) {
+  for (std::int64_t k = 0; k < iterations; ++k) learning_step();
+}
+
+TestPoint Trial::test() const {
+  const TestContext context{*model_, config_.task_space, controller_,
+                            centre_, config_.noise,      config_.test};
+  return {iteration_, run_offline_test(context, *learner_, tasks_, config_.seed)};
+}
+
+MovementTrace Trial::movement() {
+  const MovementOptions& m = config_.movement;
+  MovementTrace trace;
+  trace.switch_at = m.switch_at;
+  const int n = model_->dof();
+  arm::JointVector q = arm::JointVector::Zero(n);
+  for (int i = 0; i < n && i < static_cast<int>(m.start.size()); ++i) q[i] = m.start[i];
+  q = model_->clamp(q);
+  arm::SecondaryTask preferred = centre_;
+  preferred.prefer(*model_, m.joint, m.angle, "/movement/joint");
+  Rng rng = stream(config_.seed, 4);
+  arm::MotorNoise noise(*model_, config_.noise);
+  const Eigen::Vector3d goal = arm::to_task(*model_, config_.task_space, m.goal);
+  const double tolerance = config_.test.success_distance * model_->length();
+  trace.q.resize(m.steps, n);
+  trace.cartesian.resize(m.steps, 3);
+  trace.egocentric.resize(m.steps, 3);
+  trace.distance.resize(static_cast<std::size_t>(m.steps));
+  LocalModelSet models(3, n);
+  arm::MotorStep step;
+  for (int t = 0; t < m.steps; ++t) {
+    Eigen::Vector3d xi, cartesian;
+    arm::task_kinematics(*model_, config_.task_space, q, xi, nullptr, &cartesian);
+    trace.q.row(t) = q.transpose();
+    trace.cartesian.row(t) = cartesian.transpose();
+    trace.egocentric.row(t) =
+        arm::to_task(*model_, arm::TaskSpace::kEgocentric, cartesian).transpose();
+    const double distance = (cartesian - m.goal).norm();
+    trace.distance[static_cast<std::size_t>(t)] = distance;
+    if (trace.reached_at < 0 && distance < tolerance) trace.reached_at = t;
+    learner_->local_models(q, models);
+    const arm::JointVector command =
+        controller_.command(models, arm::task_difference(config_.task_space, goal, xi), q,
+                            t < m.switch_at ? centre_ : preferred);
+    arm::execute(*model_, q, command, m.noise ? &noise : nullptr, &rng, step);
+    q = step.posture;
+  }
+  return trace;
+}
+
+void Trial::finish(TrialRecords& records) const {
+  records.curve = curve_;
+  if (const learners::Xcsf* xcsf = learner_->xcsf(); xcsf != nullptr) {
+    records.population = xcsf->export_population();
+    records.extents = receptive_field_extents(records.population);
+  }
+}
+
+TrialRecords Trial::run(const std::function<void(const TestPoint&)>& on_test) {
+  const auto started = std::chrono::steady_clock::now();
+  TrialRecords records;
+  while (iteration_ < config_.iterations) {
+    learn(config_.test.interval);
+    records.tests.push_back(test());
+    if (on_test) on_test(records.tests.back());
+  }
+  if (config_.movement.enabled) records.movement = movement();
+  finish(records);
+  records.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return records;
+}
+
+}  // namespace xcsfarm::engine

@@ -1,0 +1,118 @@
+#pragma once
+// One trial of the paper (sections 3.2 and 4): a learner paired with an arm learns by goal babbling
+// for `iterations` control steps and is tested offline every `test.interval` of them; at the end
+// the final population and its receptive-field extents are recorded and, when enabled, the single
+// movement of section 4.4 is run.
+//
+// Random streams, all derived from the trial's seed and independent of each other:
+//   learning  (seed, 1): babbling goals, motor noise while learning, the learner's own randomness;
+//   tasks     (seed, 2): the offline test's task set, drawn once;
+//   test noise (seed, 3, task index): motor noise during each test task, the same at every test;
+//   movement  (seed, 4): motor noise during the single movement.
+//
+// One learning iteration: (1) when the goal is reached (reach_distance x arm length) or its step
+// budget is spent, draw a new goal, the end effector of a posture uniform within the limits;
+// (2) ask the learner's local models at q for xi_dot = goal - xi (rho wrapped) under the centre
+// constraint; (3) execute with motor noise; (4) learn from (q, q_dot executed, xi_dot observed).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "arm/controller.hpp"
+#include "arm/motor.hpp"
+#include "engine/learner.hpp"
+#include "engine/offline_test.hpp"
+#include "engine/trial_config.hpp"
+
+namespace xcsfarm::engine {
+
+using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct TestPoint {
+  std::int64_t iteration = 0;
+  TestResult result;
+};
+
+// One learning-curve point: the state after `iteration` iterations and the means over the
+// record_interval iterations before it.
+struct CurvePoint {
+  std::int64_t iteration = 0;
+  int macro = 0;
+  std::int64_t micro = 0;
+  double mean_error = 0.0;      // mean absolute prediction error (task units per step)
+  double learning_share = 0.0;  // share of iterations that triggered learning
+};
+
+struct MovementTrace {
+  Rows q;                        // steps x dof, rad
+  Rows cartesian;                // steps x 3, m
+  Rows egocentric;               // steps x 3
+  std::vector<double> distance;  // Cartesian distance to the goal, m
+  int switch_at = 0;
+  int reached_at = -1;  // first step within the success distance, -1 when never
+};
+
+struct TrialRecords {
+  std::vector<TestPoint> tests;
+  std::vector<CurvePoint> curve;
+  learners::PopulationExport population;  // empty for the oracle
+  Rows extents;                           // fields x dof (paper Fig. 8), empty for the oracle
+  MovementTrace movement;                 // empty unless movement.enabled
+  double seconds = 0.0;
+};
+
+// Normalised extent of every receptive field along each joint (paper Fig. 8): twice the half-width
+// of the ellipsoid's bounding box along that axis, in units of the joint's range (the condition
+// space is [0, 1] per joint), capped at 1. For the shape D = A^T A the half-width along axis j is
+// sqrt((D^-1)_jj).
+Rows receptive_field_extents(const learners::PopulationExport& population);
+
+class Trial {
+ public:
+  explicit Trial(TrialConfig config);
+
+  // Runs the whole trial. `on_test` (may be empty) is called after every test point.
+  TrialRecords run(const std::function<void(const TestPoint&)>& on_test = {});
+
+  const TrialConfig& config() const { return config_; }
+  const arm::ArmModel& model() const { return *model_; }
+  const KinematicsLearner& learner() const { return *learner_; }
+  std::int64_t iteration() const { return iteration_; }
+
+  // Lower-level steps, in the order run() uses them.
+  void learn(std::int64_t iterations);       // that many learning iterations (recording the curve)
+  TestPoint test() const;                    // an offline test at the current iteration
+  MovementTrace movement();                  // the single movement on the current learner
+  void finish(TrialRecords& records) const;  // population and extents
+
+ private:
+  void learning_step();
+  void draw_goal();
+
+  TrialConfig config_;
+  std::unique_ptr<arm::ArmModel> model_;
+  std::unique_ptr<KinematicsLearner> learner_;
+  arm::Controller controller_;
+  arm::SecondaryTask centre_;
+  arm::MotorNoise noise_;
+  Rng rng_;
+  std::vector<ReachingTask> tasks_;
+  LocalModelSet models_;
+  arm::MotorStep step_;
+  std::uniform_real_distribution<double> unit_{0.0, 1.0};
+
+  arm::JointVector q_;
+  Eigen::Vector3d goal_cartesian_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
+  int goal_steps_ = 0;
+  std::int64_t iteration_ = 0;
+  // Learning-curve accumulators over the current record interval.
+  double error_sum_ = 0.0;
+  std::int64_t learned_ = 0, window_ = 0;
+  std::vector<CurvePoint> curve_;
+};
+
+}  // namespace xcsfarm::engine

@@ -1,0 +1,148 @@
+#include "engine/trial.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <random>
+
+#include "learners/xcsf.hpp"
+
+namespace xcsfarm::engine {
+namespace {
+
+TrialConfig small_config(std::uint64_t seed) {
+  TrialConfig c;
+  c.iterations = 10'000;
+  c.test.interval = 5'000;
+  c.test.tasks = 100;
+  c.xcsf.max_population = 300;
+  c.seed = seed;
+  return c;
+}
+
+std::string learner_image(const Trial& trial) {
+  return trial.learner().xcsf()->save_to_string();
+}
+
+TEST(Trial, OfflineTestChangesNothingAndRepeats) {
+  Trial trial(small_config(1));
+  trial.learn(3'000);
+  ASSERT_GT(trial.learner().statistics().macro, 0);
+  const std::string before = learner_image(trial);
+  const TestPoint a = trial.test();
+  EXPECT_EQ(learner_image(trial), before);
+  const TestPoint b = trial.test();
+  EXPECT_EQ(a.result.reached, b.result.reached);
+  EXPECT_EQ(a.result.path_efficiency, b.result.path_efficiency);
+  EXPECT_EQ(a.result.mean_steps, b.result.mean_steps);
+}
+
+void expect_same(const TrialRecords& a, const TrialRecords& b) {
+  ASSERT_EQ(a.tests.size(), b.tests.size());
+  for (std::size_t i = 0; i < a.tests.size(); ++i) {
+    EXPECT_EQ(a.tests[i].result.reached, b.tests[i].result.reached);
+    EXPECT_EQ(a.tests[i].result.path_efficiency, b.tests[i].result.path_efficiency);
+  }
+  ASSERT_EQ(a.curve.size(), b.curve.size());
+  for (std::size_t i = 0; i < a.curve.size(); ++i) {
+    EXPECT_EQ(a.curve[i].macro, b.curve[i].macro);
+    EXPECT_EQ(a.curve[i].mean_error, b.curve[i].mean_error);
+  }
+  EXPECT_EQ(a.population.centres, b.population.centres);
+  EXPECT_EQ(a.extents, b.extents);
+}
+
+TEST(Trial, SameSeedSameRecordsDifferentSeedsDiffer) {
+  const TrialRecords a = Trial(small_config(5)).run();
+  const TrialRecords b = Trial(small_config(5)).run();
+  expect_same(a, b);
+  const TrialRecords c = Trial(small_config(6)).run();
+  bool differs = c.curve.size() != a.curve.size();
+  for (std::size_t i = 0; !differs && i < a.curve.size(); ++i) {
+    differs = a.curve[i].mean_error != c.curve[i].mean_error;
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_NE(a.population.centres.rows() == c.population.centres.rows() &&
+                a.population.centres == c.population.centres,
+            true);
+}
+
+TEST(Trial, RecordsTheLearningCurveAndTestPoints) {
+  TrialConfig c = small_config(2);
+  c.record_interval = 500;
+  const TrialRecords r = Trial(c).run();
+  ASSERT_EQ(r.tests.size(), 2u);
+  EXPECT_EQ(r.tests[0].iteration, 5'000);
+  EXPECT_EQ(r.tests[1].iteration, 10'000);
+  ASSERT_EQ(r.curve.size(), 20u);
+  EXPECT_EQ(r.curve.back().iteration, 10'000);
+  for (const auto& p : r.curve) {
+    EXPECT_LE(p.micro, 300);
+    EXPECT_GE(p.learning_share, 0.0);
+    EXPECT_LE(p.learning_share, 1.0);
+    EXPECT_GE(p.mean_error, 0.0);
+  }
+  EXPECT_EQ(r.extents.rows(), r.population.centres.rows());
+  EXPECT_EQ(r.extents.cols(), 7);
+}
+
+TEST(Trial, OracleTrialReachesEverything) {
+  TrialConfig c = small_config(3);
+  c.learner = LearnerKind::kOracle;
+  const TrialRecords r = Trial(c).run();
+  EXPECT_GE(r.tests.back().result.reach_share, 0.99);
+  EXPECT_EQ(r.population.centres.rows(), 0);
+}
+
+TEST(Trial, MovementIsRecorded) {
+  TrialConfig c = small_config(4);
+  c.learner = LearnerKind::kOracle;
+  c.movement.enabled = true;
+  const TrialRecords r = Trial(c).run();
+  ASSERT_EQ(r.movement.q.rows(), 1000);
+  EXPECT_EQ(r.movement.q.cols(), 7);
+  EXPECT_EQ(r.movement.q.row(0), Eigen::RowVectorXd::Zero(7));
+  EXPECT_GE(r.movement.reached_at, 0);
+  EXPECT_LT(r.movement.reached_at, 300);
+  EXPECT_LT(r.movement.distance.back(), 0.05);
+  EXPECT_LT(r.movement.q(999, 5), -1.2);  // q6 moved toward -1.4 after the switch
+}
+
+learners::PopulationExport one_field(const Eigen::MatrixXd& a) {
+  learners::PopulationExport p;
+  const int n = static_cast<int>(a.cols());
+  p.condition_dim = n;
+  p.shapes.resize(1, n * n);
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d =
+      a.transpose() * a;
+  for (int k = 0; k < n * n; ++k) p.shapes(0, k) = d.data()[k];
+  return p;
+}
+
+TEST(Extents, AxisAlignedEllipsoidIsTwiceItsStretches) {
+  const Eigen::Vector3d stretches(0.1, 0.3, 0.8);
+  const Rows e = receptive_field_extents(one_field(stretches.cwiseInverse().asDiagonal()));
+  EXPECT_NEAR(e(0, 0), 0.2, 1e-12);
+  EXPECT_NEAR(e(0, 1), 0.6, 1e-12);
+  EXPECT_DOUBLE_EQ(e(0, 2), 1.0);  // 1.6 capped at 1
+}
+
+TEST(Extents, RotatedEllipsoidMatchesItsSampledBoundingBox) {
+  const double angle = 0.7;
+  Eigen::Matrix2d r;
+  r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  const Eigen::Vector2d s(0.3, 0.05);
+  // x - c = R S u with |u| = 1 on the surface; A = S^-1 R^T.
+  const Eigen::Matrix2d a = s.cwiseInverse().asDiagonal() * r.transpose();
+  const Rows e = receptive_field_extents(one_field(a));
+  Eigen::Vector2d box = Eigen::Vector2d::Zero();
+  for (int k = 0; k < 100'000; ++k) {
+    const double t = 2 * std::numbers::pi * k / 100'000.0;
+    box = box.cwiseMax((r * s.asDiagonal() * Eigen::Vector2d(std::cos(t), std::sin(t))).cwiseAbs());
+  }
+  EXPECT_NEAR(e(0, 0), 2 * box[0], 1e-6);
+  EXPECT_NEAR(e(0, 1), 2 * box[1], 1e-6);
+}
+
+}  // namespace
+}  // namespace xcsfarm::engine
