@@ -32,14 +32,17 @@ learners::XcsfDims arm_dims(const arm::ArmModel& model) {
 }  // namespace
 
 XcsfLearner::XcsfLearner(const arm::ArmModel& model, const learners::XcsfOptions& options,
-                         std::int64_t total_iterations)
-    : model_(model), xcsf_(arm_dims(model), options, total_iterations) {
+                         std::int64_t total_iterations, const Eigen::Vector3d& output_scale)
+    : model_(model),
+      xcsf_(arm_dims(model), options, total_iterations),
+      output_scale_(output_scale) {
   raw_.reset(3, model.dof());
   raw_.reserve(static_cast<std::size_t>(options.max_population) + 4);
 }
 
-XcsfLearner::XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf)
-    : model_(model), xcsf_(std::move(xcsf)) {
+XcsfLearner::XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf,
+                         const Eigen::Vector3d& output_scale)
+    : model_(model), xcsf_(std::move(xcsf)), output_scale_(output_scale) {
   raw_.reset(3, model.dof());
   raw_.reserve(static_cast<std::size_t>(xcsf_.options().max_population) + 4);
 }
@@ -50,7 +53,8 @@ void XcsfLearner::local_models(const arm::JointVector& q, LocalModelSet& out) co
   out.reset(3, model_.dof());
   const arm::JointVector inverse_speed = model_.max_velocity().cwiseInverse();
   for (int i = 0; i < raw_.size(); ++i) {
-    out.append(raw_.activity(i)) = raw_.jacobian(i) * inverse_speed.asDiagonal();
+    out.append(raw_.activity(i)) =
+        output_scale_.cwiseInverse().asDiagonal() * raw_.jacobian(i) * inverse_speed.asDiagonal();
   }
 }
 
@@ -58,16 +62,23 @@ Eigen::Vector3d XcsfLearner::predict(const arm::JointVector& q,
                                      const arm::JointVector& q_dot) const {
   Eigen::Vector3d out;
   xcsf_.predict(model_.normalise(q), q_dot.cwiseQuotient(model_.max_velocity()), out);
-  return out;
+  return out.cwiseQuotient(output_scale_);
 }
 
 bool XcsfLearner::learn(const arm::JointVector& q, const arm::JointVector& q_dot,
                         const Eigen::Vector3d& xi_dot, Rng& rng) {
-  return xcsf_.learn(model_.normalise(q), q_dot.cwiseQuotient(model_.max_velocity()), xi_dot, rng);
+  const Eigen::Vector3d y = xi_dot.cwiseProduct(output_scale_);
+  return xcsf_.learn(model_.normalise(q), q_dot.cwiseQuotient(model_.max_velocity()), y, rng);
 }
 
 LearnerStatistics XcsfLearner::statistics() const {
   return {xcsf_.macro_size(), xcsf_.micro_size()};
+}
+
+Eigen::Vector3d learner_output_scale(const TrialConfig& config) {
+  const double u = length_unit_per_metre(config.learner_length_unit);
+  if (config.task_space == arm::TaskSpace::kCartesian) return Eigen::Vector3d::Constant(u);
+  return {u, 1.0, 1.0};  // d scaled; rho and psi are angles
 }
 
 std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
@@ -75,7 +86,8 @@ std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
   if (config.learner == LearnerKind::kOracle) {
     return std::make_unique<OracleLearner>(model, config.task_space);
   }
-  return std::make_unique<XcsfLearner>(model, config.xcsf, config.iterations);
+  return std::make_unique<XcsfLearner>(model, config.xcsf, config.iterations,
+                                       learner_output_scale(config));
 }
 
 }  // namespace xcsfarm::engine

@@ -68,9 +68,10 @@ class OracleLearner : public KinematicsLearner {
 // units per rad is J = W diag(1 / v_max).
 class XcsfLearner : public KinematicsLearner {
  public:
+  // `output_scale`: u above (3 entries).
   XcsfLearner(const arm::ArmModel& model, const learners::XcsfOptions& options,
-              std::int64_t total_iterations);
-  XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf);
+              std::int64_t total_iterations, const Eigen::Vector3d& output_scale);
+  XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf, const Eigen::Vector3d& output_scale);
 
   void local_models(const arm::JointVector& q, LocalModelSet& out) const override;
   Eigen::Vector3d predict(const arm::JointVector& q, const arm::JointVector& q_dot) const override;
@@ -82,6 +83,7 @@ class XcsfLearner : public KinematicsLearner {
  private:
   const arm::ArmModel& model_;
   learners::Xcsf xcsf_;
+  Eigen::Vector3d output_scale_;
   mutable LocalModelSet raw_;  // workspace of local_models(): the learner's raw units
 };
 

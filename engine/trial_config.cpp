@@ -13,6 +13,8 @@ const std::vector<std::pair<std::string, arm::TaskSpace>> kSpaces = {
     {"cartesian", arm::TaskSpace::kCartesian}, {"egocentric", arm::TaskSpace::kEgocentric}};
 const std::vector<std::pair<std::string, LearnerKind>> kLearners = {
     {"xcsf", LearnerKind::kXcsf}, {"oracle", LearnerKind::kOracle}};
+const std::vector<std::pair<std::string, LengthUnit>> kUnits = {{"cm", LengthUnit::kCentimetre},
+                                                                {"m", LengthUnit::kMetre}};
 const std::vector<std::pair<std::string, arm::NoiseBasis>> kBases = {
     {"command_range", arm::NoiseBasis::kCommandRange},
     {"joint_range", arm::NoiseBasis::kJointRange}};
@@ -147,6 +149,14 @@ void cross_check(const TrialConfig& c, const std::string& pointer,
 
 }  // namespace
 
+std::string length_unit_name(LengthUnit unit) {
+  return unit == LengthUnit::kCentimetre ? "cm" : "m";
+}
+
+double length_unit_per_metre(LengthUnit unit) {
+  return unit == LengthUnit::kCentimetre ? 100.0 : 1.0;
+}
+
 std::string learner_name(LearnerKind kind) {
   return kind == LearnerKind::kXcsf ? "xcsf" : "oracle";
 }
@@ -165,6 +175,7 @@ TrialConfig trial_config_from_json(const nlohmann::json& j, const std::string& p
   if (const nlohmann::json* x = r.field("xcsf"); x != nullptr) {
     collect(problems, [&] { c.xcsf = learners::xcsf_options_from_json(*x, r.pointer_to("xcsf")); });
   }
+  r.choice("learner_length_unit", c.learner_length_unit, kUnits);
   r.integer("iterations", c.iterations, in_closed(0, 1e12));
   read_noise(r, c.noise, problems);
   r.number("null_space_gain", c.null_space_gain, in_closed(0, 1));
@@ -186,6 +197,7 @@ nlohmann::json to_json(const TrialConfig& c) {
       {"task_space", arm::task_space_name(c.task_space)},
       {"learner", learner_name(c.learner)},
       {"xcsf", learners::to_json(c.xcsf)},
+      {"learner_length_unit", length_unit_name(c.learner_length_unit)},
       {"iterations", c.iterations},
       {"noise", {{"fraction", c.noise.fraction}, {"basis", arm::noise_basis_name(c.noise.basis)}}},
       {"null_space_gain", c.null_space_gain},

@@ -24,6 +24,19 @@ enum class LearnerKind {
 
 std::string learner_name(LearnerKind kind);
 
+// The length unit in which XCSF sees task-space positions (the Cartesian coordinates, the
+// egocentric distance d; angles stay in radians). The paper states every length in cm (arm length
+// 100 cm, shoulder at [15, -10, 0] cm, Fig. 4's error "less than 0.004 cm"), and its target error
+// eps0 = 0.001 only lets learning start in those units: in metres, the motion that motor noise
+// alone causes at the start (about 0.5 mm per step) is already within eps0 of the untrained
+// prediction 0, so learning from failures never begins (measured; see REPRODUCTION.md). The arm,
+// the controller and every reported distance stay in metres; only the learner's outputs are scaled.
+enum class LengthUnit { kCentimetre, kMetre };
+
+std::string length_unit_name(LengthUnit unit);
+// 100 for cm, 1 for m.
+double length_unit_per_metre(LengthUnit unit);
+
 // Goal babbling during learning (paper section 4): goals are end effectors of postures drawn
 // uniformly within the joint limits, so every goal is reachable; the controller asks for
 // xi_dot = goal - xi. A new goal is drawn when the end effector is within reach_distance of the
@@ -75,9 +88,10 @@ struct TrialConfig {
   arm::ArmSpec arm = arm::paper7_spec();  // "arm": a built-in name, a file, or an object
   arm::TaskSpace task_space = arm::TaskSpace::kCartesian;
   LearnerKind learner = LearnerKind::kXcsf;
-  learners::XcsfOptions xcsf;         // "xcsf": the learner's options
-  std::int64_t iterations = 500'000;  // learning iterations (control steps)
-  arm::MotorNoiseOptions noise;       // "noise": {"fraction", "basis"}
+  learners::XcsfOptions xcsf;                                // "xcsf": the learner's options
+  LengthUnit learner_length_unit = LengthUnit::kCentimetre;  // "learner_length_unit": cm or m
+  std::int64_t iterations = 500'000;                         // learning iterations (control steps)
+  arm::MotorNoiseOptions noise;                              // "noise": {"fraction", "basis"}
   double null_space_gain = 0.1;       // s of the centre constraint (paper eq. 4)
   arm::ControllerOptions controller;  // "controller": cutoffs, damping, limit_aware
   BabblingOptions babbling;

@@ -67,6 +67,36 @@ TEST(Trial, SameSeedSameRecordsDifferentSeedsDiffer) {
             true);
 }
 
+// A short trial learns. Measured (N = 300, 100 tasks, no condensation, seeds 1-8): the reach share
+// after 2,000 iterations is 0.10-0.58, after 10,000 it is 0.35-0.81; the gain is at least 0.16 per
+// seed and 0.38 on average over seeds 1-4. Required: a gain on every seed and 0.15 on average.
+TEST(Trial, ShortTrialLearnsToReach) {
+  double gain = 0.0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    TrialConfig c = small_config(seed);
+    c.xcsf.condensation_start = 1.0;
+    Trial trial(c);
+    trial.learn(2'000);
+    const double early = trial.test().result.reach_share;
+    trial.learn(8'000);
+    const double late = trial.test().result.reach_share;
+    EXPECT_GT(late, early) << "seed " << seed;
+    gain += (late - early) / 4;
+  }
+  EXPECT_GE(gain, 0.15);
+}
+
+// In metres, eps0 = 0.001 is larger than the whole motion noise causes at the start, so learning
+// from failures never begins: the reason the learner works in cm (engine/trial_config.hpp).
+TEST(Trial, LearningNeverStartsWithLengthsInMetres) {
+  TrialConfig c = small_config(1);
+  c.learner_length_unit = LengthUnit::kMetre;
+  Trial trial(c);
+  trial.learn(5'000);
+  EXPECT_LE(trial.learner().statistics().macro, 10);
+  EXPECT_LT(trial.test().result.reach_share, 0.1);
+}
+
 TEST(Trial, RecordsTheLearningCurveAndTestPoints) {
   TrialConfig c = small_config(2);
   c.record_interval = 500;
