@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The README's main job. For now (issue 2) it demonstrates the arm and its controller: the paper's
-# single movement (section 4.4) controlled by the analytic Jacobian, with the centre constraint and a
-# switch to preferring q6 = -1.4 at t = 500. Later issues make it the quick default study.
+# The README's main job. Until the study engine exists (issue 5) it shows the arm, the controller and
+# one short XCSF trial: the arm at q = 0; the paper's single movement (section 4.4) controlled by the
+# analytic Jacobian in both task spaces, with the centre constraint and a switch to preferring
+# q6 = -1.4 at t = 500; then 20,000 iterations of XCSF learning by goal babbling. Later issues make
+# it the quick default study.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=./build/release/cli/xcsf-arm
@@ -15,3 +17,8 @@ for space in cartesian egocentric; do
   "$bin" reach --task-space "$space" --goal=0.25,0,-0.70 --prefer=q6=-1.4 --switch-at 500 \
     --steps 1000 --noise 0.05
 done
+
+echo
+echo "== A short XCSF trial: N = 500, 20,000 iterations of goal babbling, offline tests of 200 tasks =="
+"$bin" trial --population 500 --iterations 20000 --test-interval 4000 --test-tasks 200 --progress \
+  | /usr/bin/env python3 -c 'import json, sys; r = json.load(sys.stdin); print({k: r[k] for k in ("final_reach", "final_path_efficiency", "macro", "micro", "seconds")})'
