@@ -43,6 +43,7 @@ class MotorNoise {
   void sample(Rng& rng, JointVector& out);
 
   std::normal_distribution<double>& distribution() { return normal_; }
+  const std::normal_distribution<double>& distribution() const { return normal_; }
 
  private:
   JointVector sigma_;

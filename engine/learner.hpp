@@ -87,6 +87,9 @@ class XcsfLearner : public KinematicsLearner {
   mutable LocalModelSet raw_;  // workspace of local_models(): the learner's raw units
 };
 
+// u for the trial's task space and learner length unit: lengths scaled, angles not.
+Eigen::Vector3d learner_output_scale(const TrialConfig& config);
+
 std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
                                                 const TrialConfig& config);
 

@@ -4,9 +4,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "arm/kinematics.hpp"
 #include "arm/task_space.hpp"
+#include "core/binary_io.hpp"
+#include "core/check.hpp"
+#include "learners/checksum.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -156,19 +160,139 @@ void Trial::finish(TrialRecords& records) const {
   }
 }
 
+const TestPoint& Trial::advance() {
+  XCSFARM_CHECK(!done(), "the trial is already done");
+  learn(config_.test.interval - iteration_ % config_.test.interval);
+  tests_.push_back(test());
+  return tests_.back();
+}
+
 TrialRecords Trial::run(const std::function<void(const TestPoint&)>& on_test) {
   const auto started = std::chrono::steady_clock::now();
   TrialRecords records;
-  while (iteration_ < config_.iterations) {
-    learn(config_.test.interval);
-    records.tests.push_back(test());
-    if (on_test) on_test(records.tests.back());
+  while (!done()) {
+    const TestPoint& point = advance();
+    if (on_test) on_test(point);
   }
+  records.tests = tests_;
   if (config_.movement.enabled) records.movement = movement();
   finish(records);
   records.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return records;
+}
+
+namespace {
+
+constexpr char kTrialMagic[8] = {'X', 'A', 'R', 'M', 'T', 'R', 'L', '\0'};
+constexpr std::uint32_t kTrialFormat = 1;
+
+template <typename T>
+std::string stream_state(const T& object) {
+  std::ostringstream out;
+  out.precision(17);
+  out << object;
+  return out.str();
+}
+
+template <typename T>
+void restore_state(T& object, const std::string& text, const BinaryReader& reader) {
+  std::istringstream in(text);
+  in >> object;
+  if (in.fail()) reader.fail("a random engine or distribution state does not parse");
+}
+
+}  // namespace
+
+std::string Trial::save() const {
+  BinaryWriter w;
+  w.put<std::uint64_t>(config_.seed);
+  w.put<std::int32_t>(model_->dof());
+  w.put<std::int64_t>(iteration_);
+  w.put<std::int32_t>(goal_steps_);
+  w.put_doubles(q_);
+  w.put_doubles(goal_cartesian_);
+  w.put_doubles(goal_);
+  w.put<double>(error_sum_);
+  w.put<std::int64_t>(learned_);
+  w.put<std::int64_t>(window_);
+  w.put_bytes(stream_state(rng_));
+  w.put_bytes(stream_state(noise_.distribution()));
+  w.put_bytes(stream_state(unit_));
+  w.put<std::uint64_t>(curve_.size());
+  for (const CurvePoint& c : curve_) w.put(c);
+  w.put<std::uint64_t>(tests_.size());
+  for (const TestPoint& t : tests_) w.put(t);
+  const learners::Xcsf* xcsf = learner_->xcsf();
+  w.put_bytes(xcsf != nullptr ? xcsf->save_to_string() : std::string());
+
+  std::string image(kTrialMagic, sizeof kTrialMagic);
+  const std::uint32_t format = kTrialFormat;
+  image.append(reinterpret_cast<const char*>(&format), sizeof format);
+  image += w.bytes();
+  const std::uint64_t checksum = learners::fnv1a64(w.bytes());
+  image.append(reinterpret_cast<const char*>(&checksum), sizeof checksum);
+  return image;
+}
+
+std::unique_ptr<Trial> Trial::restore(TrialConfig config, const std::string& image,
+                                      const std::string& source) {
+  constexpr std::size_t kHeader = sizeof kTrialMagic + sizeof(std::uint32_t);
+  const BinaryReader header(image, source);
+  if (image.size() < kHeader + sizeof(std::uint64_t) ||
+      image.compare(0, sizeof kTrialMagic, kTrialMagic, sizeof kTrialMagic) != 0) {
+    header.fail("not a trial checkpoint (bad magic or too short)");
+  }
+  std::uint32_t format = 0;
+  std::memcpy(&format, image.data() + sizeof kTrialMagic, sizeof format);
+  if (format != kTrialFormat) {
+    header.fail("format version " + std::to_string(format) + ", this build reads " +
+                std::to_string(kTrialFormat));
+  }
+  const std::string_view payload(image.data() + kHeader,
+                                 image.size() - kHeader - sizeof(std::uint64_t));
+  std::uint64_t checksum = 0;
+  std::memcpy(&checksum, image.data() + image.size() - sizeof checksum, sizeof checksum);
+  if (learners::fnv1a64(payload) != checksum) header.fail("checksum mismatch");
+
+  auto trial = std::make_unique<Trial>(std::move(config));
+  Trial& t = *trial;
+  BinaryReader r(payload, source);
+  if (r.get<std::uint64_t>() != t.config_.seed) r.fail("saved under another seed");
+  if (r.get<std::int32_t>() != t.model_->dof()) r.fail("saved for an arm with another dof");
+  t.iteration_ = r.get<std::int64_t>();
+  t.goal_steps_ = r.get<std::int32_t>();
+  r.get_doubles(t.q_, t.model_->dof());
+  r.get_doubles(t.goal_cartesian_, 3);
+  r.get_doubles(t.goal_, 3);
+  t.error_sum_ = r.get<double>();
+  t.learned_ = r.get<std::int64_t>();
+  t.window_ = r.get<std::int64_t>();
+  restore_state(t.rng_, r.get_bytes(), r);
+  restore_state(t.noise_.distribution(), r.get_bytes(), r);
+  restore_state(t.unit_, r.get_bytes(), r);
+  const auto curve_count = r.get<std::uint64_t>();
+  if (curve_count > static_cast<std::uint64_t>(t.iteration_ / t.config_.record_interval)) {
+    r.fail("more learning-curve points than iterations");
+  }
+  t.curve_.resize(curve_count);
+  for (CurvePoint& c : t.curve_) c = r.get<CurvePoint>();
+  const auto test_count = r.get<std::uint64_t>();
+  if (test_count > static_cast<std::uint64_t>(t.iteration_ / t.config_.test.interval)) {
+    r.fail("more test points than iterations");
+  }
+  t.tests_.resize(test_count);
+  for (TestPoint& p : t.tests_) p = r.get<TestPoint>();
+  const std::string learner = r.get_bytes();
+  if (t.config_.learner == LearnerKind::kXcsf) {
+    t.learner_ = std::make_unique<XcsfLearner>(*t.model_,
+                                               learners::Xcsf::restore_from_string(learner, source),
+                                               learner_output_scale(t.config_));
+  } else if (!learner.empty()) {
+    r.fail("holds a learner, but the configuration asks for the oracle");
+  }
+  if (!r.at_end()) r.fail("trailing bytes");
+  return trial;
 }
 
 }  // namespace xcsfarm::engine

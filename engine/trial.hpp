@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "arm/controller.hpp"
@@ -74,8 +75,24 @@ class Trial {
  public:
   explicit Trial(TrialConfig config);
 
-  // Runs the whole trial. `on_test` (may be empty) is called after every test point.
+  // Runs the trial to its end (from wherever it is, e.g. after restore()). `on_test` (may be
+  // empty) is called after every test point.
   TrialRecords run(const std::function<void(const TestPoint&)>& on_test = {});
+
+  // True once every learning iteration and test point is done.
+  bool done() const { return iteration_ >= config_.iterations; }
+  // Learns up to the next test point and tests there; returns that test point.
+  const TestPoint& advance();
+  const std::vector<TestPoint>& tests() const { return tests_; }
+
+  // An exact image of the trial's state (learner, posture, goal, random engines with their
+  // distributions, counters, records so far), with a format version and a checksum. A trial
+  // restored from it with the same configuration continues bit-identically.
+  std::string save() const;
+  // Throws InputError naming `source` when the image is truncated, corrupt, of another format
+  // version, or was saved under a configuration with another seed or arm.
+  static std::unique_ptr<Trial> restore(TrialConfig config, const std::string& image,
+                                        const std::string& source);
 
   const TrialConfig& config() const { return config_; }
   const arm::ArmModel& model() const { return *model_; }
@@ -113,6 +130,7 @@ class Trial {
   double error_sum_ = 0.0;
   std::int64_t learned_ = 0, window_ = 0;
   std::vector<CurvePoint> curve_;
+  std::vector<TestPoint> tests_;
 };
 
 }  // namespace xcsfarm::engine

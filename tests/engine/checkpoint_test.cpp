@@ -1,0 +1,98 @@
+#include <gtest/gtest.h>
+
+#include "engine/trial.hpp"
+
+namespace xcsfarm::engine {
+namespace {
+
+TrialConfig config(LearnerKind learner = LearnerKind::kXcsf) {
+  TrialConfig c;
+  c.learner = learner;
+  c.iterations = 8'000;
+  c.test.interval = 2'000;
+  c.test.tasks = 50;
+  c.record_interval = 500;
+  c.xcsf.max_population = 200;
+  c.seed = 11;
+  return c;
+}
+
+void expect_identical(const TrialRecords& a, const TrialRecords& b) {
+  ASSERT_EQ(a.tests.size(), b.tests.size());
+  for (std::size_t i = 0; i < a.tests.size(); ++i) {
+    EXPECT_EQ(a.tests[i].iteration, b.tests[i].iteration);
+    EXPECT_EQ(a.tests[i].result.reached, b.tests[i].result.reached);
+    EXPECT_EQ(a.tests[i].result.path_efficiency, b.tests[i].result.path_efficiency);
+  }
+  ASSERT_EQ(a.curve.size(), b.curve.size());
+  for (std::size_t i = 0; i < a.curve.size(); ++i) {
+    EXPECT_EQ(a.curve[i].iteration, b.curve[i].iteration);
+    EXPECT_EQ(a.curve[i].macro, b.curve[i].macro);
+    EXPECT_EQ(a.curve[i].mean_error, b.curve[i].mean_error);
+    EXPECT_EQ(a.curve[i].learning_share, b.curve[i].learning_share);
+  }
+  EXPECT_EQ(a.population.centres, b.population.centres);
+  EXPECT_EQ(a.population.jacobians, b.population.jacobians);
+  EXPECT_EQ(a.extents, b.extents);
+}
+
+// Save at a test point and in the middle of an interval; restore; continue: the same records and
+// the same learner, bit for bit, as a trial that never stopped.
+TEST(Checkpoint, RestoredTrialContinuesBitIdentically) {
+  Trial straight(config());
+  const TrialRecords expected = straight.run();
+  for (const std::int64_t stop : {std::int64_t{2'000}, std::int64_t{3'333}, std::int64_t{6'000}}) {
+    Trial replay(config());
+    while (replay.iteration() + 2'000 <= stop) replay.advance();
+    replay.learn(stop - replay.iteration());
+    const std::string image = replay.save();
+    std::unique_ptr<Trial> resumed = Trial::restore(config(), image, "checkpoint");
+    EXPECT_EQ(resumed->save(), image) << "stop " << stop;
+    const TrialRecords records = resumed->run();
+    expect_identical(records, expected);
+    EXPECT_EQ(resumed->learner().xcsf()->save_to_string(),
+              straight.learner().xcsf()->save_to_string());
+  }
+}
+
+TEST(Checkpoint, OracleTrialRoundTrips) {
+  Trial straight(config(LearnerKind::kOracle));
+  const TrialRecords expected = straight.run();
+  Trial part(config(LearnerKind::kOracle));
+  part.advance();
+  std::unique_ptr<Trial> resumed =
+      Trial::restore(config(LearnerKind::kOracle), part.save(), "oracle checkpoint");
+  expect_identical(resumed->run(), expected);
+}
+
+std::string error_of(const std::string& image, TrialConfig c = config()) {
+  try {
+    Trial::restore(std::move(c), image, "trial.ckpt");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Checkpoint, DamagedImagesAreRefusedWithTheirName) {
+  Trial trial(config());
+  trial.advance();
+  const std::string image = trial.save();
+  std::string flipped = image;
+  flipped[image.size() / 2] = static_cast<char>(flipped[image.size() / 2] ^ 0x40);
+  EXPECT_NE(error_of(flipped).find("trial.ckpt: corrupt or incompatible image: checksum"),
+            std::string::npos);
+  EXPECT_NE(error_of(image.substr(0, image.size() - 9)).find("trial.ckpt"), std::string::npos);
+  EXPECT_NE(error_of(image.substr(0, 5)).find("bad magic"), std::string::npos);
+  std::string version = image;
+  version[8] = 99;
+  EXPECT_NE(error_of(version).find("format version 99"), std::string::npos);
+  TrialConfig other = config();
+  other.seed = 12;
+  EXPECT_NE(error_of(image, other).find("another seed"), std::string::npos);
+  EXPECT_NE(error_of(image, config(LearnerKind::kOracle)).find("oracle"), std::string::npos);
+  EXPECT_EQ(error_of(image), "");
+}
+
+}  // namespace
+}  // namespace xcsfarm::engine
