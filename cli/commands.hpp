@@ -10,5 +10,6 @@ void add_arm_command(CLI::App& app, std::function<int()>& action);
 void add_reach_command(CLI::App& app, std::function<int()>& action);
 void add_fit_command(CLI::App& app, std::function<int()>& action);
 void add_trial_command(CLI::App& app, std::function<int()>& action);
+void add_validate_command(CLI::App& app, std::function<int()>& action);
 
 }  // namespace xcsfarm::cli

@@ -184,7 +184,12 @@ void load_row(const std::vector<double>& row, const Layout& l, const Scaling& s,
 
 learners::XcsfOptions read_options(const std::string& path, bool centred) {
   learners::XcsfOptions defaults;
-  defaults.offset = centred;  // classic XCSF: a constant term besides the slopes on x - centre
+  // Classic XCSF function approximation (as the authors' Java XCSF): a constant term besides the
+  // slopes on x - centre, and learning from every sample. Learning only from failures (the arm
+  // paper's rule) leaves the GA idle once the error is below eps0, so condensation hardly
+  // compacts: crossed ridge, seeds 1-3, 4365-4406 macro-classifiers instead of 1269-1308.
+  defaults.offset = centred;
+  defaults.learn_only_from_failures = !centred;
   if (path.empty()) return defaults;
   std::ifstream in(path);
   if (!in) throw InputError("--config", "cannot read \"" + path + "\"");

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   cli::add_reach_command(app, action);
   cli::add_fit_command(app, action);
   cli::add_trial_command(app, action);
+  cli::add_validate_command(app, action);
 
   try {
     app.parse(argc, argv);

@@ -4,7 +4,8 @@ add_library(xcsfarm_engine
   trial_config.cpp
   learner.cpp
   offline_test.cpp
-  trial.cpp)
+  trial.cpp
+  manifest.cpp)
 add_library(xcsfarm::engine ALIAS xcsfarm_engine)
 target_include_directories(xcsfarm_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(xcsfarm_engine PRIVATE

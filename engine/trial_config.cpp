@@ -1,6 +1,7 @@
 #include "engine/trial_config.hpp"
 
 #include <filesystem>
+#include <memory>
 #include <utility>
 
 #include "arm/arm_json.hpp"
@@ -134,7 +135,13 @@ void cross_check(const TrialConfig& c, const std::string& pointer,
     problems.push_back({pointer + "/iterations", "must be a multiple of /test/interval (" +
                                                      std::to_string(c.test.interval) + ")"});
   }
-  const arm::ArmModel model(c.arm);
+  std::unique_ptr<arm::ArmModel> checked;
+  try {
+    checked = std::make_unique<arm::ArmModel>(c.arm);
+  } catch (const InputError&) {
+    return;  // the arm's own problems are reported where it was read
+  }
+  const arm::ArmModel& model = *checked;
   if (c.movement.enabled) {
     if (model.active_index(c.movement.joint) < 0) {
       problems.push_back({pointer + "/movement/joint",
@@ -186,7 +193,7 @@ TrialConfig trial_config_from_json(const nlohmann::json& j, const std::string& p
   r.integer("seed", c.seed);
   read_movement(r, c.movement, problems);
   r.finish();
-  if (problems.empty()) cross_check(c, pointer, problems);
+  cross_check(c, pointer, problems);
   if (!problems.empty()) throw InputError(std::move(problems));
   return c;
 }

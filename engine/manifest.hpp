@@ -1,0 +1,68 @@
+#pragma once
+// A study manifest (DESIGN.md sections 1 and 6): a named study, a seed, a number of trials per
+// experiment, a base trial configuration, and experiments -- a list of named overrides and/or a
+// grid sweep over parameter paths -- expanded into named experiments whose resolved configurations
+// are what is stored and hashed.
+//
+//   {
+//     "study": "fig5",                  // safe as a directory name
+//     "seed": 1,                        // default 1
+//     "trials": 20,                     // per experiment, default 20
+//     "base": { ...trial config... },   // engine/trial_config.hpp; default: the paper's
+//     "experiments": [                  // optional; default one experiment "base"
+//       {"name": "n500", "config": {"xcsf": {"max_population": 500}}}
+//     ],
+//     "sweep": {                        // optional: a grid over JSON pointers into the config
+//       "/xcsf/max_population": [500, 2000],
+//       "/task_space": ["cartesian", "egocentric"]
+//     }
+//   }
+//
+// An experiment's configuration is the base with its "config" merged in (RFC 7386 merge patch:
+// objects merge key by key, anything else replaces). With a sweep, every experiment (or the base
+// alone) is crossed with every combination of the swept values (paths in sorted order, the last
+// varying fastest); the expanded name appends "_<last pointer token>-<value>" per swept path, e.g.
+// "n500_task_space-egocentric".
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/trial_config.hpp"
+
+namespace xcsfarm::engine {
+
+struct Experiment {
+  std::string name;
+  nlohmann::json resolved;  // the fully resolved trial configuration (to_json(config))
+  TrialConfig config;       // its parsed form; config.seed is overwritten per trial
+  std::string hash;         // hex FNV-1a of resolved.dump()
+};
+
+struct Manifest {
+  std::string study;
+  std::uint64_t seed = 1;
+  int trials = 20;
+  std::vector<Experiment> experiments;
+  nlohmann::json source;  // the manifest as given
+};
+
+// Parses and validates a manifest; relative arm paths resolve against `base_dir`. Throws
+// InputError listing every problem, each named by its JSON pointer in the manifest.
+Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir = ".");
+// Reads, parses and validates a manifest file (syntax errors name line and column).
+Manifest load_manifest(const std::string& path);
+
+// The seed of trial `trial` of `experiment`: derived from the study seed, the experiment's name
+// (so reordering experiments changes nothing) and the trial index.
+std::uint64_t trial_seed(const Manifest& manifest, const Experiment& experiment, int trial);
+
+// Whether `name` is safe as one file or directory name: 1 to 100 characters of [A-Za-z0-9._-],
+// not starting with '.' or '-'.
+bool safe_name(const std::string& name);
+
+// RFC 7386 merge patch of `patch` onto `target`.
+nlohmann::json merge_patch(nlohmann::json target, const nlohmann::json& patch);
+
+}  // namespace xcsfarm::engine
