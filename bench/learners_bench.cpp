@@ -56,8 +56,9 @@ void BM_Matching7D(benchmark::State& state) {
   }
   state.counters["macro"] = learner.macro_size();
   state.counters["matched"] = static_cast<double>(matched) / state.iterations();
-  state.counters["ns_per_field"] =
-      benchmark::Counter(static_cast<double>(learner.macro_size()) * state.iterations() * 1e-9,
+  // Seconds per receptive field (an inverted rate, so printed with its SI prefix: "13.4ns").
+  state.counters["time_per_field"] =
+      benchmark::Counter(static_cast<double>(learner.macro_size()) * state.iterations(),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_Matching7D)->Arg(2000)->Arg(8000)->Unit(benchmark::kMicrosecond);

@@ -30,9 +30,14 @@ void shape_from_genome(int n, const double* stretches, const double* angles, dou
                        double* half_widths, double* rotation) {
   rotation_from_angles(n, angles, rotation);
   for (int k = 0; k < n; ++k) {
+    // Rows ordered by stretch, shortest axis first (ties by index), so that a partial sum of
+    // squares rules a point out as early as possible.
+    int rank = 0;
+    for (int l = 0; l < n; ++l) {
+      rank += stretches[l] < stretches[k] || (stretches[l] == stretches[k] && l < k) ? 1 : 0;
+    }
     const double inv = 1.0 / stretches[k];
-    for (int j = 0; j < n; ++j)
-      shape[k * n + j] = rotation[k * n + j] * inv;  // row k = R e_k / s_k
+    for (int j = 0; j < n; ++j) shape[rank * n + j] = rotation[k * n + j] * inv;  // R e_k / s_k
   }
   for (int r = 0; r < n; ++r) {
     double sum = 0.0;

@@ -10,10 +10,11 @@
 //
 //   d^2(x) = |A (x - c)|^2 = (x - c)^T D (x - c),  D = A^T A      (paper eq. 5's D_i)
 //
-// x matches when d^2 < 1 and the activity is exp(-d^2). Row k of A is the k-th principal axis
-// R e_k divided by s_k. For a cheap rejection, the half-width of the ellipsoid's bounding box
-// along each coordinate, h_r = |row r of R S|, is stored too. All functions work on raw
-// contiguous storage and never allocate.
+// x matches when d^2 < 1 and the activity is exp(-d^2). The rows of A are the principal axes
+// R e_k divided by s_k, ordered by s_k, shortest first (the order leaves D unchanged; the most
+// restrictive axis first lets match_distance() stop early). For a cheap rejection, the half-width
+// of the ellipsoid's bounding box along each coordinate, h_r = |row r of R S|, is stored too. All
+// functions work on raw contiguous storage and never allocate.
 
 namespace xcsfarm::learners {
 

@@ -1,6 +1,7 @@
 #include "learners/xcsf.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -60,6 +61,9 @@ Xcsf::Xcsf(const XcsfDims& dims, const XcsfOptions& options, std::int64_t total_
   gen_stride_ = n_ + angle_count(n_);
   w_stride_ = m_ * q_;
   v_stride_ = q_ * q_;
+  integral_nu_ = options.nu == std::floor(options.nu) && options.nu <= 64.0
+                     ? static_cast<int>(options.nu)
+                     : -1;
   if (total_iterations > 0) {
     condensation_iteration_ = static_cast<std::int64_t>(
         std::llround(options.condensation_start * static_cast<double>(total_iterations)));
@@ -74,6 +78,12 @@ Xcsf::Xcsf(const XcsfDims& dims, const XcsfOptions& options, std::int64_t total_
   input_.assign(q_, 0.0);
   v_phi_.assign(q_, 0.0);
   point_.assign(n_, 0.0);
+  // (1 - tau)^k for every possible numerosity k (at most N): the chance that none of a field's k
+  // micro-classifiers enters a tournament.
+  stay_out_.resize(static_cast<std::size_t>(options.max_population) + 1);
+  for (std::size_t k = 0; k < stay_out_.size(); ++k) {
+    stay_out_[k] = std::pow(1.0 - options.tau, static_cast<double>(k));
+  }
   for (Child& c : children_) {
     c.geometry.assign(geo_stride_, 0.0);
     c.genome.assign(gen_stride_, 0.0);
@@ -93,12 +103,165 @@ void Xcsf::reserve_storage() {
   match_.reserve(cap);
   match_predictions_.reserve(cap * m_);
   scratch_.reserve(cap);
+  block_sums_.reserve(cap / 64 + 1);
+  box_centre_.assign(cap * n_, 0.0);
+  box_half_.assign(cap * n_, 0.0);
+  box_radius2_.assign(cap, 0.0);
 }
 
 // ---- matching and prediction -------------------------------------------------------------------
 
 double Xcsf::match_distance_of(int i, const double* x) const {
   return match_distance(n_, centre(i), half_widths(i), shape(i), x);
+}
+
+namespace {
+
+// |A (x - c)|^2 for N = n (N > 0: unrolled fixed size; 0: any n), stopping as soon as the partial
+// sum reaches 1 (then any value >= 1 is returned).
+template <int N>
+double partial_distance(int n_dynamic, const double* centre, const double* shape, const double* x) {
+  if constexpr (N == 0) {
+    const int n = n_dynamic;
+    double sum = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double* row = shape + k * n;
+      double dot = 0.0;
+      for (int j = 0; j < n; ++j) dot += row[j] * (x[j] - centre[j]);
+      sum += dot * dot;
+      if (sum >= 1.0) return sum;
+    }
+    return sum;
+  } else {
+    double diff[N];
+    for (int j = 0; j < N; ++j) diff[j] = x[j] - centre[j];
+    double sum = 0.0;
+    for (int k = 0; k < N; ++k) {
+      const double* row = shape + k * N;
+      double dot = 0.0;
+      for (int j = 0; j < N; ++j) dot += row[j] * diff[j];
+      sum += dot * dot;
+      if (sum >= 1.0) return sum;
+    }
+    return sum;
+  }
+}
+
+}  // namespace
+
+// Calls f(i, d2) for every field i whose ellipsoid contains x (d2 = d^2 < 1), in index order.
+// Blocks of fields first pass the bounding-box (and, from 4-D on, bounding-sphere) test on the
+// structure-of-arrays copies of centre and half-widths (branch-free, vectorised: the largest |x_j -
+// c_j| - h_j over j must be <= 0, exactly the per-coordinate test of match_distance()), then the
+// exact distance with early exit.
+template <int N, typename F>
+void Xcsf::match_fixed(const double* x, F&& f) const {
+  constexpr int kBlock = 256;
+  // From 4-D on, the bounding sphere (radius = the longest semi-axis) cuts most of the box's
+  // corners; in 2-D it would cost more than it saves.
+  constexpr bool kSphere = N == 0 || N >= 4;
+  alignas(64) double worst[kBlock];
+  alignas(64) double radial[kSphere ? kBlock : 1];
+  const int n = N > 0 ? N : n_;
+  const int fields = macro_size();
+  const auto cap = static_cast<std::size_t>(capacity_);
+  for (int b = 0; b < fields; b += kBlock) {
+    const int len = std::min(kBlock, fields - b);
+    {
+      const double* c = box_centre_.data() + b;
+      const double* h = box_half_.data() + b;
+      const double xj = x[0];
+      for (int t = 0; t < len; ++t) {
+        const double d = xj - c[t];
+        worst[t] = std::abs(d) - h[t];
+        if constexpr (kSphere) radial[t] = d * d;
+      }
+    }
+    for (int j = 1; j < n; ++j) {
+      const double* c = box_centre_.data() + j * cap + b;
+      const double* h = box_half_.data() + j * cap + b;
+      const double xj = x[j];
+      for (int t = 0; t < len; ++t) {
+        const double d = xj - c[t];
+        worst[t] = std::max(worst[t], std::abs(d) - h[t]);
+        if constexpr (kSphere) radial[t] += d * d;
+      }
+    }
+    // Branch-free compaction of the candidates, then the exact test.
+    int candidates[kBlock];
+    int count = 0;
+    if constexpr (kSphere) {
+      const double* r2 = box_radius2_.data() + b;
+      for (int t = 0; t < len; ++t) {
+        candidates[count] = t;
+        count += (worst[t] <= 0.0) & (radial[t] <= r2[t]) ? 1 : 0;
+      }
+    } else {
+      for (int t = 0; t < len; ++t) {
+        candidates[count] = t;
+        count += worst[t] <= 0.0 ? 1 : 0;
+      }
+    }
+    if constexpr (kSphere) {
+      // Branch-free again on the first row of A (the shortest axis), which rules out most of the
+      // remaining candidates in high dimensions.
+      int kept = 0;
+      for (int c = 0; c < count; ++c) {
+        const int i = b + candidates[c];
+        const double* ce = centre(i);
+        const double* row = shape(i);
+        double dot = 0.0;
+        for (int j = 0; j < n; ++j) dot += row[j] * (x[j] - ce[j]);
+        candidates[kept] = candidates[c];
+        kept += dot * dot < 1.0 ? 1 : 0;
+      }
+      count = kept;
+    }
+    for (int c = 0; c < count; ++c) {
+      const int i = b + candidates[c];
+      const double d = partial_distance<N>(n, centre(i), shape(i), x);
+      if (d < 1.0) f(i, d);
+    }
+  }
+}
+
+template <typename F>
+void Xcsf::for_each_match(const double* x, F&& f) const {
+  switch (n_) {
+    case 1:
+      return match_fixed<1>(x, f);
+    case 2:
+      return match_fixed<2>(x, f);
+    case 3:
+      return match_fixed<3>(x, f);
+    case 4:
+      return match_fixed<4>(x, f);
+    case 5:
+      return match_fixed<5>(x, f);
+    case 6:
+      return match_fixed<6>(x, f);
+    case 7:
+      return match_fixed<7>(x, f);
+    default:
+      return match_fixed<0>(x, f);
+  }
+}
+
+// Keeps the structure-of-arrays bounding-box copies of field i in step with its geometry.
+void Xcsf::sync_box(int i) {
+  const auto cap = static_cast<std::size_t>(capacity_);
+  for (int j = 0; j < n_; ++j) {
+    box_centre_[j * cap + i] = centre(i)[j];
+    box_half_[j * cap + i] = half_widths(i)[j];
+  }
+  // The ellipsoid lies in the ball of its longest semi-axis; the margin keeps rounding from
+  // rejecting a point the exact test accepts.
+  const double longest = *std::max_element(stretches(i), stretches(i) + n_);
+  box_radius2_[i] = longest * longest * (1.0 + 1e-9);
+}
+
+void Xcsf::rebuild_boxes() {
+  for (int i = 0; i < macro_size(); ++i) sync_box(i);
 }
 
 int Xcsf::closest(const double* x) const {
@@ -149,13 +312,12 @@ int Xcsf::accumulate_matching(const double* x, const double* phi, bool weighted,
   for (int o = 0; o < m_; ++o) out[o] = 0.0;
   weight_sum = 0.0;
   int matched = 0;
-  for (int i = 0; i < macro_size(); ++i) {
-    if (match_distance_of(i, x) >= 1.0) continue;
+  for_each_match(x, [&](int i, double) {
     const double weight = weighted ? stats_[i].fitness : 1.0;
     field_accumulate(i, x, phi, weight, out);
     weight_sum += weight;
     ++matched;
-  }
+  });
   return matched;
 }
 
@@ -167,6 +329,25 @@ void Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
   XCSFARM_CHECK(!separate || phi.size() == p_, "predict: phi has the wrong size");
   const double* px = x.data();
   const double* pphi = separate ? phi.data() : nullptr;
+  if (condensing_ && options_.condensation_closest > 0 && macro_size() > 0) {
+    // During condensation the learner matches by closest classifiers; predict as it learns.
+    std::array<int, kMaxCondensationClosest> set;
+    const int count = closest_set(px, set.data());
+    out.setZero();
+    double fitness_sum = 0.0;
+    for (int a = 0; a < count; ++a) {
+      field_accumulate(set[a], px, pphi, stats_[set[a]].fitness, out.data());
+      fitness_sum += stats_[set[a]].fitness;
+    }
+    if (fitness_sum > 0.0) {
+      out /= fitness_sum;
+    } else {
+      out.setZero();
+      for (int a = 0; a < count; ++a) field_accumulate(set[a], px, pphi, 1.0, out.data());
+      out /= static_cast<double>(count);
+    }
+    return;
+  }
   double weight_sum = 0.0;
   int matched = accumulate_matching(px, pphi, true, out.data(), weight_sum);
   if (matched > 0 && weight_sum <= 0.0) {  // every fitness zero: the plain mean
@@ -191,12 +372,10 @@ void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSe
   XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
   XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
   const std::int64_t experienced = control_experience();
-  for (int i = 0; i < macro_size(); ++i) {
-    if (stats_[i].experience < experienced) continue;
-    const double d = match_distance_of(i, x.data());
-    if (d >= 1.0) continue;
+  for_each_match(x.data(), [&](int i, double d) {
+    if (stats_[i].experience < experienced) return;
     out.append(std::exp(-d)) = Eigen::Map<const Eigen::MatrixXd>(weights(i), m_, p_);
-  }
+  });
 }
 
 // ---- learning ----------------------------------------------------------------------------------
@@ -213,9 +392,13 @@ bool Xcsf::learn(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (!condensing_ && condensation_iteration_ >= 0 && iteration_ > condensation_iteration_) {
     start_condensation();
   }
-  form_match_set(px);
-  if (match_.empty() && condensing_ && macro_size() > 0) match_.push_back(closest(px));
-  if (match_.empty()) cover(px, rng);
+  if (condensing_ && options_.condensation_closest > 0 && macro_size() > 0) {
+    form_closest_set(px);
+  } else {
+    form_match_set(px);
+    if (match_.empty() && condensing_ && macro_size() > 0) match_.push_back(closest(px));
+  }
+  if (match_.empty()) cover(px, y.data(), rng);
 
   system_prediction(px, pphi, system_.data());
   double error = 0.0;
@@ -232,12 +415,46 @@ bool Xcsf::learn(const Eigen::Ref<const Eigen::VectorXd>& x,
 
 void Xcsf::form_match_set(const double* x) {
   match_.clear();
-  for (int i = 0; i < macro_size(); ++i) {
-    if (match_distance_of(i, x) < 1.0) match_.push_back(i);
-  }
+  for_each_match(x, [&](int i, double) { match_.push_back(i); });
 }
 
-void Xcsf::cover(const double* x, Rng& rng) {
+// Closest-classifier matching (condensation): the fields nearest to x by d^2 (highest activity),
+// nearest first (ties by lower index), until their numerosities reach
+// options_.condensation_closest. The k nearest fields hold at least k micro-classifiers, so a
+// sorted buffer of the k nearest suffices. Writes the fields to `out`; returns their count.
+int Xcsf::closest_set(const double* x, int* out) const {
+  const int k = std::min(options_.condensation_closest, macro_size());
+  std::array<std::pair<double, int>, kMaxCondensationClosest> best;
+  int filled = 0;
+  for (int i = 0; i < macro_size(); ++i) {
+    const double d = squared_distance(n_, centre(i), shape(i), x);
+    if (filled == k && !(d < best[k - 1].first)) continue;
+    int r = filled < k ? filled++ : k - 1;
+    while (r > 0 && d < best[r - 1].first) {
+      best[r] = best[r - 1];
+      --r;
+    }
+    best[r] = {d, i};
+  }
+  int count = 0;
+  std::int64_t numerosity = 0;
+  while (count < filled && numerosity < options_.condensation_closest) {
+    out[count] = best[count].second;
+    numerosity += stats_[out[count]].numerosity;
+    ++count;
+  }
+  return count;
+}
+
+void Xcsf::form_closest_set(const double* x) {
+  match_.resize(static_cast<std::size_t>(std::min(options_.condensation_closest, macro_size())));
+  match_.resize(static_cast<std::size_t>(closest_set(x, match_.data())));
+}
+
+// Covering (DESIGN.md section 4): centre x, random stretches and angles, zero slopes and, with the
+// offset term, the offset set to the observed y (as the authors' Java XCSF initialises its RLS
+// prediction), so that a new field starts by predicting the sample it was made for.
+void Xcsf::cover(const double* x, const double* y, Rng& rng) {
   Child& c = children_[0];
   double* stretch = c.genome.data();
   double* angle = stretch + n_;
@@ -249,14 +466,33 @@ void Xcsf::cover(const double* x, Rng& rng) {
   shape_from_genome(n_, stretch, angle, c.geometry.data() + 2 * n_, c.geometry.data() + n_,
                     c.rotation.data());
   std::fill(c.weights.begin(), c.weights.end(), 0.0);
-  std::fill(c.gain.begin(), c.gain.end(), 0.0);
-  for (int k = 0; k < q_; ++k) c.gain[k * q_ + k] = options_.rls_init;
+  if (options_.offset) std::copy(y, y + m_, c.weights.begin() + p_ * m_);
+  reset_gain(c.gain.data());
   FieldStats s;
   s.fitness = kCoverFitness;
   s.time_stamp = iteration_;
   make_room(1, rng);
   append_field(c.geometry.data(), c.genome.data(), c.weights.data(), c.gain.data(), s);
   match_.push_back(macro_size() - 1);
+}
+
+// kappa = 1 if eps <= eps0 (as the authors' Java XCSF), else alpha (eps0 / eps)^nu; an integral
+// nu (the usual 5) by repeated squaring instead of std::pow.
+double Xcsf::accuracy(double error) const {
+  if (error <= options_.eps0) return 1.0;
+  const double ratio = options_.eps0 / error;
+  if (integral_nu_ < 0) return options_.alpha * std::pow(ratio, options_.nu);
+  double result = 1.0, base = ratio;
+  for (int e = integral_nu_; e > 0; e >>= 1) {
+    if (e & 1) result *= base;
+    base *= base;
+  }
+  return options_.alpha * result;
+}
+
+void Xcsf::reset_gain(double* v) const {
+  std::fill(v, v + v_stride_, 0.0);
+  for (int k = 0; k < q_; ++k) v[k * q_ + k] = options_.rls_init;
 }
 
 void Xcsf::system_prediction(const double* x, const double* phi, double* out) {
@@ -283,6 +519,16 @@ void Xcsf::system_prediction(const double* x, const double* phi, double* out) {
 }
 
 void Xcsf::update_match_set(const double* x, const double* phi, const double* y) {
+  // Fixed-size paths for the classic 2-D problems (q = 3 with the offset, m = 1) and the arm's
+  // 7-D velocity kinematics (q = 7, m = 3).
+  if (q_ == 3 && m_ == 1) return update_fields<3, 1>(x, phi, y);
+  if (q_ == 7 && m_ == 3) return update_fields<7, 3>(x, phi, y);
+  update_fields<0, 0>(x, phi, y);
+}
+
+template <int Q, int M>
+void Xcsf::update_fields(const double* x, const double* phi, const double* y) {
+  const int m = M > 0 ? M : m_;
   double numerosity_sum = 0.0;
   for (const int i : match_) numerosity_sum += static_cast<double>(stats_[i].numerosity);
   scratch_.resize(match_.size());
@@ -290,24 +536,22 @@ void Xcsf::update_match_set(const double* x, const double* phi, const double* y)
   for (std::size_t a = 0; a < match_.size(); ++a) {
     const int i = match_[a];
     FieldStats& s = stats_[i];
-    const double* p = match_predictions_.data() + a * m_;
-    for (int o = 0; o < m_; ++o) error_[o] = y[o] - p[o];
+    const double* p = match_predictions_.data() + a * m;
+    for (int o = 0; o < m; ++o) error_[o] = y[o] - p[o];
     ++s.experience;
     field_input(i, x, phi, input_.data());
-    rls_update(q_, m_, input_.data(), error_.data(), options_.rls_lambda, weights(i), gain(i),
-               v_phi_.data());
+    rls_update<Q, M>(q_, m_, input_.data(), error_.data(), options_.rls_lambda, weights(i), gain(i),
+                     v_phi_.data());
     // The error estimate uses the updated prediction (a-posteriori error), as the authors' Java
     // implementation does; moyenne adaptive modifiee: plain averages for the first 1/beta samples.
-    linear_predict(q_, m_, weights(i), input_.data(), error_.data());
+    linear_predict<Q, M>(q_, m_, weights(i), input_.data(), error_.data());
     double abs_error = 0.0;
-    for (int o = 0; o < m_; ++o) abs_error += std::abs(y[o] - error_[o]);
-    abs_error /= m_;
+    for (int o = 0; o < m; ++o) abs_error += std::abs(y[o] - error_[o]);
+    abs_error /= m;
     const double rate = std::max(1.0 / static_cast<double>(s.experience), options_.beta);
     s.error += rate * (abs_error - s.error);
     s.set_size += rate * (numerosity_sum - s.set_size);
-    const double kappa = s.error <= options_.eps0
-                             ? 1.0
-                             : options_.alpha * std::pow(s.error / options_.eps0, -options_.nu);
+    const double kappa = accuracy(s.error);
     scratch_[a] = kappa * static_cast<double>(s.numerosity);
     accuracy_sum += scratch_[a];
   }
@@ -354,7 +598,7 @@ int Xcsf::select_parent(Rng& rng) const {
     double best_fitness = 0.0;
     for (const int i : match_) {
       const FieldStats& s = stats_[i];
-      const double enter = 1.0 - std::pow(1.0 - options_.tau, static_cast<double>(s.numerosity));
+      const double enter = 1.0 - stay_out_[static_cast<std::size_t>(s.numerosity)];
       if (uniform(rng) >= enter) continue;
       const double f = s.fitness / static_cast<double>(s.numerosity);
       if (best < 0 || f > best_fitness) {
@@ -371,7 +615,9 @@ void Xcsf::init_child(Child& child, int parent) {
   std::copy_n(centre(parent), geo_stride_, child.geometry.begin());
   std::copy_n(stretches(parent), gen_stride_, child.genome.begin());
   std::copy_n(weights(parent), w_stride_, child.weights.begin());
-  std::copy_n(gains_.data() + parent * v_stride_, v_stride_, child.gain.begin());
+  // A fresh gain matrix V0 (as the authors' Java XCSF reproduces an RLS prediction): the
+  // offspring's condition differs from its parent's, so it must be free to re-fit its weights.
+  reset_gain(child.gain.data());
   shift_offset(child, -1.0);
   const FieldStats& p = stats_[parent];
   child.stats = FieldStats{};
@@ -520,42 +766,99 @@ void Xcsf::append_field(const double* geometry, const double* genome, const doub
   gains_.insert(gains_.end(), v, v + v_stride_);
   stats_.push_back(stats);
   micro_ += stats.numerosity;
+  sync_box(macro_size() - 1);
 }
 
 // Deletion by vote (roulette over micro-classifiers): vote = set_size * numerosity, times
 // mean_fitness / (fitness / numerosity) for experienced fields (experience >= theta_del) whose
-// fitness per micro-classifier is below delta * mean_fitness.
+// fitness per micro-classifier is below delta * mean_fitness. As in the authors' Java XCSF, one
+// roulette wheel serves all the deletions of one call; a field that loses a micro-classifier gets
+// its vote recomputed, and fields left empty are removed at the end.
 void Xcsf::make_room(int count, Rng& rng) {
-  while (micro_ + count > options_.max_population && micro_ > 0) {
-    double fitness_sum = 0.0;
-    for (const FieldStats& s : stats_) fitness_sum += s.fitness;
-    const double mean_fitness = fitness_sum / static_cast<double>(micro_);
-    scratch_.resize(stats_.size());
-    double vote_sum = 0.0;
-    for (std::size_t i = 0; i < stats_.size(); ++i) {
-      const FieldStats& s = stats_[i];
-      const auto num = static_cast<double>(s.numerosity);
-      double vote = s.set_size * num;
-      const double fitness_per_micro = s.fitness / num;
-      if (static_cast<double>(s.experience) >= options_.theta_del &&
-          fitness_per_micro < options_.delta * mean_fitness) {
-        vote *= mean_fitness / std::max(fitness_per_micro, 1e-300);
-      }
-      scratch_[i] = vote;
-      vote_sum += vote;
+  std::int64_t excess = micro_ + count - options_.max_population;
+  if (excess <= 0 || micro_ <= 0) return;
+  constexpr int kBlock = 64;
+  const int fields = macro_size();
+  // Four interleaved partial sums (no long dependency chain; fixed order, so deterministic).
+  double f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0;
+  int i = 0;
+  for (; i + 4 <= fields; i += 4) {
+    f0 += stats_[i].fitness;
+    f1 += stats_[i + 1].fitness;
+    f2 += stats_[i + 2].fitness;
+    f3 += stats_[i + 3].fitness;
+  }
+  for (; i < fields; ++i) f0 += stats_[i].fitness;
+  const double mean_fitness = ((f0 + f1) + (f2 + f3)) / static_cast<double>(micro_);
+  const double low_fitness = options_.delta * mean_fitness;
+  const auto vote_of = [&](const FieldStats& s) {
+    const auto num = static_cast<double>(s.numerosity);
+    double vote = s.set_size * num;
+    // fitness / num < delta * mean, without a division for the common case.
+    if (static_cast<double>(s.experience) >= options_.theta_del && s.fitness < low_fitness * num) {
+      vote *= mean_fitness / std::max(s.fitness / num, 1e-300);
     }
+    return vote;
+  };
+  scratch_.resize(stats_.size());
+  for (int k = 0; k < fields; ++k) scratch_[k] = vote_of(stats_[k]);
+  // The wheel: sums of blocks of kBlock fields.
+  const int blocks = (fields + kBlock - 1) / kBlock;
+  block_sums_.resize(static_cast<std::size_t>(blocks));
+  for (int b = 0; b < blocks; ++b) {
+    const int end = std::min(fields, (b + 1) * kBlock);
+    const double* v = scratch_.data();
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0;
+    int k = b * kBlock;
+    for (; k + 4 <= end; k += 4) {
+      q0 += v[k];
+      q1 += v[k + 1];
+      q2 += v[k + 2];
+      q3 += v[k + 3];
+    }
+    for (; k < end; ++k) q0 += v[k];
+    block_sums_[b] = (q0 + q1) + (q2 + q3);
+  }
+  bool emptied = false;
+  for (; excess > 0 && micro_ > 0; --excess) {
+    double vote_sum = 0.0;
+    for (int b = 0; b < blocks; ++b) vote_sum += block_sums_[b];
     const double pick = uniform(rng) * vote_sum;
-    int victim = macro_size() - 1;
+    int block = blocks - 1;
     double running = 0.0;
-    for (int i = 0; i < macro_size(); ++i) {
-      running += scratch_[i];
+    for (int b = 0; b < blocks; ++b) {
+      if (running + block_sums_[b] > pick) {
+        block = b;
+        break;
+      }
+      running += block_sums_[b];
+    }
+    const int end = std::min(fields, (block + 1) * kBlock);
+    int victim = -1;
+    for (int k = block * kBlock; k < end; ++k) {
+      running += scratch_[k];
       if (running > pick) {
-        victim = i;
+        victim = k;
         break;
       }
     }
+    // Rounding may leave the pick just past the block's end: then the last field with a vote.
+    for (int k = end - 1; victim < 0 && k >= block * kBlock; --k) {
+      if (scratch_[k] > 0.0) victim = k;
+    }
+    for (int k = fields - 1; victim < 0 && k >= 0; --k) {
+      if (stats_[k].numerosity > 0) victim = k;
+    }
     --micro_;
-    if (--stats_[victim].numerosity == 0) remove_field(victim);
+    FieldStats& s = stats_[victim];
+    const double vote = --s.numerosity > 0 ? vote_of(s) : 0.0;
+    emptied = emptied || s.numerosity == 0;
+    block_sums_[block] += vote - scratch_[victim];
+    scratch_[victim] = vote;
+  }
+  if (!emptied) return;
+  for (int k = fields - 1; k >= 0; --k) {
+    if (stats_[k].numerosity == 0) remove_field(k);
   }
 }
 
@@ -570,6 +873,7 @@ void Xcsf::remove_field(int i) {
     std::copy_n(weights_.begin() + last * w_stride_, w_stride_, weights_.begin() + i * w_stride_);
     std::copy_n(gains_.begin() + last * v_stride_, v_stride_, gains_.begin() + i * v_stride_);
     stats_[i] = stats_[last];
+    sync_box(i);
   }
   geometry_.resize(geometry_.size() - geo_stride_);
   genome_.resize(genome_.size() - gen_stride_);

@@ -10,8 +10,11 @@
 // Jacobian the controller inverts.
 //
 // One learning iteration (learn()):
-//   1. match set M = fields whose ellipsoid contains x; when empty, covering (or, during
-//      condensation, the closest field by ellipsoid distance);
+//   1. match set M = fields whose ellipsoid contains x (vectorised bounding-box prefilter, then
+//      the exact test with early exit); when empty, covering (offset = y, as the Java code). During
+//      condensation, closest-classifier matching instead: the nearest fields (by d^2) holding
+//      options.condensation_closest micro-classifiers (0: threshold matching, and the single
+//      closest field when nothing matches);
 //   2. system prediction = fitness-weighted mean of the fields' predictions;
 //   3. learning only from failures: when its mean absolute error over the outputs is below eps0,
 //      stop here (nothing changes but the iteration counter and the statistics);
@@ -19,9 +22,10 @@
 //      prediction, as the authors' Java implementation does) and set size by the moyenne adaptive
 //      modifiee rule, then fitness from the relative accuracy;
 //   5. GA in M when the numerosity-weighted mean time since its last GA exceeds theta_GA:
-//      tournament selection, uniform crossover, mutation (none during condensation), deletion by
-//      vote until the offspring fit within N micro-classifiers, then GA subsumption (by a parent,
-//      else a random match-set field) or insertion.
+//      tournament selection, uniform crossover, mutation (none during condensation), offspring
+//      with the parent's weights and a fresh gain matrix V0, deletion by vote (one roulette wheel
+//      per call) until the offspring fit within N micro-classifiers, then GA subsumption (by a
+//      parent, else a random match-set field) or insertion.
 //
 // The learner is an ordinary value: prediction, the controller's view, statistics, export and save
 // are const. Randomness is passed in (the caller owns the RNG). After construction (and after
@@ -32,6 +36,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/local_models.hpp"
@@ -98,7 +103,8 @@ class Xcsf {
              const Eigen::Ref<const Eigen::VectorXd>& y, Rng& rng);
 
   // The system prediction (m entries) at x for input phi: fitness-weighted over the matching
-  // fields, or the closest field's when none matches, or zero for an empty population.
+  // fields, or the closest field's when none matches, or zero for an empty population. During
+  // condensation (with condensation_closest > 0) over the closest-classifier match set, as learn().
   void predict(const Eigen::Ref<const Eigen::VectorXd>& x,
                const Eigen::Ref<const Eigen::VectorXd>& phi, Eigen::Ref<Eigen::VectorXd> out) const;
   Eigen::VectorXd predict(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -161,6 +167,12 @@ class Xcsf {
   double* gain(int i) { return gains_.data() + i * v_stride_; }
 
   double match_distance_of(int i, const double* x) const;
+  template <int N, typename F>
+  void match_fixed(const double* x, F&& f) const;
+  template <typename F>
+  void for_each_match(const double* x, F&& f) const;
+  void sync_box(int i);
+  void rebuild_boxes();
   int closest(const double* x) const;
   // The prediction input of field i (q entries) into `out`.
   void field_input(int i, const double* x, const double* phi, double* out) const;
@@ -175,9 +187,15 @@ class Xcsf {
                           double& weight_sum) const;
 
   void form_match_set(const double* x);
-  void cover(const double* x, Rng& rng);
+  int closest_set(const double* x, int* out) const;
+  void form_closest_set(const double* x);
+  void cover(const double* x, const double* y, Rng& rng);
+  void reset_gain(double* v) const;
+  double accuracy(double error) const;
   void system_prediction(const double* x, const double* phi, double* out);
   void update_match_set(const double* x, const double* phi, const double* y);
+  template <int Q, int M>
+  void update_fields(const double* x, const double* phi, const double* y);
   void run_ga(const double* x, Rng& rng);
   int select_parent(Rng& rng) const;
   void init_child(Child& child, int parent);
@@ -205,9 +223,16 @@ class Xcsf {
   int w_stride_ = 0;                   // weights (m x q column-major; the first m*p entries are J)
   int v_stride_ = 0;                   // RLS gain V (q x q column-major)
   std::int64_t capacity_ = 0;
+  int integral_nu_ = -1;
+  std::vector<double> stay_out_;  // (1 - tau)^k, k = 0..N (tournament entry)  // nu when it is an
+                                  // integer in [0, 64] (accuracy by multiplication)
 
   std::vector<double> geometry_, genome_, weights_, gains_;
   std::vector<FieldStats> stats_;
+  // Structure-of-arrays copies for the vectorised bounding-box prefilter: entry j * capacity_ + i
+  // is coordinate j of field i's centre and half-width (derived from geometry_, not saved).
+  // box_radius2_[i]: the squared longest semi-axis of field i (bounding sphere, with a margin).
+  std::vector<double> box_centre_, box_half_, box_radius2_;
   std::int64_t micro_ = 0;
   std::int64_t iteration_ = 0;
   std::int64_t learning_iterations_ = 0;
@@ -221,6 +246,7 @@ class Xcsf {
   std::vector<int> match_;
   std::vector<double> match_predictions_;  // |M| x m
   std::vector<double> scratch_;            // per-field accuracy or deletion votes
+  std::vector<double> block_sums_;         // deletion roulette: vote sums of blocks of fields
   std::vector<double> system_, error_, input_, v_phi_, point_;
   Child children_[2];
 };

@@ -23,7 +23,7 @@ namespace xcsfarm::learners {
 namespace {
 
 constexpr char kMagic[8] = {'X', 'C', 'S', 'F', 'L', 'R', 'N', '\0'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;
 
 class Writer {
  public:
@@ -89,6 +89,7 @@ class Xcsf::Io {
     w.put(o.cover_stretch_min);
     w.put(o.cover_stretch_max);
     w.put<std::int32_t>(o.stats_window);
+    w.put<std::int32_t>(o.condensation_closest);
   }
 
   static XcsfOptions read_options(Reader& r) {
@@ -104,6 +105,7 @@ class Xcsf::Io {
     o.cover_stretch_min = r.get<double>();
     o.cover_stretch_max = r.get<double>();
     o.stats_window = r.get<std::int32_t>();
+    o.condensation_closest = r.get<std::int32_t>();
     return o;
   }
 
@@ -200,6 +202,7 @@ class Xcsf::Io {
       micro += s.numerosity;
     }
     if (!r.at_end()) r.fail("has trailing bytes");
+    x.rebuild_boxes();
     if (micro != x.micro_ || x.window_next_ < 0 || x.window_next_ >= options.stats_window ||
         x.window_count_ < 0 || x.window_count_ > options.stats_window) {
       r.fail("has inconsistent counters");

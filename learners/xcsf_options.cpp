@@ -28,6 +28,8 @@ std::vector<InputProblem> validate(const XcsfOptions& o, const std::string& poin
   rule(o.cover_stretch_min > 0, "cover_stretch_min", "must be greater than 0");
   rule(o.cover_stretch_max >= o.cover_stretch_min, "cover_stretch_max",
        "must be at least cover_stretch_min");
+  rule(o.condensation_closest >= 0 && o.condensation_closest <= kMaxCondensationClosest,
+       "condensation_closest", "must be in [0, " + std::to_string(kMaxCondensationClosest) + "]");
   rule(o.stats_window >= 1, "stats_window", "must be at least 1");
   return problems;
 }
@@ -57,6 +59,8 @@ XcsfOptions xcsf_options_from_json(const nlohmann::json& j, const std::string& p
     r.boolean("offset", o.offset);
     r.number("cover_stretch_min", o.cover_stretch_min, greater_than(0));
     r.number("cover_stretch_max", o.cover_stretch_max, greater_than(0));
+    r.integer("condensation_closest", o.condensation_closest,
+              in_closed(0, kMaxCondensationClosest));
     r.integer("stats_window", o.stats_window, at_least(1));
     r.finish();
   }
@@ -85,6 +89,7 @@ nlohmann::json to_json(const XcsfOptions& o) {
           {"offset", o.offset},
           {"cover_stretch_min", o.cover_stretch_min},
           {"cover_stretch_max", o.cover_stretch_max},
+          {"condensation_closest", o.condensation_closest},
           {"stats_window", o.stats_window}};
 }
 

@@ -15,6 +15,9 @@
 
 namespace xcsfarm::learners {
 
+// The largest condensation_closest (closest-classifier matching uses a fixed-size buffer).
+inline constexpr int kMaxCondensationClosest = 64;
+
 struct XcsfOptions {
   // N: the most micro-classifiers (numerosity sum) the population may hold. Paper: 500 or 2000.
   int max_population = 2000;
@@ -66,6 +69,11 @@ struct XcsfOptions {
   double cover_stretch_max = 1.0;
   // Number of recent learn() calls over which statistics() averages the error and learning share.
   int stats_window = 1000;
+  // Closest-classifier matching during condensation (the authors' Java XCSF, compaction type 1):
+  // the match set is the fields of highest activity exp(-d^2), nearest first, until their
+  // numerosities sum to at least this many micro-classifiers (Java default 20), whether or not they
+  // match. 0 keeps threshold matching and uses the single closest field only when nothing matches.
+  int condensation_closest = 20;  // at most kMaxCondensationClosest
 };
 
 // Every violated rule of `options`, each named by its JSON pointer below `pointer`.

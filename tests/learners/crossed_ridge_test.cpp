@@ -12,13 +12,15 @@ namespace {
 
 using namespace testing;
 
-// Bounds from measurements (seed 1 and 2, this build): the short run reached test MAE 0.040 with
-// 864 macro-classifiers; condensation took 1712 macro-classifiers to 645 while the MAE went from
-// 0.084 to 0.049.
-constexpr double MAE_BOUND = 0.06;
-constexpr double MACRO_BOUND = 1300;
-constexpr double CONDENSED_MACRO_SHARE = 0.6;
-constexpr double CONDENSED_MAE_MARGIN = 0.005;
+// Bounds from measurements (this build, classic settings of test_problems.hpp, seeds 1-5 of both
+// tests): the short run reached test MAE 0.0072-0.0122 with 541-573 macro-classifiers;
+// condensation (closest-classifier matching) took 1626-1723 macro-classifiers to 389-450 while
+// the MAE changed by +0.0011 to +0.0037 (0.00886 -> 0.01080 for the seed used here; the short run:
+// 0.0122, 541).
+constexpr double MAE_BOUND = 0.02;
+constexpr double MACRO_BOUND = 800;
+constexpr double CONDENSED_MACRO_SHARE = 0.4;
+constexpr double CONDENSED_MAE_MARGIN = 0.006;
 
 TEST(CrossedRidge, ShortRunLearnsTheFunction) {
   const long iterations = 30000;

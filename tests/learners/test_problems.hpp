@@ -25,8 +25,9 @@ inline XcsfDims crossed_ridge_dims() {
   return {2, 2, 1, PredictionInput::kCentredCondition};
 }
 
-// The issue-3 settings (eps0 0.01, theta_GA 50, offset on), with the Java default mutation rate
-// for n = 2 (one allele of five per offspring).
+// The issue-3 settings (eps0 0.01, theta_GA 50) as `xcsf-arm fit` runs them without p columns
+// (classic XCSF: offset on, learning from every sample), with the Java default mutation rate for
+// n = 2 (pM / (2n + n(n-1)/2) = 1/5: one allele of five per offspring).
 inline XcsfOptions crossed_ridge_options(int max_population) {
   XcsfOptions o;
   o.max_population = max_population;
@@ -34,6 +35,7 @@ inline XcsfOptions crossed_ridge_options(int max_population) {
   o.theta_ga = 50;
   o.mu = 0.2;
   o.offset = true;
+  o.learn_only_from_failures = false;
   return o;
 }
 

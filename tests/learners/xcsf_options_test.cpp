@@ -66,6 +66,8 @@ TEST(XcsfOptions, ErrorsNameTheField) {
   EXPECT_NE(problems_of({{"cover_stretch_min", 0.5}, {"cover_stretch_max", 0.2}})
                 .find("/learner/cover_stretch_max: must be at least cover_stretch_min"),
             std::string::npos);
+  EXPECT_NE(problems_of({{"condensation_closest", 65}}).find("/learner/condensation_closest"),
+            std::string::npos);
   EXPECT_NE(problems_of(nlohmann::json::array()).find("/learner: must be an object"),
             std::string::npos);
   // Every problem is reported, not only the first.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <sstream>
 
 #include "learners/checksum.hpp"
@@ -161,6 +162,31 @@ TEST(Xcsf, SaveRestoreAndContinueEqualsNeverStopping) {
   train_crossed_ridge(resumed, 3000, rng_copy);
   EXPECT_EQ(resumed.save_to_string(), straight.save_to_string());
   EXPECT_TRUE(resumed.condensing());
+}
+
+// Closest-classifier matching (the authors' Java XCSF): during condensation every sample is
+// matched by the nearest fields holding condensation_closest micro-classifiers, so nothing is
+// covered any more, and prediction uses the same set, also far outside every field.
+TEST(Xcsf, CondensationMatchesTheClosestFieldsInsteadOfCovering) {
+  const XcsfOptions o = crossed_ridge_options(400);
+  Xcsf learner(crossed_ridge_dims(), o);
+  Rng rng(11);
+  train_crossed_ridge(learner, 3000, rng);
+  learner.start_condensation();
+  int macro = learner.macro_size();
+  Eigen::VectorXd x(2), y(1), none(0);
+  for (int t = 0; t < 2000; ++t) {
+    x << testing::uniform01(rng), testing::uniform01(rng);
+    y[0] = testing::crossed_ridge(x[0], x[1]);
+    learner.learn(x, none, y, rng);
+    EXPECT_LE(learner.macro_size(), macro) << t;  // no covering
+    macro = learner.macro_size();
+  }
+  x << 40.0, -40.0;  // no ellipsoid reaches this far: the prediction is still finite
+  EXPECT_TRUE(std::isfinite(learner.predict(x, none)[0]));
+  XcsfOptions bad = o;
+  bad.condensation_closest = kMaxCondensationClosest + 1;
+  EXPECT_THROW(Xcsf(crossed_ridge_dims(), bad), InputError);
 }
 
 TEST(Xcsf, RestoreRejectsCorruptImages) {
