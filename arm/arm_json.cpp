@@ -1,7 +1,5 @@
 #include "arm/arm_json.hpp"
 
-#include <fstream>
-#include <sstream>
 #include <utility>
 
 #include "core/json_reader.hpp"
@@ -90,11 +88,7 @@ nlohmann::json to_json(const ArmSpec& spec) {
 }
 
 ArmSpec load_arm_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open the arm file for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = parse_json_text(text.str(), path);
+  const nlohmann::json j = read_json_file(path, "arm file");
   try {
     return arm_spec_from_json(j);
   } catch (const InputError& e) {

@@ -5,7 +5,6 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
@@ -32,11 +31,7 @@ struct TrialFlags {
 
 nlohmann::json load_config(const std::string& path) {
   if (path.empty()) return nlohmann::json::object();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("--config", "cannot open the trial configuration: " + path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_json_text(text.str(), path);
+  return read_json_file(path, "trial configuration");
 }
 
 nlohmann::json rows_json(const engine::Rows& m) {

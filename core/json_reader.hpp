@@ -13,10 +13,12 @@
 
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -250,6 +252,16 @@ inline nlohmann::json parse_json_text(const std::string& text, const std::string
     if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
     throw InputError(source, "invalid JSON: " + what);
   }
+}
+
+// Reads and parses a JSON file; InputError names the path when it cannot be opened (`what` says
+// what the file is, e.g. "arm file") or is not JSON (with line and column).
+inline nlohmann::json read_json_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open the " + what + " for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_json_text(text.str(), path);
 }
 
 }  // namespace xcsfarm

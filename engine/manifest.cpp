@@ -2,11 +2,9 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <random>
 #include <set>
-#include <sstream>
 #include <utility>
 
 #include "core/json_reader.hpp"
@@ -251,11 +249,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
 }
 
 Manifest load_manifest(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open the manifest for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = parse_json_text(text.str(), path);
+  const nlohmann::json j = read_json_file(path, "manifest");
   const std::string dir = std::filesystem::path(path).parent_path().string();
   try {
     return parse_manifest(j, dir.empty() ? "." : dir);

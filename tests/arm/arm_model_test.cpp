@@ -5,34 +5,14 @@
 #include <fstream>
 
 #include "arm/arm_json.hpp"
+#include "tests/support/input_problems.hpp"
 
 namespace xcsfarm::arm {
 namespace {
 
-// The first problem's location, or "" when `f` does not throw InputError.
-template <typename F>
-std::vector<InputProblem> problems_of(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.problems();
-  }
-  return {};
-}
-
-bool names(const std::vector<InputProblem>& problems, const std::string& where,
-           const std::string& rule_part) {
-  for (const auto& p : problems) {
-    if (p.where == where && p.rule.find(rule_part) != std::string::npos) return true;
-  }
-  return false;
-}
-
-std::string describe(const std::vector<InputProblem>& problems) {
-  std::string s;
-  for (const auto& p : problems) s += p.where + ": " + p.rule + "\n";
-  return s;
-}
+using testing::describe;
+using testing::names;
+using testing::problems_of;
 
 TEST(ArmModel, PaperArm) {
   const ArmModel model(paper7_spec());

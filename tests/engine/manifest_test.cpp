@@ -4,30 +4,17 @@
 
 #include <set>
 
+#include "tests/support/input_problems.hpp"
+
 namespace xcsfarm::engine {
 namespace {
 
+using testing::describe;
+using testing::names;
+
 std::vector<InputProblem> problems_of(const std::string& text) {
-  try {
-    parse_manifest(nlohmann::json::parse(text), XCSFARM_SOURCE_DIR);
-  } catch (const InputError& e) {
-    return e.problems();
-  }
-  return {};
-}
-
-std::string describe(const std::vector<InputProblem>& problems) {
-  std::string s;
-  for (const auto& p : problems) s += p.where + ": " + p.rule + "\n";
-  return s;
-}
-
-bool names(const std::vector<InputProblem>& problems, const std::string& where,
-           const std::string& rule) {
-  for (const auto& p : problems) {
-    if (p.where == where && p.rule.find(rule) != std::string::npos) return true;
-  }
-  return false;
+  return testing::problems_of(
+      [&] { parse_manifest(nlohmann::json::parse(text), XCSFARM_SOURCE_DIR); });
 }
 
 TEST(Manifest, DefaultsToOneExperimentOfTwentyTrials) {

@@ -2,30 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/input_problems.hpp"
+
 namespace xcsfarm::engine {
 namespace {
 
+using testing::describe;
+using testing::names;
+
 std::vector<InputProblem> problems_of(const std::string& text) {
-  try {
-    trial_config_from_json(nlohmann::json::parse(text), "", XCSFARM_SOURCE_DIR);
-  } catch (const InputError& e) {
-    return e.problems();
-  }
-  return {};
-}
-
-bool names(const std::vector<InputProblem>& problems, const std::string& where,
-           const std::string& rule) {
-  for (const auto& p : problems) {
-    if (p.where == where && p.rule.find(rule) != std::string::npos) return true;
-  }
-  return false;
-}
-
-std::string describe(const std::vector<InputProblem>& problems) {
-  std::string s;
-  for (const auto& p : problems) s += p.where + ": " + p.rule + "\n";
-  return s;
+  return testing::problems_of(
+      [&] { trial_config_from_json(nlohmann::json::parse(text), "", XCSFARM_SOURCE_DIR); });
 }
 
 TEST(TrialConfig, DefaultsAreThePapers) {

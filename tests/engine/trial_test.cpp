@@ -6,6 +6,7 @@
 #include <random>
 
 #include "learners/xcsf.hpp"
+#include "tests/engine/records_compare.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -37,25 +38,10 @@ TEST(Trial, OfflineTestChangesNothingAndRepeats) {
   EXPECT_EQ(a.result.mean_steps, b.result.mean_steps);
 }
 
-void expect_same(const TrialRecords& a, const TrialRecords& b) {
-  ASSERT_EQ(a.tests.size(), b.tests.size());
-  for (std::size_t i = 0; i < a.tests.size(); ++i) {
-    EXPECT_EQ(a.tests[i].result.reached, b.tests[i].result.reached);
-    EXPECT_EQ(a.tests[i].result.path_efficiency, b.tests[i].result.path_efficiency);
-  }
-  ASSERT_EQ(a.curve.size(), b.curve.size());
-  for (std::size_t i = 0; i < a.curve.size(); ++i) {
-    EXPECT_EQ(a.curve[i].macro, b.curve[i].macro);
-    EXPECT_EQ(a.curve[i].mean_error, b.curve[i].mean_error);
-  }
-  EXPECT_EQ(a.population.centres, b.population.centres);
-  EXPECT_EQ(a.extents, b.extents);
-}
-
 TEST(Trial, SameSeedSameRecordsDifferentSeedsDiffer) {
   const TrialRecords a = Trial(small_config(5)).run();
   const TrialRecords b = Trial(small_config(5)).run();
-  expect_same(a, b);
+  expect_identical(a, b);
   const TrialRecords c = Trial(small_config(6)).run();
   bool differs = c.curve.size() != a.curve.size();
   for (std::size_t i = 0; !differs && i < a.curve.size(); ++i) {
