@@ -199,6 +199,7 @@ double share_reached(const ArmModel& model, TaskSpace space, const ControllerOpt
       Eigen::Vector3d xi;
       Jacobian j;
       task_kinematics(model, space, q, xi, &j);
+      if ((end_effector(model, q) - goal_cartesian).norm() < 1e-4) break;  // converged
       models.clear();
       models.add(1.0, j);
       const JointVector c = controller.command(models, task_difference(space, goal, xi), q, centre);
