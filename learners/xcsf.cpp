@@ -149,6 +149,25 @@ double partial_distance(int n_dynamic, const double* centre, const double* shape
 
 }  // namespace
 
+namespace {
+
+// |A (x - c)|^2 in the order of squared_distance(), stopping once the partial sum reaches `bound`
+// (then some value >= bound is returned).
+double bounded_distance(int n, const double* centre, const double* shape, const double* x,
+                        double bound) {
+  double sum = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double* row = shape + k * n;
+    double dot = 0.0;
+    for (int j = 0; j < n; ++j) dot += row[j] * (x[j] - centre[j]);
+    sum += dot * dot;
+    if (sum >= bound) return sum;
+  }
+  return sum;
+}
+
+}  // namespace
+
 // Calls f(i, d2) for every field i whose ellipsoid contains x (d2 = d^2 < 1), in index order.
 // Blocks of fields first pass the bounding-box (and, from 4-D on, bounding-sphere) test on the
 // structure-of-arrays copies of centre and half-widths (branch-free, vectorised: the largest |x_j -
@@ -427,8 +446,10 @@ int Xcsf::closest_set(const double* x, int* out) const {
   std::array<std::pair<double, int>, kMaxCondensationClosest> best;
   int filled = 0;
   for (int i = 0; i < macro_size(); ++i) {
-    const double d = squared_distance(n_, centre(i), shape(i), x);
-    if (filled == k && !(d < best[k - 1].first)) continue;
+    // Early exit once the partial sum reaches the k-th best (a full sum is the same value).
+    const double bound = filled == k ? best[k - 1].first : HUGE_VAL;
+    const double d = bounded_distance(n_, centre(i), shape(i), x, bound);
+    if (filled == k && !(d < bound)) continue;
     int r = filled < k ? filled++ : k - 1;
     while (r > 0 && d < best[r - 1].first) {
       best[r] = best[r - 1];
@@ -715,8 +736,10 @@ int Xcsf::find_identical(const Child& child, bool in_match_set) const {
     }
     return -1;
   }
+  // The first centre coordinate from the contiguous structure-of-arrays copy rules most out.
+  const double first = child.geometry[0];
   for (int i = 0; i < macro_size(); ++i) {
-    if (identical(i)) return i;
+    if (box_centre_[i] == first && identical(i)) return i;
   }
   return -1;
 }
