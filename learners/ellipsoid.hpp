@@ -16,6 +16,8 @@
 // of the ellipsoid's bounding box along each coordinate, h_r = |row r of R S|, is stored too. All
 // functions work on raw contiguous storage and never allocate.
 
+#include <limits>
+
 namespace xcsfarm::learners {
 
 // Number of rotation angles of an n-dimensional ellipsoid: n (n - 1) / 2.
@@ -31,16 +33,24 @@ void rotation_from_angles(int n, const double* angles, double* rotation);
 void shape_from_genome(int n, const double* stretches, const double* angles, double* shape,
                        double* half_widths, double* rotation);
 
-// |A (x - c)|^2, the squared Mahalanobis-like distance of x from the centre c.
-inline double squared_distance(int n, const double* centre, const double* shape, const double* x) {
+// |A (x - c)|^2 summed row by row, stopping once the partial sum reaches `bound` (then some value
+// >= bound is returned). The one place that defines the summation order of every distance below.
+inline double bounded_distance(int n, const double* centre, const double* shape, const double* x,
+                               double bound) {
   double sum = 0.0;
   for (int k = 0; k < n; ++k) {
     const double* row = shape + k * n;
     double dot = 0.0;
     for (int j = 0; j < n; ++j) dot += row[j] * (x[j] - centre[j]);
     sum += dot * dot;
+    if (sum >= bound) return sum;
   }
   return sum;
+}
+
+// |A (x - c)|^2, the squared Mahalanobis-like distance of x from the centre c.
+inline double squared_distance(int n, const double* centre, const double* shape, const double* x) {
+  return bounded_distance(n, centre, shape, x, std::numeric_limits<double>::infinity());
 }
 
 // d^2(x) when it is below 1 (x matches), else any value >= 1: stops at the first bounding-box
@@ -51,15 +61,7 @@ inline double match_distance(int n, const double* centre, const double* half_wid
     const double d = x[j] - centre[j];
     if (d > half_widths[j] || d < -half_widths[j]) return 1.0;
   }
-  double sum = 0.0;
-  for (int k = 0; k < n; ++k) {
-    const double* row = shape + k * n;
-    double dot = 0.0;
-    for (int j = 0; j < n; ++j) dot += row[j] * (x[j] - centre[j]);
-    sum += dot * dot;
-    if (sum >= 1.0) return sum;
-  }
-  return sum;
+  return bounded_distance(n, centre, shape, x, 1.0);
 }
 
 // The approximate containment test of DESIGN.md section 4: true when all 2n axis end points

@@ -122,16 +122,7 @@ namespace {
 template <int N>
 double partial_distance(int n_dynamic, const double* centre, const double* shape, const double* x) {
   if constexpr (N == 0) {
-    const int n = n_dynamic;
-    double sum = 0.0;
-    for (int k = 0; k < n; ++k) {
-      const double* row = shape + k * n;
-      double dot = 0.0;
-      for (int j = 0; j < n; ++j) dot += row[j] * (x[j] - centre[j]);
-      sum += dot * dot;
-      if (sum >= 1.0) return sum;
-    }
-    return sum;
+    return bounded_distance(n_dynamic, centre, shape, x, 1.0);
   } else {
     double diff[N];
     for (int j = 0; j < N; ++j) diff[j] = x[j] - centre[j];
@@ -145,25 +136,6 @@ double partial_distance(int n_dynamic, const double* centre, const double* shape
     }
     return sum;
   }
-}
-
-}  // namespace
-
-namespace {
-
-// |A (x - c)|^2 in the order of squared_distance(), stopping once the partial sum reaches `bound`
-// (then some value >= bound is returned).
-double bounded_distance(int n, const double* centre, const double* shape, const double* x,
-                        double bound) {
-  double sum = 0.0;
-  for (int k = 0; k < n; ++k) {
-    const double* row = shape + k * n;
-    double dot = 0.0;
-    for (int j = 0; j < n; ++j) dot += row[j] * (x[j] - centre[j]);
-    sum += dot * dot;
-    if (sum >= bound) return sum;
-  }
-  return sum;
 }
 
 }  // namespace
