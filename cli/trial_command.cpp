@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
@@ -19,11 +20,12 @@ struct TrialFlags {
   std::string config;
   std::string learner;
   std::string space;
-  int population = 0;
-  std::int64_t iterations = -1;
-  std::int64_t seed = -1;
-  int test_tasks = 0;
-  std::int64_t test_interval = 0;
+  // Absent flags leave the file's (or the default) value; present ones are validated as JSON.
+  std::optional<std::int64_t> population;
+  std::optional<std::int64_t> iterations;
+  std::optional<std::int64_t> seed;
+  std::optional<std::int64_t> test_tasks;
+  std::optional<std::int64_t> test_interval;
   bool movement = false;
   std::string records;
   bool progress = false;
@@ -93,11 +95,11 @@ int run_trial(const TrialFlags& f) {
   // reported by its JSON pointer.
   if (!f.learner.empty()) j["learner"] = f.learner;
   if (!f.space.empty()) j["task_space"] = f.space;
-  if (f.population != 0) j["xcsf"]["max_population"] = f.population;
-  if (f.iterations >= 0) j["iterations"] = f.iterations;
-  if (f.seed >= 0) j["seed"] = f.seed;
-  if (f.test_tasks != 0) j["test"]["tasks"] = f.test_tasks;
-  if (f.test_interval != 0) j["test"]["interval"] = f.test_interval;
+  if (f.population) j["xcsf"]["max_population"] = *f.population;
+  if (f.iterations) j["iterations"] = *f.iterations;
+  if (f.seed) j["seed"] = *f.seed;
+  if (f.test_tasks) j["test"]["tasks"] = *f.test_tasks;
+  if (f.test_interval) j["test"]["interval"] = *f.test_interval;
   if (f.movement) j["movement"]["enabled"] = true;
   const std::string base_dir =
       f.config.empty() ? "." : std::filesystem::path(f.config).parent_path().string();

@@ -1,0 +1,109 @@
+// End-to-end runs of xcsf-arm trial, validate and fit on tiny inputs, and their bad-input paths.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/cli/cli_runner.hpp"
+
+namespace xcsfarm::testing {
+namespace {
+
+void expect_bad(const std::string& args, const std::string& expected) {
+  const CliResult r = run_cli(args);
+  EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+  EXPECT_NE(r.err.find(expected), std::string::npos) << args << "\nstderr: " << r.err;
+  EXPECT_TRUE(r.out.empty()) << args;
+}
+
+TEST(TrialCommand, OracleTrialPrintsItsTestPoints) {
+  const CliResult r =
+      run_cli("trial --learner oracle --iterations 2000 --test-interval 1000 --test-tasks 50");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j["final_reach"].get<double>(), 0.99);
+  ASSERT_EQ(j["tests"].size(), 2u);
+  EXPECT_EQ(j["tests"][1]["iteration"], 2000);
+  EXPECT_EQ(j["learner"], "oracle");
+}
+
+TEST(TrialCommand, XcsfTrialWritesRecords) {
+  const std::string records = write_temp("records.json", "");
+  const CliResult r = run_cli(
+      "trial --population 100 --iterations 1000 --test-interval 500 --test-tasks 20 --records " +
+      records);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json out = nlohmann::json::parse(r.out);
+  EXPECT_LE(out["micro"].get<int>(), 100);
+  const nlohmann::json rec = nlohmann::json::parse(read_file(records));
+  EXPECT_EQ(rec["curve"].size(), 1u);  // one point per 1,000 iterations
+  EXPECT_EQ(rec["config"]["xcsf"]["max_population"], 100);
+  EXPECT_EQ(rec["extents"].size(), rec["population"]["numerosity"].size());
+}
+
+TEST(TrialCommand, BadConfigurationsNameTheField) {
+  expect_bad("trial --task-space polar", "/task_space: must be one of cartesian, egocentric");
+  expect_bad("trial --iterations 1500", "/iterations: must be a multiple of /test/interval");
+  expect_bad("trial --population 0", "/xcsf/max_population");
+  const std::string config = write_temp("trial_bad.json", R"({"test": {"tasks": "many"}})");
+  expect_bad("trial --config " + config, "/test/tasks: must be an integer");
+  expect_bad("trial --config /nonexistent/trial.json", "/nonexistent/trial.json");
+}
+
+TEST(ValidateCommand, PrintsTheExpandedExperiments) {
+  const std::string manifest =
+      write_temp("manifest.json", R"({"study": "demo", "trials": 3, "base": {"iterations": 20000},
+          "sweep": {"/task_space": ["cartesian", "egocentric"]}})");
+  const CliResult r = run_cli("validate " + manifest);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("task_space-cartesian"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("task_space-egocentric"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("total: 6 trials, 120000 learning iterations"), std::string::npos) << r.out;
+}
+
+TEST(ValidateCommand, ListsEveryProblem) {
+  const std::string manifest =
+      write_temp("bad_manifest.json", R"({"study": "../x", "trials": 0, "tpyo": 1})");
+  const CliResult r = run_cli("validate " + manifest);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/study: must be safe"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/trials: must be in [1, 100000]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/tpyo: unknown key"), std::string::npos) << r.err;
+  const std::string syntax = write_temp("syntax_manifest.json", "{\"study\": \"x\",\n}");
+  expect_bad("validate " + syntax, "line 2");
+}
+
+std::string linear_csv(const std::string& name) {
+  std::string text = "x1,y1\n";
+  for (int i = 0; i <= 50; ++i) {
+    const double x = i / 50.0;
+    text += std::to_string(x) + "," + std::to_string(0.5 * x + 0.1) + "\n";
+  }
+  return write_temp(name, text);
+}
+
+TEST(FitCommand, LearnsALinearFunction) {
+  const std::string data = linear_csv("linear.csv");
+  const CliResult r = run_cli("fit --train " + data + " --test " + data + " --iterations 2000");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_LT(j["test_mae"].get<double>(), 0.01);
+  EXPECT_GE(j["macro"].get<int>(), 1);
+  EXPECT_TRUE(j.contains("seconds"));
+}
+
+TEST(FitCommand, BadCsvsNameRowAndColumn) {
+  const std::string good = linear_csv("good.csv");
+  const std::string ragged = write_temp("ragged.csv", "x1,x2,y1\n0.1,0.2,0.3\n0.4,0.5\n");
+  const std::string text = write_temp("text.csv", "x1,x2,y1\n0.1,abc,0.3\n");
+  const std::string no_y = write_temp("no_y.csv", "x1,x2\n0.1,0.2\n");
+  const std::string empty = write_temp("empty.csv", "");
+  expect_bad("fit --train " + ragged + " --test " + good, ragged + ":3: has 2 cells");
+  expect_bad("fit --train " + text + " --test " + good, text + ":2:2: column \"x2\"");
+  expect_bad("fit --train " + no_y + " --test " + good, "no output columns");
+  expect_bad("fit --train " + empty + " --test " + good, empty + ": is empty");
+  expect_bad("fit --train /nonexistent.csv --test " + good, "/nonexistent.csv");
+}
+
+}  // namespace
+}  // namespace xcsfarm::testing
