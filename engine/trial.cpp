@@ -167,16 +167,32 @@ const TestPoint& Trial::advance() {
   return tests_.back();
 }
 
+const TestPoint* Trial::advance(std::int64_t max_iterations) {
+  XCSFARM_CHECK(!done(), "the trial is already done");
+  XCSFARM_CHECK(max_iterations > 0, "advance needs a positive iteration count");
+  const std::int64_t to_test = config_.test.interval - iteration_ % config_.test.interval;
+  learn(std::min(max_iterations, to_test));
+  if (iteration_ % config_.test.interval != 0) return nullptr;
+  tests_.push_back(test());
+  return &tests_.back();
+}
+
+TrialRecords Trial::records() {
+  XCSFARM_CHECK(done(), "the trial's records are complete only once it is done");
+  TrialRecords records;
+  records.tests = tests_;
+  if (config_.movement.enabled) records.movement = movement();
+  finish(records);
+  return records;
+}
+
 TrialRecords Trial::run(const std::function<void(const TestPoint&)>& on_test) {
   const auto started = std::chrono::steady_clock::now();
-  TrialRecords records;
   while (!done()) {
     const TestPoint& point = advance();
     if (on_test) on_test(point);
   }
-  records.tests = tests_;
-  if (config_.movement.enabled) records.movement = movement();
-  finish(records);
+  TrialRecords records = this->records();
   records.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return records;
@@ -185,7 +201,9 @@ TrialRecords Trial::run(const std::function<void(const TestPoint&)>& on_test) {
 namespace {
 
 constexpr char kTrialMagic[8] = {'X', 'A', 'R', 'M', 'T', 'R', 'L', '\0'};
-constexpr std::uint32_t kTrialFormat = 1;
+// Format 2: records written field by field (format 1 copied CurvePoint whole, padding included,
+// so two saves of one state could differ in their padding bytes).
+constexpr std::uint32_t kTrialFormat = 2;
 
 template <typename T>
 std::string stream_state(const T& object) {
@@ -220,9 +238,23 @@ std::string Trial::save() const {
   w.put_bytes(stream_state(noise_.distribution()));
   w.put_bytes(stream_state(unit_));
   w.put<std::uint64_t>(curve_.size());
-  for (const CurvePoint& c : curve_) w.put(c);
+  for (const CurvePoint& c : curve_) {
+    w.put<std::int64_t>(c.iteration);
+    w.put<std::int32_t>(c.macro);
+    w.put<std::int64_t>(c.micro);
+    w.put<double>(c.mean_error);
+    w.put<double>(c.learning_share);
+  }
   w.put<std::uint64_t>(tests_.size());
-  for (const TestPoint& t : tests_) w.put(t);
+  for (const TestPoint& t : tests_) {
+    w.put<std::int64_t>(t.iteration);
+    w.put<std::int32_t>(t.result.tasks);
+    w.put<std::int32_t>(t.result.reached);
+    w.put<double>(t.result.reach_share);
+    w.put<double>(t.result.path_efficiency);
+    w.put<double>(t.result.path_efficiency_all);
+    w.put<double>(t.result.mean_steps);
+  }
   const learners::Xcsf* xcsf = learner_->xcsf();
   w.put_bytes(xcsf != nullptr ? xcsf->save_to_string() : std::string());
 
@@ -276,13 +308,27 @@ std::unique_ptr<Trial> Trial::restore(TrialConfig config, const std::string& ima
     r.fail("more learning-curve points than iterations");
   }
   t.curve_.resize(curve_count);
-  for (CurvePoint& c : t.curve_) c = r.get<CurvePoint>();
+  for (CurvePoint& c : t.curve_) {
+    c.iteration = r.get<std::int64_t>();
+    c.macro = r.get<std::int32_t>();
+    c.micro = r.get<std::int64_t>();
+    c.mean_error = r.get<double>();
+    c.learning_share = r.get<double>();
+  }
   const auto test_count = r.get<std::uint64_t>();
   if (test_count > static_cast<std::uint64_t>(t.iteration_ / t.config_.test.interval)) {
     r.fail("more test points than iterations");
   }
   t.tests_.resize(test_count);
-  for (TestPoint& p : t.tests_) p = r.get<TestPoint>();
+  for (TestPoint& p : t.tests_) {
+    p.iteration = r.get<std::int64_t>();
+    p.result.tasks = r.get<std::int32_t>();
+    p.result.reached = r.get<std::int32_t>();
+    p.result.reach_share = r.get<double>();
+    p.result.path_efficiency = r.get<double>();
+    p.result.path_efficiency_all = r.get<double>();
+    p.result.mean_steps = r.get<double>();
+  }
   const std::string learner = r.get_bytes();
   if (t.config_.learner == LearnerKind::kXcsf) {
     t.learner_ = std::make_unique<XcsfLearner>(*t.model_,

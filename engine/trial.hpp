@@ -83,6 +83,13 @@ class Trial {
   bool done() const { return iteration_ >= config_.iterations; }
   // Learns up to the next test point and tests there; returns that test point.
   const TestPoint& advance();
+  // Learns at most `max_iterations` iterations without passing the next test point, and tests
+  // when it lands on one: returns that test point, or nullptr when it stopped before. Splitting
+  // the learning this way changes nothing (the study scheduler uses it to stop promptly).
+  const TestPoint* advance(std::int64_t max_iterations);
+  // The records of a done trial: its tests and learning curve, the single movement (run now,
+  // when enabled), the final population and its extents. `seconds` is left 0 for the caller.
+  TrialRecords records();
   const std::vector<TestPoint>& tests() const { return tests_; }
 
   // An exact image of the trial's state (learner, posture, goal, random engines with their
