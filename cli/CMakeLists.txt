@@ -5,6 +5,7 @@ add_executable(xcsf-arm
   reach_command.cpp
   trial_command.cpp
   validate_command.cpp
-  fit_command.cpp)
+  fit_command.cpp
+  study_commands.cpp)
 target_link_libraries(xcsf-arm PRIVATE
   xcsfarm::engine xcsfarm::arm CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -11,5 +11,7 @@ void add_reach_command(CLI::App& app, std::function<int()>& action);
 void add_fit_command(CLI::App& app, std::function<int()>& action);
 void add_trial_command(CLI::App& app, std::function<int()>& action);
 void add_validate_command(CLI::App& app, std::function<int()>& action);
+// run, resume, status, merge, export
+void add_study_commands(CLI::App& app, std::function<int()>& action);
 
 }  // namespace xcsfarm::cli

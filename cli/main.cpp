@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   cli::add_fit_command(app, action);
   cli::add_trial_command(app, action);
   cli::add_validate_command(app, action);
+  cli::add_study_commands(app, action);
 
   try {
     app.parse(argc, argv);

@@ -5,7 +5,10 @@ add_library(xcsfarm_engine
   learner.cpp
   offline_test.cpp
   trial.cpp
-  manifest.cpp)
+  manifest.cpp
+  results_h5.cpp
+  files.cpp
+  study.cpp)
 add_library(xcsfarm::engine ALIAS xcsfarm_engine)
 target_include_directories(xcsfarm_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(xcsfarm_engine PRIVATE

@@ -219,7 +219,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
         Experiment e;
         e.config = trial_config_from_json(config, "", base_dir);
         e.resolved = to_json(e.config);
-        e.hash = hex(learners::fnv1a64(e.resolved.dump()));
+        e.hash = config_hash(e.resolved);
         e.name = name;
         const std::string& where = o.name_pointer;
         if (!safe_name(e.name)) {
@@ -258,6 +258,10 @@ Manifest load_manifest(const std::string& path) {
     for (auto& p : problems) p.where = path + ": " + p.where;
     throw InputError(std::move(problems));
   }
+}
+
+std::string config_hash(const nlohmann::json& resolved) {
+  return hex(learners::fnv1a64(resolved.dump()));
 }
 
 std::uint64_t trial_seed(const Manifest& manifest, const Experiment& experiment, int trial) {

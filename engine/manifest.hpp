@@ -62,6 +62,9 @@ std::uint64_t trial_seed(const Manifest& manifest, const Experiment& experiment,
 // not starting with '.' or '-'.
 bool safe_name(const std::string& name);
 
+// The hash that identifies a resolved trial configuration: hex FNV-1a of its compact dump.
+std::string config_hash(const nlohmann::json& resolved);
+
 // RFC 7386 merge patch of `patch` onto `target`.
 nlohmann::json merge_patch(nlohmann::json target, const nlohmann::json& patch);
 

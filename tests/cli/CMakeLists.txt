@@ -6,3 +6,11 @@ target_compile_definitions(cli_test PRIVATE
   XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>" XCSFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test xcsf-arm)
 gtest_discover_tests(cli_test)
+
+# The study commands end to end (run, resume, status, merge, export; kills and signals).
+add_executable(study_cli_test study_commands_test.cpp)
+target_link_libraries(study_cli_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_include_directories(study_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(study_cli_test PRIVATE XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>")
+add_dependencies(study_cli_test xcsf-arm)
+gtest_discover_tests(study_cli_test PROPERTIES LABELS parallel)

@@ -24,13 +24,14 @@ inline std::string read_file(const std::string& path) {
   return s.str();
 }
 
-// `args` is passed to /bin/sh after the binary's path, so quote as in a shell.
-inline CliResult run_cli(const std::string& args) {
+// `args` is passed to /bin/sh after the binary's path, so quote as in a shell; `env` (e.g.
+// "NAME=value") precedes the binary.
+inline CliResult run_cli(const std::string& args, const std::string& env = "") {
   static int counter = 0;
   const std::string err_path = ::testing::TempDir() + "/cli_stderr_" + std::to_string(getpid()) +
                                "_" + std::to_string(++counter) + ".txt";
   const std::string command =
-      std::string("'") + XCSFARM_CLI + "' " + args + " 2>'" + err_path + "'";
+      env + (env.empty() ? "" : " ") + "'" + XCSFARM_CLI + "' " + args + " 2>'" + err_path + "'";
   CliResult result;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return result;

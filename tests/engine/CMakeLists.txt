@@ -3,8 +3,17 @@ add_executable(engine_test
   offline_test_test.cpp
   trial_test.cpp
   checkpoint_test.cpp
-  manifest_test.cpp)
+  manifest_test.cpp
+  results_h5_test.cpp)
 target_link_libraries(engine_test PRIVATE xcsfarm::engine GTest::gtest_main)
+# results_h5_test reads results.h5 back through the HDF5 C API.
+target_link_libraries(engine_test PRIVATE HDF5::HDF5)
 target_include_directories(engine_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(engine_test PRIVATE XCSFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(engine_test)
+
+# The scheduler: also built and run under ThreadSanitizer by `make test` (label "parallel").
+add_executable(study_test study_test.cpp)
+target_link_libraries(study_test PRIVATE xcsfarm::engine GTest::gtest_main)
+target_include_directories(study_test PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(study_test PROPERTIES LABELS parallel)

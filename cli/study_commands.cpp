@@ -1,0 +1,249 @@
+// xcsf-arm run | resume | status | merge | export: studies of many trials (DESIGN.md sections 1
+// and 6). run and resume schedule the trials on a TBB arena and checkpoint them; status reads the
+// per-trial status files (safe while a run is going on); merge and export rebuild and convert
+// results.h5.
+
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "cli/common.hpp"
+#include "core/errors.hpp"
+#include "engine/files.hpp"
+#include "engine/results_h5.hpp"
+#include "engine/study.hpp"
+
+namespace xcsfarm::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string trial_number(int trial) {
+  char digits[16];
+  std::snprintf(digits, sizeof digits, "%03d", trial);
+  return digits;
+}
+
+struct RunFlags {
+  std::string manifest;
+  std::string dir;
+  int jobs = 0;
+  std::optional<std::string> trials;
+  bool restart = false;
+  bool quiet = false;
+  int checkpoint_every = 1;
+};
+
+int report(const engine::RunSummary& s) {
+  const std::string dir = s.study_dir;
+  if (const int signal = engine::stop_signal(); signal != 0) {
+    std::cerr << "xcsf-arm: interrupted by " << (signal == SIGINT ? "SIGINT" : "SIGTERM") << ": "
+              << s.interrupted << " trial(s) checkpointed or not started, " << s.done
+              << " finished in this run.\nResume with: xcsf-arm resume " << dir << "\n";
+    return 128 + signal;
+  }
+  std::cout << "study " << dir << ": " << s.done << " trial(s) finished now, " << s.skipped
+            << " already done, " << s.failed.size() << " failed\n";
+  if (s.results_written) {
+    std::cout << "results: " << (fs::path(dir) / "results.h5").string() << "\n";
+  } else if (!s.missing.empty()) {
+    std::cout << "results.h5 not written: " << s.missing.size()
+              << " trial(s) of the study are not done (xcsf-arm status " << dir
+              << "; xcsf-arm merge " << dir << " writes a partial results.h5)\n";
+  }
+  if (!s.failed.empty()) {
+    std::cerr << "xcsf-arm: " << s.failed.size() << " trial(s) failed:\n";
+    for (const auto& [name, message] : s.failed)
+      std::cerr << "  " << name << ": " << message << "\n";
+    std::cerr << "Rerun them with: xcsf-arm resume " << dir << " (or run with --trials)\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+engine::RunOptions run_options(const RunFlags& f) {
+  engine::RunOptions o;
+  o.out_dir = f.dir;
+  o.jobs = f.jobs;
+  if (f.trials) o.trials = engine::parse_trial_list(*f.trials, "--trials");
+  o.restart = f.restart;
+  o.quiet = f.quiet;
+  o.checkpoint_every = f.checkpoint_every;
+  o.progress = &std::cerr;
+  o.live = !f.quiet && ::isatty(STDERR_FILENO) == 1;
+  return o;
+}
+
+int run_run(const RunFlags& f) {
+  const engine::Manifest manifest = engine::load_manifest(f.manifest);
+  const engine::RunOptions options = run_options(f);  // checks --trials before anything runs
+  engine::install_stop_handlers();
+  return report(engine::run_study(manifest, options));
+}
+
+int run_resume(const RunFlags& f) {
+  const engine::Manifest manifest = engine::load_study(f.dir);
+  const engine::RunOptions options = run_options(f);
+  engine::install_stop_handlers();
+  return report(engine::run_study(manifest, options));
+}
+
+int run_status(const std::string& dir, bool json) {
+  const engine::Manifest manifest = engine::load_study(dir);
+  const std::vector<engine::TrialView> views = engine::study_status(dir, manifest);
+  std::map<engine::TrialState, int> counts;
+  for (const auto& v : views) ++counts[v.status.state];
+  const bool results = fs::exists(fs::path(dir) / "results.h5");
+  if (json) {
+    nlohmann::json trials = nlohmann::json::array();
+    for (const auto& v : views) {
+      nlohmann::json t = engine::to_json(v.status);
+      t.erase("updated");
+      t["experiment"] = v.experiment;
+      t["trial"] = v.trial;
+      trials.push_back(t);
+    }
+    nlohmann::json totals = nlohmann::json::object();
+    for (auto s :
+         {engine::TrialState::kPending, engine::TrialState::kRunning, engine::TrialState::kDone,
+          engine::TrialState::kFailed, engine::TrialState::kInterrupted}) {
+      totals[engine::trial_state_name(s)] = counts[s];
+    }
+    std::cout << nlohmann::json{{"study", manifest.study},
+                                {"dir", dir},
+                                {"trials", trials},
+                                {"totals", totals},
+                                {"results", results}}
+                     .dump(2)
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << "study " << manifest.study << " in " << dir << ": " << manifest.experiments.size()
+            << " experiment(s) x " << manifest.trials << " trial(s)\n";
+  std::size_t width = 10;
+  for (const auto& e : manifest.experiments) width = std::max(width, e.name.size());
+  std::cout << "  " << std::left << std::setw(static_cast<int>(width)) << "experiment"
+            << "  trial  " << std::setw(11) << "state"
+            << " " << std::setw(26) << "progress"
+            << " reach   attempts\n";
+  for (const auto& v : views) {
+    const auto& s = v.status;
+    std::ostringstream progress;
+    progress << s.iteration << "/" << s.iterations << " ("
+             << (s.iterations > 0 ? 100 * s.iteration / s.iterations : 0) << " %)";
+    std::ostringstream reach;
+    if (s.reach)
+      reach << std::fixed << std::setprecision(3) << *s.reach;
+    else
+      reach << "-";
+    std::cout << "  " << std::left << std::setw(static_cast<int>(width)) << v.experiment << "  "
+              << trial_number(v.trial) << "    " << std::setw(11)
+              << engine::trial_state_name(s.state) << " " << std::setw(26) << progress.str() << " "
+              << std::setw(7) << reach.str() << " " << s.attempts;
+    if (!s.message.empty()) std::cout << "  " << s.message;
+    std::cout << "\n";
+  }
+  std::cout << "totals: " << counts[engine::TrialState::kDone] << " done, "
+            << counts[engine::TrialState::kRunning] << " running, "
+            << counts[engine::TrialState::kPending] << " pending, "
+            << counts[engine::TrialState::kInterrupted] << " interrupted, "
+            << counts[engine::TrialState::kFailed] << " failed; results.h5 "
+            << (results ? "written" : "not written") << "\n";
+  return kExitOk;
+}
+
+int run_merge(const std::string& dir, const std::string& out) {
+  const engine::Manifest manifest = engine::load_study(dir);
+  const std::string path = out.empty() ? (fs::path(dir) / "results.h5").string() : out;
+  engine::MergeReport report;
+  {
+    engine::FileLock lock = engine::FileLock::acquire((fs::path(dir) / "study.lock").string());
+    report = engine::write_results(dir, manifest, path);
+  }
+  std::cout << "wrote " << path << ": " << report.present << " of " << report.expected
+            << " trial(s)";
+  if (!report.missing.empty()) {
+    std::cout << "; missing:";
+    for (const auto& [experiment, trial] : report.missing) {
+      std::cout << " " << experiment << "/trial-" << trial_number(trial);
+    }
+  }
+  std::cout << "\n";
+  return kExitOk;
+}
+
+int run_export(const std::string& dir, const std::string& csv_dir) {
+  const std::string path = (fs::path(dir) / "results.h5").string();
+  if (!fs::exists(path)) {
+    throw InputError(path, "does not exist: the study is not complete; 'xcsf-arm merge " + dir +
+                               "' writes results.h5 from the trials done so far");
+  }
+  engine::export_csv(path, csv_dir);
+  std::cout << "wrote the CSV tables of " << path << " to " << csv_dir << "\n";
+  return kExitOk;
+}
+
+void add_run_flags(CLI::App* cmd, RunFlags& f) {
+  cmd->add_option("--jobs,-j", f.jobs, "Trials run in parallel (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--trials", f.trials,
+                  "Only these trial indices of every experiment, e.g. 0,3,5-9 (default: all)");
+  cmd->add_option("--checkpoint-every", f.checkpoint_every,
+                  "Offline tests between checkpoints of a trial (default 1)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--quiet,-q", f.quiet, "No progress on stderr (run.log still gets every line)");
+}
+
+}  // namespace
+
+void add_study_commands(CLI::App& app, std::function<int()>& action) {
+  auto f = std::make_shared<RunFlags>();
+  CLI::App* run = app.add_subcommand(
+      "run", "Run (or resume) every trial of a study manifest in parallel; results in DIR");
+  run->add_option("manifest", f->manifest, "The study manifest (JSON)")->required();
+  run->add_option("--out,-o", f->dir, "The study directory (default: results/<study>)");
+  run->add_flag("--restart", f->restart,
+                "Discard what the study directory holds and start over (also when the manifest "
+                "changed)");
+  add_run_flags(run, *f);
+  run->callback([f, &action] { action = [f] { return run_run(*f); }; });
+
+  CLI::App* resume =
+      app.add_subcommand("resume", "Resume a study from the manifest stored in its directory");
+  resume->add_option("dir", f->dir, "The study directory")->required();
+  add_run_flags(resume, *f);
+  resume->callback([f, &action] { action = [f] { return run_resume(*f); }; });
+
+  auto json = std::make_shared<bool>(false);
+  CLI::App* status = app.add_subcommand(
+      "status", "Show every trial of a study: pending, running, done, failed or interrupted");
+  status->add_option("dir", f->dir, "The study directory")->required();
+  status->add_flag("--json", *json, "Print JSON instead of a table");
+  status->callback(
+      [f, json, &action] { action = [f, json] { return run_status(f->dir, *json); }; });
+
+  auto out = std::make_shared<std::string>();
+  CLI::App* merge = app.add_subcommand(
+      "merge", "Rebuild results.h5 from the finished trial files (also of a partial study)");
+  merge->add_option("dir", f->dir, "The study directory")->required();
+  merge->add_option("--out,-o", *out, "Where to write (default: DIR/results.h5)");
+  merge->callback([f, out, &action] { action = [f, out] { return run_merge(f->dir, *out); }; });
+
+  auto csv = std::make_shared<std::string>();
+  CLI::App* exp = app.add_subcommand(
+      "export", "Write results.h5's quartile tables and learning curves as CSV files");
+  exp->add_option("dir", f->dir, "The study directory")->required();
+  exp->add_option("--csv", *csv, "The directory for the CSV files")->required();
+  exp->callback([f, csv, &action] { action = [f, csv] { return run_export(f->dir, *csv); }; });
+}
+
+}  // namespace xcsfarm::cli

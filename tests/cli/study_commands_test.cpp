@@ -1,0 +1,411 @@
+// End-to-end runs of xcsf-arm run, resume, status, merge and export on tiny studies: resuming
+// recomputes nothing, --jobs 1 and 2 agree, runs killed with SIGKILL or stopped with SIGINT or
+// SIGTERM resume to bit-identical datasets, a failing trial is isolated, a second run is locked
+// out, and bad input exits 2 having created nothing.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "tests/cli/cli_runner.hpp"
+
+namespace xcsfarm::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string scratch(const std::string& name) {
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("study_cli_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+// 2 experiments x 3 trials, well under a second in Release.
+constexpr const char* kTiny = R"({
+  "study": "tiny", "seed": 3, "trials": 3,
+  "base": {"iterations": 3000, "record_interval": 500,
+           "test": {"interval": 1000, "tasks": 10}, "xcsf": {"max_population": 100}},
+  "sweep": {"/task_space": ["cartesian", "egocentric"]}})";
+
+// 2 experiments x 2 trials of a few seconds each: long enough to be killed mid-run.
+constexpr const char* kMedium = R"({
+  "study": "medium", "seed": 5, "trials": 2,
+  "base": {"iterations": 16000, "record_interval": 500,
+           "test": {"interval": 2000, "tasks": 30}, "xcsf": {"max_population": 300}},
+  "sweep": {"/task_space": ["cartesian", "egocentric"]}})";
+
+std::string manifest(const std::string& dir, const std::string& text) {
+  const std::string path = dir + "/manifest.in.json";
+  std::ofstream(path) << text;
+  return path;
+}
+
+bool have_h5diff() {
+  return std::system("command -v h5diff >/dev/null 2>&1") == 0;
+}
+
+// Every dataset and attribute equal, the wall-clock times under /timing excepted.
+int h5diff(const std::string& a, const std::string& b) {
+  const int status = std::system(
+      ("h5diff --exclude-path /timing '" + a + "' '" + b + "' >/dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<std::string> temporaries(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().string().find(".tmp") != std::string::npos) out.push_back(e.path().string());
+  }
+  return out;
+}
+
+// The CLI started in the background (stdout and stderr to files).
+class Background {
+ public:
+  Background(const std::string& args, const std::string& out_prefix) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const std::string command = std::string("exec '") + XCSFARM_CLI + "' " + args + " >'" +
+                                  out_prefix + ".out' 2>'" + out_prefix + ".err'";
+      ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  ~Background() {
+    if (pid_ > 0 && !reaped_) {
+      ::kill(pid_, SIGKILL);
+      wait();
+    }
+  }
+  void signal(int s) const { ::kill(pid_, s); }
+  bool running() {
+    if (reaped_) return false;
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      reaped_ = true;
+      code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    return !reaped_;
+  }
+  int wait() {
+    if (!reaped_) {
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+      reaped_ = true;
+      code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    return code_;
+  }
+  pid_t pid() const { return pid_; }
+
+ private:
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+  int code_ = -1;
+};
+
+std::size_t lines_of(const std::string& path) {
+  std::ifstream in(path);
+  return static_cast<std::size_t>(
+      std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n'));
+}
+
+// Waits until the run log has grown past `lines` lines or the process ended (at most 60 s).
+void wait_for_progress(Background& run, const std::string& log, std::size_t lines) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (run.running() && lines_of(log) <= lines && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+// One uninterrupted run of the medium study, shared by the interruption tests.
+const std::string& medium_reference() {
+  static const std::string results = [] {
+    const std::string dir = scratch("medium_reference");
+    const CliResult r =
+        run_cli("run '" + manifest(dir, kMedium) + "' --out '" + dir + "/study' --jobs 2 --quiet");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return dir + "/study/results.h5";
+  }();
+  return results;
+}
+
+TEST(RunCommand, RunsResumesAndReports) {
+  const std::string dir = scratch("run");
+  const std::string m = manifest(dir, kTiny), out = dir + "/study";
+  const CliResult r = run_cli("run '" + m + "' --out '" + out + "' --jobs 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("6 trial(s) finished now, 0 already done, 0 failed"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("results: " + out + "/results.h5"), std::string::npos) << r.out;
+  // Not a terminal: one log line per test point and per finished trial, also in run.log.
+  EXPECT_NE(r.err.find("task_space-egocentric/trial-002 test 3000/3000: reach"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("task_space-cartesian/trial-001 done in"), std::string::npos) << r.err;
+  EXPECT_NE(read_file(out + "/run.log").find("task_space-cartesian/trial-001 done in"),
+            std::string::npos);
+  for (const char* file : {"study.json", "manifest.json", "run.log", "results.h5",
+                           "trials/task_space-cartesian/trial-000.h5",
+                           "trials/task_space-egocentric/trial-002.status.json"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + file)) << file;
+  }
+  EXPECT_TRUE(temporaries(out).empty());
+
+  const CliResult again = run_cli("run '" + m + "' --out '" + out + "' --quiet");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.out.find("0 trial(s) finished now, 6 already done"), std::string::npos);
+  EXPECT_TRUE(again.err.empty()) << again.err;  // --quiet
+
+  const CliResult status = run_cli("status '" + out + "'");
+  ASSERT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_NE(status.out.find("totals: 6 done, 0 running, 0 pending, 0 interrupted, 0 failed; "
+                            "results.h5 written"),
+            std::string::npos)
+      << status.out;
+  const CliResult json = run_cli("status '" + out + "' --json");
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  EXPECT_EQ(j["totals"]["done"], 6);
+  ASSERT_EQ(j["trials"].size(), 6u);
+  EXPECT_EQ(j["trials"][5]["experiment"], "task_space-egocentric");
+  EXPECT_EQ(j["trials"][5]["iteration"], 3000);
+
+  const CliResult resume = run_cli("resume '" + out + "' --quiet");
+  EXPECT_EQ(resume.exit_code, 0) << resume.err;
+  EXPECT_NE(resume.out.find("6 already done"), std::string::npos);
+
+  const CliResult merged = run_cli("merge '" + out + "' --out '" + dir + "/merged.h5'");
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_NE(merged.out.find("6 of 6 trial(s)"), std::string::npos) << merged.out;
+  if (have_h5diff()) {
+    EXPECT_EQ(h5diff(out + "/results.h5", dir + "/merged.h5"), 0);
+  }
+
+  const CliResult csv = run_cli("export '" + out + "' --csv '" + dir + "/csv'");
+  ASSERT_EQ(csv.exit_code, 0) << csv.err;
+  for (const char* file : {"task_space-cartesian_reach.csv", "task_space-egocentric_curve.csv",
+                           "task_space-egocentric_path_efficiency.csv"}) {
+    EXPECT_GT(fs::file_size(dir + "/csv/" + file), 0u) << file;
+  }
+}
+
+TEST(RunCommand, OneAndTwoJobsWriteIdenticalResults) {
+  if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
+  const std::string dir = scratch("jobs");
+  const std::string m = manifest(dir, kTiny);
+  ASSERT_EQ(run_cli("run '" + m + "' --out '" + dir + "/one' --jobs 1 -q").exit_code, 0);
+  ASSERT_EQ(run_cli("run '" + m + "' --out '" + dir + "/two' --jobs 2 -q").exit_code, 0);
+  EXPECT_EQ(h5diff(dir + "/one/results.h5", dir + "/two/results.h5"), 0);
+  // And h5diff has teeth: another seed differs.
+  std::string other = kTiny;
+  other.replace(other.find("\"seed\": 3"), 9, "\"seed\": 4");
+  ASSERT_EQ(run_cli("run '" + manifest(dir, other) + "' --out '" + dir + "/other' -q").exit_code,
+            0);
+  EXPECT_EQ(h5diff(dir + "/one/results.h5", dir + "/other/results.h5"), 1);
+}
+
+TEST(RunCommand, RunsKilledAtRandomMomentsResumeToIdenticalResults) {
+  if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
+  const std::string reference = medium_reference();
+  const std::string dir = scratch("killed");
+  const std::string m = manifest(dir, kMedium), out = dir + "/study";
+  std::mt19937 rng(2026);  // seeded: a failure replays
+  int kills = 0;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    const std::size_t lines = fs::exists(out + "/run.log") ? lines_of(out + "/run.log") : 0;
+    Background run("run '" + m + "' --out '" + out + "' --jobs 2 -q", dir + "/bg");
+    wait_for_progress(run, out + "/run.log", lines + 1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(rng() % 400));
+    if (!run.running()) break;
+    run.signal(SIGKILL);
+    EXPECT_EQ(run.wait(), 128 + SIGKILL);
+    ++kills;
+  }
+  EXPECT_GE(kills, 2) << "the study finished before it could be interrupted";
+  const CliResult status = run_cli("status '" + out + "'");
+  EXPECT_NE(status.out.find("interrupted"), std::string::npos) << status.out;
+  const CliResult resumed = run_cli("resume '" + out + "' -q");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(h5diff(reference, out + "/results.h5"), 0);
+  EXPECT_TRUE(temporaries(out).empty());
+  EXPECT_NE(run_cli("status '" + out + "'").out.find("totals: 4 done"), std::string::npos);
+}
+
+void expect_clean_stop(int signal_number, const std::string& name) {
+  if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
+  const std::string reference = medium_reference();
+  const std::string dir = scratch(name);
+  const std::string m = manifest(dir, kMedium), out = dir + "/study";
+  Background run("run '" + m + "' --out '" + out + "' --jobs 2", dir + "/bg");
+  wait_for_progress(run, out + "/run.log", 1);
+  ASSERT_TRUE(run.running()) << "the study finished before it could be interrupted";
+  run.signal(signal_number);
+  EXPECT_EQ(run.wait(), 128 + signal_number);
+  const std::string err = read_file(dir + "/bg.err");
+  EXPECT_NE(err.find("Resume with: xcsf-arm resume " + out), std::string::npos) << err;
+  EXPECT_NE(read_file(out + "/run.log").find("and stopped"), std::string::npos);
+  EXPECT_NE(run_cli("status '" + out + "'").out.find("interrupted"), std::string::npos);
+  const CliResult resumed = run_cli("resume '" + out + "' -q");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(h5diff(reference, out + "/results.h5"), 0);
+}
+
+TEST(RunCommand, SigintCheckpointsAndSaysHowToResume) {
+  expect_clean_stop(SIGINT, "sigint");
+}
+TEST(RunCommand, SigtermCheckpointsAndSaysHowToResume) {
+  expect_clean_stop(SIGTERM, "sigterm");
+}
+
+TEST(RunCommand, AFailingTrialIsIsolatedAndRerunnable) {
+  const std::string dir = scratch("failing");
+  const std::string m = manifest(dir, kTiny), out = dir + "/study";
+  const CliResult r = run_cli("run '" + m + "' --out '" + out + "' -q --jobs 2",
+                              "XCSFARM_FAIL_AT=task_space-cartesian/1@2000");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("1 trial(s) failed:\n  task_space-cartesian/trial-001: injected failure"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("5 trial(s) finished now, 0 already done, 1 failed"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("results.h5 not written"), std::string::npos);
+  const CliResult status = run_cli("status '" + out + "'");
+  EXPECT_NE(status.out.find("failed      1000/3000 (33 %)           0.000   1  injected failure"), std::string::npos) << status.out;
+  const CliResult rerun = run_cli("resume '" + out + "' -q");
+  EXPECT_EQ(rerun.exit_code, 0) << rerun.err;
+  EXPECT_NE(rerun.out.find("1 trial(s) finished now, 5 already done, 0 failed"), std::string::npos)
+      << rerun.out;
+  EXPECT_TRUE(fs::exists(out + "/results.h5"));
+}
+
+TEST(RunCommand, ASecondRunIsLockedOutWhileTheFirstLives) {
+  const std::string dir = scratch("lock");
+  const std::string m = manifest(dir, kMedium), out = dir + "/study";
+  {
+    Background first("run '" + m + "' --out '" + out + "' --jobs 1 -q", dir + "/bg");
+    wait_for_progress(first, out + "/run.log", 1);
+    ASSERT_TRUE(first.running());
+    const CliResult second = run_cli("run '" + m + "' --out '" + out + "' -q");
+    EXPECT_EQ(second.exit_code, 1);
+    EXPECT_NE(second.err.find("is being run by process " + std::to_string(first.pid())),
+              std::string::npos)
+        << second.err;
+    first.signal(SIGKILL);
+    first.wait();
+  }
+  // The killed run's locks died with it: the next run takes over and finishes.
+  const CliResult third = run_cli("run '" + m + "' --out '" + out + "' -q --trials 0");
+  EXPECT_EQ(third.exit_code, 0) << third.err;
+  EXPECT_NE(third.out.find("results.h5 not written: 2 trial(s) of the study are not done"),
+            std::string::npos)
+      << third.out;
+  const CliResult merged = run_cli("merge '" + out + "'");
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_NE(merged.out.find("2 of 4 trial(s); missing: task_space-cartesian/trial-001 "
+                            "task_space-egocentric/trial-001"),
+            std::string::npos)
+      << merged.out;
+  EXPECT_TRUE(fs::exists(out + "/results.h5"));
+}
+
+struct BadManifest {
+  std::string text;
+  std::vector<std::string> messages;
+};
+
+TEST(RunCommand, BadManifestsExitTwoNamingTheFieldAndCreateNothing) {
+  const std::vector<BadManifest> cases = {
+      {R"({"study": "s", "trials": 0})", {"/trials: must be in [1, 100000] (got 0)"}},
+      {R"({"study": "s",)", {"invalid JSON: parse error at line 1, column 15"}},
+      {"", {"invalid JSON"}},
+      {R"([])", {"/: must be an object"}},
+      {R"({"study": "s", "trails": 3})", {"/trails: unknown key"}},
+      {R"({"study": "s", "seed": "1"})", {"/seed: must be an integer, not a string"}},
+      {R"({"study": "s", "base": {"xcsf": {"max_population": 0}}})",
+       {"/base/xcsf/max_population: must be at least 1"}},
+      {R"({"study": "s", "base": {"iterations": 1500, "test": {"interval": 1000}}})",
+       {"/base/iterations: must be a multiple of /test/interval"}},
+      {R"({"study": "s", "base": {"xcsf": {"chi": 1.5}}})", {"/base/xcsf/chi: must be in [0, 1]"}},
+      {R"({"study": "s", "base": {"xcsf": {"cover_stretch_min": 0.5, "cover_stretch_max": 0.1}}})",
+       {"/base/xcsf/cover_stretch_max: must be at least cover_stretch_min"}},
+      {R"({"study": "s", "experiments": [{"name": "a"}, {"name": "a"}]})",
+       {"/experiments/1/name: expands to the experiment name \"a\""}},
+      {R"({"study": "s", "sweep": {"/xcsf/nope": [1]}})",
+       {"/sweep/~1xcsf~1nope: names no parameter"}},
+      {R"({"study": "s", "sweep": {"/task_space": []}})",
+       {"/sweep/~1task_space: must be a non-empty array"}},
+      {R"({"study": "../x"})", {"/study: must be safe as a directory name"}},
+      {R"({"study": "/tmp/abs"})", {"/study: must be safe as a directory name"}},
+      {R"({"study": "s", "experiments": [{"name": "a/b"}]})",
+       {"/experiments/0/name: must be safe as a file name"}},
+      {R"({"study": "s", "trials": -1, "seed": -2})",
+       {"/seed: is out of the representable range", "/trials: must be in [1, 100000]"}},
+  };
+  const std::string dir = scratch("bad");
+  for (const BadManifest& c : cases) {
+    const std::string path = manifest(dir, c.text), out = dir + "/never";
+    const CliResult r = run_cli("run '" + path + "' --out '" + out + "'");
+    EXPECT_EQ(r.exit_code, 2) << c.text << "\n" << r.err;
+    for (const std::string& m : c.messages) {
+      EXPECT_NE(r.err.find(m), std::string::npos) << c.text << "\nstderr: " << r.err;
+    }
+    EXPECT_TRUE(r.out.empty()) << c.text;
+    EXPECT_FALSE(fs::exists(out)) << c.text;
+    EXPECT_FALSE(fs::exists("results/s")) << c.text;
+  }
+}
+
+TEST(RunCommand, BadFlagsAndDirectoriesExitTwo) {
+  const std::string dir = scratch("flags");
+  const std::string m = manifest(dir, kTiny), out = dir + "/never";
+  for (const std::string& flags :
+       {std::string("--trials 3"), std::string("--trials 1-x"), std::string("--trials ''"),
+        std::string("--jobs -1"), std::string("--checkpoint-every 0")}) {
+    const CliResult r = run_cli("run '" + m + "' --out '" + out + "' " + flags);
+    EXPECT_EQ(r.exit_code, 2) << flags << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(out)) << flags;
+  }
+  EXPECT_NE(run_cli("run '" + m + "' --out '" + out + "' --trials 3")
+                .err.find("--trials: trial index 3 is outside 0..2"),
+            std::string::npos);
+  for (const char* command : {"status", "resume", "merge"}) {
+    const CliResult r = run_cli(std::string(command) + " '" + dir + "'");
+    EXPECT_EQ(r.exit_code, 2) << command;
+    EXPECT_NE(r.err.find("study.json: is missing"), std::string::npos) << command << r.err;
+  }
+  const CliResult r = run_cli("export '" + dir + "' --csv '" + dir + "/csv'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("results.h5: does not exist"), std::string::npos) << r.err;
+}
+
+TEST(RunCommand, AChangedManifestIsRefusedNamingTheChange) {
+  const std::string dir = scratch("changed");
+  const std::string out = dir + "/study";
+  ASSERT_EQ(run_cli("run '" + manifest(dir, kTiny) + "' --out '" + out + "' -q").exit_code, 0);
+  std::string other = kTiny;
+  other.replace(other.find("\"max_population\": 100"), 21, "\"max_population\": 120");
+  const std::string m = manifest(dir, other);
+  const CliResult refused = run_cli("run '" + m + "' --out '" + out + "' -q");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("experiment \"task_space-cartesian\": configuration changed at "
+                             "/xcsf/max_population (100 -> 120)"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("use --restart"), std::string::npos);
+  const CliResult restarted = run_cli("run '" + m + "' --out '" + out + "' -q --restart");
+  EXPECT_EQ(restarted.exit_code, 0) << restarted.err;
+  EXPECT_NE(restarted.out.find("6 trial(s) finished now, 0 already done"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace xcsfarm::testing

@@ -1,0 +1,346 @@
+#include "engine/study.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/errors.hpp"
+#include "engine/files.hpp"
+#include "engine/results_h5.hpp"
+#include "engine/trial.hpp"
+#include "tests/engine/records_compare.hpp"
+
+namespace xcsfarm::engine {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh directory per test (tests run in parallel processes).
+std::string scratch(const std::string& name) {
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("study_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+Manifest tiny_manifest(int trials = 2, std::uint64_t seed = 7) {
+  return parse_manifest(nlohmann::json{{"study", "tiny"},
+                                       {"seed", seed},
+                                       {"trials", trials},
+                                       {"base",
+                                        {{"iterations", 3000},
+                                         {"record_interval", 500},
+                                         {"test", {{"interval", 1000}, {"tasks", 10}}},
+                                         {"xcsf", {{"max_population", 100}}}}},
+                                       {"sweep", {{"/task_space", {"cartesian", "egocentric"}}}}});
+}
+
+RunOptions quiet(const std::string& dir, int jobs = 1) {
+  RunOptions o;
+  o.out_dir = dir;
+  o.jobs = jobs;
+  o.quiet = true;
+  o.stop_granularity = 250;
+  return o;
+}
+
+TrialRecords records_of(const std::string& dir, const Manifest& m, int experiment, int trial) {
+  const Experiment& e = m.experiments[static_cast<std::size_t>(experiment)];
+  return read_trial_file(trial_path(dir, e.name, trial, ".h5"), e);
+}
+
+TEST(Files, AtomicWriteCreatesParentsAndLeavesNoTemporary) {
+  const std::string dir = scratch("atomic");
+  const std::string path = dir + "/a/b/file.txt";
+  write_file_atomically(path, "first");
+  write_file_atomically(path, std::string("second\0bytes", 12));
+  EXPECT_EQ(read_file(path), std::string("second\0bytes", 12));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST(Files, AtomicWriteFailureNamesThePath) {
+  const std::string dir = scratch("atomic_fail");
+  write_file_atomically(dir + "/plain", "x");
+  try {
+    write_file_atomically(dir + "/plain/below", "y");  // a file, not a directory, on the way
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/plain"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Files, LockExcludesAndNamesItsHolder) {
+  const std::string path = scratch("lock") + "/x.lock";
+  EXPECT_FALSE(FileLock::holder(path).has_value());  // no file: unlocked
+  std::optional<FileLock> first = FileLock::try_acquire(path);
+  ASSERT_TRUE(first.has_value());
+  LockHolder holder;
+  EXPECT_FALSE(FileLock::try_acquire(path, &holder).has_value());
+  EXPECT_EQ(holder.pid, static_cast<long>(::getpid()));
+  EXPECT_EQ(holder.host, host_name());
+  ASSERT_TRUE(FileLock::holder(path).has_value());
+  first.reset();
+  EXPECT_FALSE(FileLock::holder(path).has_value());
+  EXPECT_TRUE(FileLock::try_acquire(path).has_value());
+}
+
+TEST(Study, TrialListsParseIndicesAndRanges) {
+  EXPECT_EQ(parse_trial_list("0,3,5-7", "--trials"), (std::vector<int>{0, 3, 5, 6, 7}));
+  EXPECT_EQ(parse_trial_list("3,1,1", "--trials"), (std::vector<int>{1, 3}));
+  for (const char* bad : {"", "a", "5-3", "-1", "1,,2", "1-", "2.5", "99999999999"}) {
+    try {
+      parse_trial_list(bad, "--trials");
+      ADD_FAILURE() << "accepted \"" << bad << "\"";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.problems().at(0).where, "--trials");
+    }
+  }
+}
+
+TEST(Study, TrialPathsAgreeWithTheResultFiles) {
+  EXPECT_EQ(trial_path("d", "e", 7, ".h5"), trial_result_path("d", "e", 7));
+  EXPECT_EQ(trial_path("d", "e", 1234, ".ckpt"), "d/trials/e/trial-1234.ckpt");
+}
+
+TEST(Study, DifferencesNameWhatChanged) {
+  const Manifest a = tiny_manifest();
+  EXPECT_TRUE(study_differences(study_identity(a), study_identity(a)).empty());
+  const std::vector<std::string> seed =
+      study_differences(study_identity(a), study_identity(tiny_manifest(2, 8)));
+  ASSERT_EQ(seed.size(), 1u);
+  EXPECT_NE(seed[0].find("seed"), std::string::npos);
+
+  nlohmann::json source = a.source;
+  source["base"]["xcsf"]["max_population"] = 300;
+  const std::vector<std::string> changed =
+      study_differences(study_identity(a), study_identity(parse_manifest(source)));
+  ASSERT_EQ(changed.size(), 2u);  // both experiments
+  EXPECT_NE(changed[0].find("/xcsf/max_population (100 -> 300)"), std::string::npos) << changed[0];
+
+  source = a.source;
+  source["sweep"]["/task_space"] = {"cartesian"};
+  const std::vector<std::string> removed =
+      study_differences(study_identity(a), study_identity(parse_manifest(source)));
+  ASSERT_EQ(removed.size(), 1u);
+  EXPECT_NE(removed[0].find("\"task_space-egocentric\": in the study, not in the manifest"),
+            std::string::npos)
+      << removed[0];
+}
+
+TEST(Study, ChunkedAdvanceEqualsWholeIntervals) {
+  TrialConfig c = tiny_manifest().experiments[0].config;
+  Trial whole(c), chunked(c);
+  const TrialRecords expected = whole.run();
+  int tests = 0;
+  while (!chunked.done()) tests += chunked.advance(137) != nullptr ? 1 : 0;
+  EXPECT_EQ(tests, 3);
+  expect_identical(chunked.records(), [&] {
+    TrialRecords r = expected;
+    r.seconds = 0.0;
+    return r;
+  }());
+  EXPECT_EQ(chunked.save(), whole.save());
+}
+
+TEST(Study, RunWritesEveryTrialAndStoresItsIdentity) {
+  const std::string dir = scratch("run");
+  const Manifest m = tiny_manifest();
+  const RunSummary s = run_study(m, quiet(dir));
+  EXPECT_EQ(s.selected, 4);
+  EXPECT_EQ(s.done, 4);
+  EXPECT_TRUE(s.failed.empty());
+  EXPECT_TRUE(s.results_written);
+  EXPECT_TRUE(fs::exists(dir + "/results.h5"));
+  EXPECT_TRUE(fs::exists(dir + "/run.log"));
+  for (const TrialView& v : study_status(dir, m)) {
+    EXPECT_EQ(v.status.state, TrialState::kDone) << v.experiment << " " << v.trial;
+    EXPECT_EQ(v.status.attempts, 1);
+    EXPECT_FALSE(fs::exists(trial_path(dir, v.experiment, v.trial, ".ckpt")));
+  }
+  // The stored study is the manifest: same experiments, hashes, seeds.
+  const Manifest stored = load_study(dir);
+  ASSERT_EQ(stored.experiments.size(), m.experiments.size());
+  for (std::size_t i = 0; i < m.experiments.size(); ++i) {
+    EXPECT_EQ(stored.experiments[i].hash, m.experiments[i].hash);
+    EXPECT_EQ(trial_seed(stored, stored.experiments[i], 1), trial_seed(m, m.experiments[i], 1));
+  }
+  // A trial of the study equals the same trial run alone.
+  TrialConfig alone = m.experiments[1].config;
+  alone.seed = trial_seed(m, m.experiments[1], 1);
+  TrialRecords expected = Trial(alone).run();
+  TrialRecords got = records_of(dir, m, 1, 1);
+  expected.seconds = got.seconds = 0.0;
+  expect_identical(got, expected);
+
+  // Running again recomputes nothing.
+  const auto written = fs::last_write_time(trial_path(dir, m.experiments[0].name, 0, ".h5"));
+  const RunSummary again = run_study(m, quiet(dir));
+  EXPECT_EQ(again.done, 0);
+  EXPECT_EQ(again.skipped, 4);
+  EXPECT_EQ(fs::last_write_time(trial_path(dir, m.experiments[0].name, 0, ".h5")), written);
+}
+
+TEST(Study, OneAndTwoJobsGiveIdenticalTrials) {
+  const Manifest m = tiny_manifest(3);
+  const std::string one = scratch("jobs1"), two = scratch("jobs2");
+  run_study(m, quiet(one, 1));
+  run_study(m, quiet(two, 2));
+  for (int e = 0; e < 2; ++e) {
+    for (int t = 0; t < 3; ++t) {
+      TrialRecords a = records_of(one, m, e, t), b = records_of(two, m, e, t);
+      a.seconds = b.seconds = 0.0;
+      expect_identical(a, b);
+    }
+  }
+}
+
+TEST(Study, AStoppedStudyResumesToTheSameResults) {
+  const Manifest m = tiny_manifest();
+  const std::string straight = scratch("straight"), stopped = scratch("stopped");
+  run_study(m, quiet(straight));
+  request_stop(SIGINT);
+  const RunSummary s = run_study(m, quiet(stopped, 2));
+  clear_stop();
+  EXPECT_EQ(s.done, 0);
+  EXPECT_EQ(s.interrupted, 4);
+  EXPECT_FALSE(s.results_written);
+  EXPECT_FALSE(fs::exists(stopped + "/results.h5"));
+  const RunSummary resumed = run_study(load_study(stopped), quiet(stopped, 2));
+  EXPECT_EQ(resumed.done, 4);
+  for (int e = 0; e < 2; ++e) {
+    for (int t = 0; t < 2; ++t) {
+      TrialRecords a = records_of(straight, m, e, t), b = records_of(stopped, m, e, t);
+      a.seconds = b.seconds = 0.0;
+      expect_identical(a, b);
+    }
+  }
+}
+
+TEST(Study, AResumedCheckpointContinuesBitIdentically) {
+  // Leave a mid-trial checkpoint, as a killed run would, and resume from it.
+  const Manifest m = tiny_manifest(1);
+  const std::string straight = scratch("ckpt_straight"), dir = scratch("ckpt");
+  run_study(m, quiet(straight));
+  const Experiment& e = m.experiments[0];
+  TrialConfig c = e.config;
+  c.seed = trial_seed(m, e, 0);
+  Trial partial(c);
+  partial.advance();
+  partial.learn(321);
+  RunOptions o = quiet(dir);
+  o.trials = {0};
+  request_stop(SIGTERM);
+  run_study(m, o);  // creates the study, starts nothing
+  clear_stop();
+  write_file_atomically(trial_path(dir, e.name, 0, ".ckpt"), partial.save());
+  run_study(m, o);
+  TrialRecords a = records_of(straight, m, 0, 0), b = records_of(dir, m, 0, 0);
+  a.seconds = b.seconds = 0.0;
+  expect_identical(a, b);
+  EXPECT_NE(read_file(dir + "/run.log").find("resumed from its checkpoint at iteration 1321"),
+            std::string::npos);
+}
+
+TEST(Study, ACorruptCheckpointRestartsTheTrialWithAWarning) {
+  const Manifest m = tiny_manifest(1);
+  const std::string straight = scratch("bad_straight"), dir = scratch("bad_ckpt");
+  run_study(m, quiet(straight));
+  const Experiment& e = m.experiments[0];
+  write_file_atomically(trial_path(dir, e.name, 0, ".ckpt"), "not a checkpoint");
+  RunOptions o = quiet(dir);
+  o.trials = {0};
+  const RunSummary s = run_study(m, o);
+  EXPECT_TRUE(s.failed.empty());
+  const std::string log = read_file(dir + "/run.log");
+  EXPECT_NE(log.find("is unusable, the trial restarts from iteration 0"), std::string::npos) << log;
+  TrialRecords a = records_of(straight, m, 0, 0), b = records_of(dir, m, 0, 0);
+  a.seconds = b.seconds = 0.0;
+  expect_identical(a, b);
+}
+
+TEST(Study, AFailingTrialIsIsolated) {
+  const Manifest m = tiny_manifest();
+  const std::string dir = scratch("failing");
+  ::setenv("XCSFARM_FAIL_AT", "task_space-egocentric/1@2000", 1);
+  const RunSummary s = run_study(m, quiet(dir, 2));
+  ::unsetenv("XCSFARM_FAIL_AT");
+  EXPECT_EQ(s.done, 3);
+  ASSERT_EQ(s.failed.size(), 1u);
+  EXPECT_EQ(s.failed[0].first, "task_space-egocentric/trial-001");
+  EXPECT_NE(s.failed[0].second.find("injected failure"), std::string::npos);
+  EXPECT_FALSE(s.results_written);
+  const TrialView failed = study_status(dir, m)[3];
+  EXPECT_EQ(failed.status.state, TrialState::kFailed);
+  EXPECT_NE(failed.status.message.find("injected failure"), std::string::npos);
+  // Rerunning finishes it (from its last checkpoint) and completes the study.
+  const RunSummary again = run_study(m, quiet(dir, 2));
+  EXPECT_EQ(again.done, 1);
+  EXPECT_EQ(again.skipped, 3);
+  EXPECT_TRUE(again.results_written);
+}
+
+TEST(Study, AChangedManifestIsRefusedUnlessRestarted) {
+  const std::string dir = scratch("changed");
+  run_study(tiny_manifest(1), quiet(dir));
+  const Manifest other = tiny_manifest(1, 99);
+  try {
+    run_study(other, quiet(dir));
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("seed: the study has 7, the manifest 99"),
+              std::string::npos)
+        << e.what();
+  }
+  RunOptions o = quiet(dir);
+  o.restart = true;
+  const RunSummary s = run_study(other, o);
+  EXPECT_EQ(s.done, 2);
+  EXPECT_EQ(load_study(dir).seed, 99u);
+}
+
+TEST(Study, BadSelectionsCreateNothing) {
+  const std::string dir = scratch("selection");
+  RunOptions o = quiet(dir);
+  o.trials = {0, 2};
+  EXPECT_THROW(run_study(tiny_manifest(2), o), InputError);
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST(Study, ALockedTrialRefusesASecondRun) {
+  const std::string dir = scratch("locked");
+  const Manifest m = tiny_manifest(1);
+  const std::string lock_path = trial_path(dir, m.experiments[1].name, 0, ".lock");
+  std::optional<FileLock> other = FileLock::try_acquire(lock_path);
+  ASSERT_TRUE(other.has_value());
+  try {
+    run_study(m, quiet(dir));
+    FAIL() << "ran";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("is being run by process " + std::to_string(::getpid())),
+              std::string::npos)
+        << e.what();
+  }
+  other.reset();
+  EXPECT_EQ(run_study(m, quiet(dir)).done, 2);
+}
+
+TEST(Study, PartialSelectionsLeaveResultsToTheLastRun) {
+  const std::string dir = scratch("partial");
+  const Manifest m = tiny_manifest(2);
+  RunOptions o = quiet(dir);
+  o.trials = {1};
+  const RunSummary first = run_study(m, o);
+  EXPECT_EQ(first.done, 2);
+  EXPECT_FALSE(first.results_written);
+  EXPECT_EQ(first.missing.size(), 2u);
+  o.trials = {0};
+  const RunSummary second = run_study(m, o);
+  EXPECT_TRUE(second.results_written);
+}
+
+}  // namespace
+}  // namespace xcsfarm::engine
