@@ -8,7 +8,7 @@ PACKAGES=(
   libeigen3-dev libtbb-dev libhdf5-dev hdf5-tools nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   clang-format
-  python3-numpy python3-h5py python3-matplotlib
+  python3-numpy python3-h5py python3-matplotlib python3-jsonschema
 )
 
 missing=()

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# ctest driver: runs a tiny study (2 experiments x 3 trials, one with the single movement) with the
+# real binary, checks its results.h5 with h5py (check_results.py under /usr/bin/python3, whose
+# numpy and h5py come from apt), then a partial study's merged results.h5 the same way.
+#   run_check.sh XCSF_ARM_BINARY
+set -euo pipefail
+BIN=$1
+HERE=$(cd "$(dirname "$0")" && pwd)
+WORK=$(mktemp -d /tmp/xcsfarm_pycheck.XXXXXX)
+trap 'rm -rf "$WORK"' EXIT
+if ! /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
+  echo "SKIP: /usr/bin/python3 lacks h5py or numpy (apt-get install python3-h5py python3-numpy)"
+  exit 77
+fi
+cat >"$WORK/tiny.json" <<'JSON'
+{"study": "pycheck", "seed": 2, "trials": 3,
+ "base": {"iterations": 3000, "record_interval": 500, "test": {"interval": 1000, "tasks": 10},
+          "xcsf": {"max_population": 100}},
+ "experiments": [{"name": "plain"},
+                 {"name": "moving", "config": {"movement": {"enabled": true, "steps": 60, "switch_at": 30}}}]}
+JSON
+"$BIN" run "$WORK/tiny.json" --out "$WORK/full" --jobs 2 --quiet
+/usr/bin/python3 "$HERE/check_results.py" "$WORK/full/results.h5" --trials 3
+"$BIN" run "$WORK/tiny.json" --out "$WORK/partial" --trials 0,2 --quiet
+"$BIN" merge "$WORK/partial"
+/usr/bin/python3 "$HERE/check_results.py" "$WORK/partial/results.h5" --trials 3
