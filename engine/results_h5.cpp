@@ -40,9 +40,11 @@ struct Context {
   std::string file;
   bool input = false;
 
+  // `object` is a path in the file, or empty for the file as a whole.
   [[noreturn]] void fail(const std::string& object, const std::string& what) const {
-    if (input) throw InputError(file, object + ": " + what);
-    throw std::runtime_error(file + ": " + object + ": " + what);
+    const std::string rule = object.empty() ? what : object + ": " + what;
+    if (input) throw InputError(file, rule);
+    throw std::runtime_error(file + ": " + rule);
   }
 };
 
@@ -489,11 +491,11 @@ std::string read_string_attribute(const Object& o, const std::string& name) {
 // open, so that a leaked handle shows as an error.
 Handle file_access(const Context& ctx, bool writing) {
   Handle fapl =
-      checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, ctx, "/", "cannot create a property list");
+      checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, ctx, "", "cannot create a property list");
   if (H5Pset_file_locking(fapl.get(), true, true) < 0 ||
       (writing && (H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST) < 0 ||
                    H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI) < 0))) {
-    ctx.fail("/", "cannot set the file access properties");
+    ctx.fail("", "cannot set the file access properties");
   }
   return fapl;
 }
@@ -506,7 +508,7 @@ Handle open_for_reading(const Context& ctx, const std::string& format) {
     throw InputError(ctx.file, "not an HDF5 file (truncated or corrupt?)");
   }
   const Handle fapl = file_access(ctx, false);
-  Handle file = checked(H5Fopen(ctx.file.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, ctx, "/",
+  Handle file = checked(H5Fopen(ctx.file.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, ctx, "",
                         "cannot be opened (truncated or corrupt file?)");
   const Group root = Group::root(file.get(), ctx);
   if (H5Aexists(root.id(), "format") <= 0 ||
@@ -688,12 +690,12 @@ void write_durably(const std::string& path, const std::function<void(Group&)>& f
   try {
     const Handle fapl = file_access(ctx, true);
     Handle file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose,
-                          ctx, "/", "cannot create the file");
+                          ctx, "", "cannot create the file");
     {
       Group root = Group::root(file.get(), ctx);
       fill(root);
     }
-    if (!file.close()) ctx.fail("/", "cannot be closed (disk full?)");
+    if (!file.close()) ctx.fail("", "cannot be closed (disk full?)");
     commit_file(tmp, path);
   } catch (...) {
     std::error_code ec;

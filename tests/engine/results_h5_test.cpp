@@ -26,14 +26,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// 2 experiments x 3 trials, a few thousand iterations each: the oracle (empty population) and XCSF
-// with the single movement, so every group of the layout is written.
+// 2 experiments x 3 trials: the oracle (empty population; 1,000 iterations, one test point) and
+// XCSF (2,000 iterations, two test points, four curve points) with the single movement, so that
+// every group of the layout is written. Small, because Debug builds under sanitizers run a
+// learning iteration in about a millisecond.
 constexpr char kManifest[] = R"({
   "study": "tiny", "seed": 7, "trials": 3,
-  "base": {"iterations": 3000, "test": {"interval": 1000, "tasks": 20, "max_steps": 100}, "record_interval": 500,
-           "xcsf": {"max_population": 100}},
+  "base": {"iterations": 2000, "record_interval": 500, "xcsf": {"max_population": 50},
+           "test": {"interval": 1000, "tasks": 20, "max_steps": 60}},
   "experiments": [
-    {"name": "oracle", "config": {"learner": "oracle"}},
+    {"name": "oracle", "config": {"learner": "oracle", "iterations": 1000}},
     {"name": "xcsf", "config": {"movement": {"enabled": true, "steps": 40, "switch_at": 20}}}]})";
 
 const Manifest& manifest() {
@@ -48,15 +50,26 @@ const Experiment& experiment(const std::string& name) {
   throw std::logic_error("no experiment " + name);
 }
 
-// The records of a real trial, run once per test binary.
+// One real trial per experiment (its trial 0, run once per test binary); the other trials are
+// copies with shifted reach shares, errors and times, so that quantiles over trials are not
+// trivial while the suite stays fast under sanitizers.
 const TrialRecords& records(const std::string& name, int trial) {
   static std::map<std::pair<std::string, int>, TrialRecords> cache;
   auto [it, fresh] = cache.try_emplace({name, trial});
-  if (fresh) {
+  if (!fresh) return it->second;
+  if (trial == 0) {
     TrialConfig c = experiment(name).config;
-    c.seed = trial_seed(manifest(), experiment(name), trial);
+    c.seed = trial_seed(manifest(), experiment(name), 0);
     it->second = Trial(c).run();
+    return it->second;
   }
+  TrialRecords r = records(name, 0);
+  for (TestPoint& p : r.tests) {
+    p.result.reach_share = std::fmod(p.result.reach_share + 0.37 * trial, 1.0);
+  }
+  for (CurvePoint& c : r.curve) c.mean_error *= 1.0 + trial;
+  r.seconds += trial;
+  it->second = std::move(r);
   return it->second;
 }
 
@@ -181,8 +194,9 @@ std::vector<std::string> lines_of(const std::string& path) {
 std::vector<double> numbers_of(const std::string& line) {
   std::vector<double> out;
   std::stringstream in(line);
-  for (std::string cell; std::getline(in, cell, ',');)
+  for (std::string cell; std::getline(in, cell, ',');) {
     out.push_back(std::strtod(cell.c_str(), nullptr));
+  }
   return out;
 }
 
@@ -190,6 +204,7 @@ bool have_h5diff() {
   return std::system("command -v h5diff > /dev/null 2>&1") == 0;
 }
 
+// h5diff's exit code: 0 same, 1 different, 2 an error.
 int h5diff(const std::string& a, const std::string& b, bool exclude_timing = true) {
   const std::string command = std::string("h5diff -q ") +
                               (exclude_timing ? "--exclude-path /timing " : "") + a + " " + b +
@@ -282,8 +297,8 @@ TEST_F(ResultsH5, H5diffSeesOnlyWhatIsOutsideTiming) {
   write_trial_file(path("b.h5"), manifest(), experiment("xcsf"), 0, same);
   write_trial_file(path("c.h5"), manifest(), experiment("xcsf"), 0, other);
   EXPECT_EQ(h5diff(path("a.h5"), path("b.h5")), 0);
-  EXPECT_NE(h5diff(path("a.h5"), path("b.h5"), false), 0);  // the time differs
-  EXPECT_NE(h5diff(path("a.h5"), path("c.h5")), 0);         // one ulp of one value differs
+  EXPECT_EQ(h5diff(path("a.h5"), path("b.h5"), false), 1);  // the time differs
+  EXPECT_EQ(h5diff(path("a.h5"), path("c.h5")), 1);         // one ulp of one value differs
   // h5diff skips empty datasets; the sizes stated as attributes still tell the files apart.
   TrialRecords empty = records("xcsf", 0);
   learners::PopulationExport& p = empty.population;
@@ -297,7 +312,7 @@ TEST_F(ResultsH5, H5diffSeesOnlyWhatIsOutsideTiming) {
   p.set_size.clear();
   empty.extents.resize(0, empty.extents.cols());
   write_trial_file(path("d.h5"), manifest(), experiment("xcsf"), 0, empty);
-  EXPECT_NE(h5diff(path("a.h5"), path("d.h5")), 0);
+  EXPECT_EQ(h5diff(path("a.h5"), path("d.h5")), 1);
 }
 
 TEST_F(ResultsH5, FullMergeHoldsEverySeriesAndItsQuantiles) {
@@ -310,10 +325,10 @@ TEST_F(ResultsH5, FullMergeHoldsEverySeriesAndItsQuantiles) {
   EXPECT_TRUE(report.missing.empty());
   EXPECT_EQ(read_int_attribute(out, "complete"), 1);
   const H5Array reach = read_doubles(out, "/experiments/xcsf/reach");
-  ASSERT_EQ(reach.dims, (std::vector<hsize_t>{3, 3}));
+  ASSERT_EQ(reach.dims, (std::vector<hsize_t>{3, 2}));
   const H5Array q = read_doubles(out, "/experiments/xcsf/reach_quantiles");
-  ASSERT_EQ(q.dims, (std::vector<hsize_t>{5, 3}));
-  for (hsize_t j = 0; j < 3; ++j) {
+  ASSERT_EQ(q.dims, (std::vector<hsize_t>{5, 2}));
+  for (hsize_t j = 0; j < 2; ++j) {
     std::vector<double> column{reach.at(0, j), reach.at(1, j), reach.at(2, j)};
     EXPECT_EQ(column[1], records("xcsf", 1).tests[j].result.reach_share);
     std::sort(column.begin(), column.end());
@@ -321,7 +336,8 @@ TEST_F(ResultsH5, FullMergeHoldsEverySeriesAndItsQuantiles) {
     EXPECT_EQ(q.at(1, j), type7_quantile(column, 0.25));
   }
   const H5Array macro = read_doubles(out, "/experiments/xcsf/macro");
-  EXPECT_EQ(macro.dims, (std::vector<hsize_t>{3, 6}));
+  EXPECT_EQ(macro.dims, (std::vector<hsize_t>{3, 4}));
+  EXPECT_EQ(read_doubles(out, "/experiments/oracle/reach").dims, (std::vector<hsize_t>{3, 1}));
   EXPECT_EQ(read_doubles(out, "/experiments/oracle/populations/trial-002/centres").dims,
             (std::vector<hsize_t>{0, 0}));
   EXPECT_EQ(read_doubles(out, "/experiments/xcsf/movement/trial-001/q").dims,
@@ -353,7 +369,7 @@ TEST_F(ResultsH5, MergedQuantilesAreType7) {
   }
   const auto row_of = [&](const std::string& csv) {
     const std::vector<std::string> lines = lines_of(csv);
-    EXPECT_EQ(lines.size(), 4u);
+    EXPECT_EQ(lines.size(), 2u);  // header + 1 test point
     return numbers_of(lines.at(1));
   };
   write_results(dir_.string(), four, path("four.h5"));
@@ -381,15 +397,15 @@ TEST_F(ResultsH5, PartialMergeReportsMissingTrialsAsNaNRows) {
   EXPECT_EQ(read_int_attribute(out, "complete"), 0);
   const H5Array reach = read_doubles(out, "/experiments/oracle/reach");
   const H5Array error = read_doubles(out, "/experiments/oracle/mean_error");
-  for (hsize_t j = 0; j < 3; ++j) {
-    EXPECT_TRUE(std::isnan(reach.at(1, j)));
-    EXPECT_FALSE(std::isnan(reach.at(0, j)));
-    EXPECT_TRUE(std::isnan(error.at(1, j)));
-  }
+  ASSERT_EQ(error.dims, (std::vector<hsize_t>{3, 2}));
+  EXPECT_TRUE(std::isnan(reach.at(1, 0)));
+  EXPECT_FALSE(std::isnan(reach.at(0, 0)));
+  EXPECT_FALSE(std::isnan(reach.at(2, 0)));
+  EXPECT_TRUE(std::isnan(error.at(1, 0)) && std::isnan(error.at(1, 1)));
   // One present trial: every quantile is its value.
   const H5Array q = read_doubles(out, "/experiments/xcsf/reach_quantiles");
   for (hsize_t r = 0; r < 5; ++r) {
-    EXPECT_EQ(q.at(r, 2), records("xcsf", 1).tests[2].result.reach_share);
+    EXPECT_EQ(q.at(r, 1), records("xcsf", 1).tests[1].result.reach_share);
   }
   // No trial at all: iterations from the configuration, NaN quantiles.
   for (const char* name : {"oracle", "xcsf"}) {
@@ -397,7 +413,9 @@ TEST_F(ResultsH5, PartialMergeReportsMissingTrialsAsNaNRows) {
   }
   write_results(dir_.string(), manifest(), out);
   EXPECT_EQ(read_doubles(out, "/experiments/xcsf/test_iterations").data,
-            (std::vector<double>{1000, 2000, 3000}));
+            (std::vector<double>{1000, 2000}));
+  EXPECT_EQ(read_doubles(out, "/experiments/xcsf/curve_iterations").data,
+            (std::vector<double>{500, 1000, 1500, 2000}));
   EXPECT_TRUE(std::isnan(read_doubles(out, "/experiments/xcsf/reach_quantiles").at(2, 0)));
 }
 
@@ -461,18 +479,24 @@ TEST_F(ResultsH5, ExportCsvWritesQuartileTablesAndCurves) {
   write_results(dir_.string(), manifest(), path("results.h5"));
   const std::string out = path("csv/nested");
   export_csv(path("results.h5"), out);
-  for (const char* name : {"oracle", "xcsf"}) {
-    const std::string base = out + "/" + name;
+  struct Expected {
+    const char* name;
+    std::size_t tests, present, points;
+    const char* last;
+  };
+  for (const Expected& e :
+       {Expected{"oracle", 1, 3, 2, "1000,"}, Expected{"xcsf", 2, 2, 4, "2000,"}}) {
+    const std::string base = out + "/" + e.name;
     for (const char* table : {"_reach.csv", "_path_efficiency.csv"}) {
       const std::vector<std::string> lines = lines_of(base + table);
-      ASSERT_EQ(lines.size(), 4u) << base << table;  // header + 3 test points
+      ASSERT_EQ(lines.size(), 1 + e.tests) << base << table;
       EXPECT_EQ(lines[0], "iteration,min,q1,median,q3,max");
-      EXPECT_EQ(lines[3].substr(0, 5), "3000,");
+      EXPECT_EQ(lines.back().substr(0, 5), e.last);
     }
     const std::vector<std::string> curve = lines_of(base + "_curve.csv");
     ASSERT_FALSE(curve.empty());
     EXPECT_EQ(curve[0], "trial,iteration,macro,micro,mean_error,learning_share");
-    EXPECT_EQ(curve.size(), 1u + (std::string(name) == "oracle" ? 3u : 2u) * 6u);
+    EXPECT_EQ(curve.size(), 1 + e.present * e.points);
   }
   // Full precision: the value read back is the stored double.
   const std::vector<double> row = numbers_of(lines_of(out + "/xcsf_curve.csv").at(1));
