@@ -17,6 +17,7 @@
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -88,6 +89,35 @@ inline std::string json_type_name(const nlohmann::json& j) {
   return "null";
 }
 
+// The value of a JSON number as `Int`, when it is an integer that `Int` represents exactly: a JSON
+// integer (nlohmann keeps non-negative ones as unsigned, negative ones as signed, both exactly) in
+// Int's range, or an integral double of magnitude below 2^digits (a double at -2^63 is refused too,
+// since a text beyond the int64 range rounds to it). Otherwise nullopt: no comparison goes through
+// a double, so 2^63 is no int64 and 2^64 no uint64.
+template <typename Int>
+std::optional<Int> exact_integer(const nlohmann::json& j) {
+  using Limits = std::numeric_limits<Int>;
+  if (j.is_number_unsigned()) {
+    const std::uint64_t u = j.get<std::uint64_t>();
+    if (std::cmp_greater(u, Limits::max())) return std::nullopt;
+    return static_cast<Int>(u);
+  }
+  if (j.is_number_integer()) {
+    const std::int64_t s = j.get<std::int64_t>();
+    if (std::cmp_less(s, Limits::lowest()) || std::cmp_greater(s, Limits::max())) {
+      return std::nullopt;
+    }
+    return static_cast<Int>(s);
+  }
+  if (!j.is_number_float()) return std::nullopt;
+  const double v = j.get<double>();
+  if (!std::isfinite(v) || std::floor(v) != v) return std::nullopt;
+  if (v < static_cast<double>(Limits::lowest()) || std::abs(v) >= std::ldexp(1.0, Limits::digits)) {
+    return std::nullopt;
+  }
+  return static_cast<Int>(v);
+}
+
 class JsonReader {
  public:
   // `pointer` is where `object` sits in the whole document ("" for the root).
@@ -125,7 +155,9 @@ class JsonReader {
     return true;
   }
 
-  // An integer (a JSON number with no fractional part) satisfying `rule`.
+  // An integer (a JSON number with no fractional part) that `Int` holds exactly, satisfying
+  // `rule`. The range of `Int` is checked exactly (exact_integer); `rule` sees the value as a
+  // double, which is exact for the bounds the rules use (below 2^53).
   template <typename Int>
   bool integer(const std::string& key, Int& out, const NumberRule& rule = any_number()) {
     const nlohmann::json* j = field(key);
@@ -135,16 +167,17 @@ class JsonReader {
     if (!std::isfinite(v) || std::floor(v) != v) {
       return problem(key, "must be an integer (got " + j->dump() + ")");
     }
-    if (v < static_cast<double>(std::numeric_limits<Int>::lowest()) ||
-        v > static_cast<double>(std::numeric_limits<Int>::max())) {
-      return problem(key, "is out of the representable range (got " + j->dump() + ")");
+    const std::optional<Int> exact = exact_integer<Int>(*j);
+    if (!exact) {
+      return problem(key, "is out of the representable range: must be in [" +
+                              std::to_string(std::numeric_limits<Int>::lowest()) + ", " +
+                              std::to_string(std::numeric_limits<Int>::max()) + "] (got " +
+                              j->dump() + ")");
     }
-    if (const std::string broken = rule(v); !broken.empty()) {
+    if (const std::string broken = rule(static_cast<double>(*exact)); !broken.empty()) {
       return problem(key, broken + " (got " + j->dump() + ")");
     }
-    out = j->is_number_unsigned() ? static_cast<Int>(j->get<std::uint64_t>())
-                                  : static_cast<Int>(j->get<std::int64_t>());
-    if (!j->is_number_integer()) out = static_cast<Int>(v);
+    out = *exact;
     return true;
   }
 

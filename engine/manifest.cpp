@@ -46,6 +46,50 @@ bool contains_pointer(const nlohmann::json& j, const std::string& pointer) {
   }
 }
 
+// Whether two JSON values are equal, numbers as numbers (500 equals 500.0) and exactly (integers
+// are not rounded to doubles); arrays element by element, objects key by key.
+bool same_value(const nlohmann::json& a, const nlohmann::json& b) {
+  if (a.is_number() && b.is_number()) {
+    const auto ua = exact_integer<std::uint64_t>(a), ub = exact_integer<std::uint64_t>(b);
+    if (ua || ub) return ua == ub;
+    const auto sa = exact_integer<std::int64_t>(a), sb = exact_integer<std::int64_t>(b);
+    if (sa || sb) return sa == sb;
+    return a.get<double>() == b.get<double>();
+  }
+  if (a.type() != b.type() || a.size() != b.size()) return false;
+  if (a.is_array()) {
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (!same_value(a[i], b[i])) return false;
+    }
+    return true;
+  }
+  if (a.is_object()) {
+    for (const auto& [key, value] : a.items()) {
+      if (!b.contains(key) || !same_value(value, b.at(key))) return false;
+    }
+    return true;
+  }
+  return a == b;
+}
+
+// Reports each value of a sweep that repeats an earlier one (`at` is the sweep's pointer in the
+// manifest): it would give two experiments with the same configuration.
+bool distinct_values(const nlohmann::json& values, const std::string& at,
+                     std::vector<InputProblem>& problems) {
+  bool distinct = true;
+  for (std::size_t i = 1; i < values.size(); ++i) {
+    for (std::size_t k = 0; k < i; ++k) {
+      if (!same_value(values[i], values[k])) continue;
+      problems.push_back({at + "/" + std::to_string(i),
+                          "repeats value " + std::to_string(k) + " (" + values[k].dump() +
+                              "): the values of a sweep must be distinct"});
+      distinct = false;
+      break;
+    }
+  }
+  return distinct;
+}
+
 std::vector<Sweep> read_sweep(JsonReader& root, const nlohmann::json& defaults,
                               std::vector<InputProblem>& problems) {
   std::vector<Sweep> sweeps;
@@ -79,7 +123,18 @@ std::vector<Sweep> read_sweep(JsonReader& root, const nlohmann::json& defaults,
       problems.push_back({at, "must be a non-empty array of values"});
       continue;
     }
+    if (!distinct_values(values, at, problems)) continue;
     sweeps.push_back({path, std::vector<nlohmann::json>(values.begin(), values.end())});
+  }
+  // A path inside another swept path would write into each of the other's values (or through a
+  // value that is no object, such as an arm's name); sweep one or the other.
+  for (const Sweep& outer : sweeps) {
+    for (const Sweep& inner : sweeps) {
+      if (inner.path.rfind(outer.path + "/", 0) != 0) continue;
+      problems.push_back({root.pointer_to("sweep") + "/" + pointer_token(inner.path),
+                          "lies inside the swept path " + outer.path + "; sweep whole values of " +
+                              outer.path + " instead"});
+    }
   }
   return sweeps;
 }
@@ -130,9 +185,25 @@ std::vector<Override> read_experiments(JsonReader& root, std::vector<InputProble
   return out;
 }
 
-// Attributes a problem found in a merged configuration to where the manifest set the field.
-std::string locate(const std::string& where, const Override& o, const std::vector<Sweep>& sweeps,
-                   const std::vector<std::size_t>& choice) {
+// How many leading reference tokens of `pointer` name a value in `j`: 2 for "/arm/joints/0" in
+// {"arm": {"joints": []}}, 0 when not even the first does.
+std::size_t present_depth(const nlohmann::json& j, const std::string& pointer) {
+  std::size_t depth = 0;
+  for (std::size_t end = pointer.find('/', 1);; end = pointer.find('/', end + 1)) {
+    if (!contains_pointer(j, pointer.substr(0, end))) break;
+    ++depth;
+    if (end == std::string::npos) break;
+  }
+  return depth;
+}
+
+// Attributes a problem found in an experiment's configuration to where the manifest set the
+// field: the sweep value at `choice` when it is at or below a swept path, else the override or
+// the base, whichever holds more of its path (the override on a tie: it replaced or patched that
+// part). A required key that neither gives is so named under the object that lacks it, e.g.
+// /experiments/0/config/arm/joints for an override's arm patch onto the default arm.
+std::string locate(const std::string& where, const nlohmann::json& base, const Override& o,
+                   const std::vector<Sweep>& sweeps, const std::vector<std::size_t>& choice) {
   for (std::size_t k = 0; k < sweeps.size(); ++k) {
     const std::string& path = sweeps[k].path;
     if (where == path || where.rfind(path + "/", 0) == 0) {
@@ -140,10 +211,10 @@ std::string locate(const std::string& where, const Override& o, const std::vecto
              where.substr(path.size());
     }
   }
-  if (!o.pointer.empty() && where != "/" && contains_pointer(o.config, where)) {
-    return o.pointer + where;
-  }
-  return "/base" + (where == "/" ? std::string() : where);
+  if (where == "/") return "/base";
+  const std::size_t in_override = o.pointer.empty() ? 0 : present_depth(o.config, where);
+  if (in_override > 0 && in_override >= present_depth(base, where)) return o.pointer + where;
+  return "/base" + where;
 }
 
 }  // namespace
@@ -202,12 +273,38 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
   if (!problems.empty()) throw InputError(std::move(problems));
 
   std::set<std::pair<std::string, std::string>> seen_problems;
+  const auto report = [&](const InputError& error, const Override& o,
+                          const std::vector<Sweep>& swept, const std::vector<std::size_t>& choice) {
+    for (const InputProblem& p : error.problems()) {
+      InputProblem located{locate(p.where, base, o, swept, choice), p.rule};
+      if (seen_problems.insert({located.where, located.rule}).second) {
+        problems.push_back(std::move(located));
+      }
+    }
+  };
   std::map<std::string, std::string> names;  // expanded name -> where it was defined
   for (const Override& o : overrides) {
-    const nlohmann::json merged = merge_patch(base, o.config);
+    // The experiment's resolved configuration (defaults filled in, the arm inline): the sweep's
+    // values replace values in it, so a sweep reaches a default or a built-in or file arm too.
+    nlohmann::json resolved;
+    try {
+      resolved = to_json(trial_config_from_json(merge_patch(base, o.config), "", base_dir));
+    } catch (const InputError& error) {
+      report(error, o, {}, {});
+      continue;
+    }
+    bool reachable = true;
+    for (const Sweep& s : sweeps) {
+      if (contains_pointer(resolved, s.path)) continue;
+      problems.push_back({"/sweep/" + pointer_token(s.path),
+                          "names no parameter of the configuration of experiment \"" + o.name +
+                              "\" (" + o.name_pointer + ")"});
+      reachable = false;
+    }
+    if (!reachable) continue;
     std::vector<std::size_t> choice(sweeps.size(), 0);
     while (true) {
-      nlohmann::json config = merged;
+      nlohmann::json config = resolved;
       std::string name = o.name;
       for (std::size_t k = 0; k < sweeps.size(); ++k) {
         config[nlohmann::json::json_pointer(sweeps[k].path)] = sweeps[k].values[choice[k]];
@@ -231,12 +328,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
         }
         m.experiments.push_back(std::move(e));
       } catch (const InputError& error) {
-        for (const InputProblem& p : error.problems()) {
-          InputProblem located{locate(p.where, o, sweeps, choice), p.rule};
-          if (seen_problems.insert({located.where, located.rule}).second) {
-            problems.push_back(std::move(located));
-          }
-        }
+        report(error, o, sweeps, choice);
       }
       // Next combination of the sweep (odometer order, last path fastest).
       std::size_t k = sweeps.size();

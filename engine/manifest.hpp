@@ -22,7 +22,12 @@
 // objects merge key by key, anything else replaces). With a sweep, every experiment (or the base
 // alone) is crossed with every combination of the swept values (paths in sorted order, the last
 // varying fastest); the expanded name appends "_<last pointer token>-<value>" per swept path, e.g.
-// "n500_task_space-egocentric".
+// "n500_task_space-egocentric". A swept value replaces the value at its pointer in the experiment's
+// resolved configuration (to_json: defaults filled in, a built-in or file arm inline), so
+// "/arm/velocity_limit" sweeps the default or a named arm as well as an arm object; hence each
+// experiment must be valid on its own, and a sweep pointer must name a parameter of each one's
+// resolved configuration and not lie inside another swept pointer. A sweep's values must be
+// distinct as JSON values (500 and 500.0 are one number).
 
 #include <cstdint>
 #include <nlohmann/json.hpp>

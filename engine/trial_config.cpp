@@ -30,6 +30,29 @@ void collect(std::vector<InputProblem>& problems, F read) {
   }
 }
 
+// Reads the arm file `path` that the field `at` names. Its problems are reported at `at`, the
+// field in the configuration, with the file and the pointer inside the file in the rule:
+// "/arm: arm file configs/arms/x.json: /joints: is required".
+void read_arm_file(const std::string& path, const std::string& at, arm::ArmSpec& out,
+                   std::vector<InputProblem>& problems) {
+  nlohmann::json file;
+  try {
+    file = read_json_file(path, "arm file");  // its one problem names the path itself
+  } catch (const InputError& e) {
+    for (const InputProblem& p : e.problems()) {
+      problems.push_back({at, "arm file " + path + ": " + p.rule});
+    }
+    return;
+  }
+  try {
+    out = arm::arm_spec_from_json(file);
+  } catch (const InputError& e) {
+    for (const InputProblem& p : e.problems()) {
+      problems.push_back({at, "arm file " + path + ": " + p.where + ": " + p.rule});
+    }
+  }
+}
+
 void read_arm(const nlohmann::json& j, const std::string& at, const std::string& base_dir,
               arm::ArmSpec& out, std::vector<InputProblem>& problems) {
   if (j.is_object()) {
@@ -57,7 +80,7 @@ void read_arm(const nlohmann::json& j, const std::string& at, const std::string&
                             path.string() + "\""});
     return;
   }
-  collect(problems, [&] { out = arm::load_arm_file(path.string()); });
+  read_arm_file(path.string(), at, out, problems);
 }
 
 void read_noise(JsonReader& parent, arm::MotorNoiseOptions& noise,

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <limits>
 #include <set>
 
+#include "arm/arm_json.hpp"
 #include "tests/support/input_problems.hpp"
 
 namespace xcsfarm::engine {
@@ -108,19 +111,116 @@ TEST(Manifest, ConfigurationProblemsPointIntoTheManifest) {
       "study": "s", "base": {"iterations": 12345, "xcsf": {"chi": 1.5}},
       "experiments": [{"name": "a", "config": {"xcsf": {"max_population": 0}}},
                       {"name": "b", "config": {"task_space": "polar"}},
-                      {"name": "a"}],
-      "sweep": {"/test/tasks": [10, 0]}})");
+                      {"name": "a"}]})");
   EXPECT_TRUE(names(p, "/base/iterations", "multiple of")) << describe(p);
   EXPECT_TRUE(names(p, "/base/xcsf/chi", "")) << describe(p);
   EXPECT_TRUE(names(p, "/experiments/0/config/xcsf/max_population", "")) << describe(p);
   EXPECT_TRUE(names(p, "/experiments/1/config/task_space", "cartesian, egocentric")) << describe(p);
-  EXPECT_TRUE(names(p, "/sweep/~1test~1tasks/1", "")) << describe(p);
+  // A swept value's problems, in the experiments it varies (which are valid on their own).
+  const auto q = problems_of(R"({"study": "s", "sweep": {"/test/tasks": [10, 0]}})");
+  EXPECT_TRUE(names(q, "/sweep/~1test~1tasks/1", "")) << describe(q);
 }
 
 TEST(Manifest, DuplicateExpandedNamesAreRefused) {
   const auto p = problems_of(R"({"study": "s", "base": {"iterations": 10000},
       "experiments": [{"name": "a"}, {"name": "a"}]})");
   EXPECT_TRUE(names(p, "/experiments/1/name", "already defines")) << describe(p);
+}
+
+TEST(Manifest, SeedIsRangeCheckedExactly) {
+  // 2^64 is parsed as a double; it used to be accepted as seed 0.
+  const auto p = problems_of(R"({"study": "s", "seed": 18446744073709551616})");
+  EXPECT_TRUE(names(p, "/seed", "must be in [0, 18446744073709551615]")) << describe(p);
+  const Manifest m =
+      parse_manifest(nlohmann::json::parse(R"({"study": "s", "seed": 18446744073709551615})"));
+  EXPECT_EQ(m.seed, std::numeric_limits<std::uint64_t>::max());
+  const auto overflow =
+      problems_of(R"({"study": "s", "base": {"test": {"interval": 9223372036854775808}}})");
+  EXPECT_TRUE(names(overflow, "/base/test/interval", "must be in")) << describe(overflow);
+  EXPECT_FALSE(names(overflow, "/base/iterations", "")) << describe(overflow);
+}
+
+TEST(Manifest, AnInvalidArmFileIsReportedAtTheManifestsField) {
+  const auto p =
+      problems_of(R"({"study": "s", "base": {"arm": "tests/schema/examples/valid/minimal.json"},
+      "experiments": [{"name": "a"},
+                      {"name": "b", "config": {"arm": "tests/schema/examples/valid/minimal.json"}}]})");
+  EXPECT_TRUE(names(p, "/base/arm", "valid/minimal.json: /joints: is required")) << describe(p);
+  EXPECT_TRUE(names(p, "/experiments/1/config/arm", "valid/minimal.json: /joints: is required"))
+      << describe(p);
+  for (const InputProblem& problem : p) EXPECT_EQ(problem.where.find(".json"), std::string::npos);
+}
+
+TEST(Manifest, AnOverridesArmPatchIsReportedUnderTheOverride) {
+  // The base's arm is the built-in default, so the patch is the whole arm and lacks joints.
+  const auto p = problems_of(R"({"study": "s",
+      "experiments": [{"name": "a", "config": {"arm": {"velocity_limit": 0.02}}}]})");
+  EXPECT_TRUE(names(p, "/experiments/0/config/arm/joints", "is required")) << describe(p);
+  for (const InputProblem& problem : p) EXPECT_NE(problem.where.rfind("/base", 0), 0u);
+  // Onto a base arm given by name, too; but the base's own fields stay the base's.
+  const auto q = problems_of(R"({"study": "s", "base": {"arm": "paper7", "xcsf": {"chi": 1.5}},
+      "experiments": [{"name": "a", "config": {"arm": {"name": "x"}, "xcsf": {"beta": 0.2}}}]})");
+  EXPECT_TRUE(names(q, "/experiments/0/config/arm/joints", "is required")) << describe(q);
+  EXPECT_TRUE(names(q, "/base/xcsf/chi", "")) << describe(q);
+}
+
+TEST(Manifest, SweepReachesIntoBuiltInAndDefaultArms) {
+  // A sweep value replaces a value of the resolved configuration, where the arm is inline.
+  for (const char* base : {R"({"arm": "paper2dof"})", R"({"arm": "paper7"})", "{}"}) {
+    const Manifest m = parse_manifest(
+        nlohmann::json::parse(std::string(R"({"study": "s", "base": )") + base +
+                              R"(, "sweep": {"/arm/velocity_limit": [0.01, 0.02]}})"));
+    ASSERT_EQ(m.experiments.size(), 2u) << base;
+    EXPECT_EQ(m.experiments[1].name, "velocity_limit-0.02");
+    EXPECT_DOUBLE_EQ(m.experiments[0].config.arm.velocity_limit, 0.01);
+    EXPECT_DOUBLE_EQ(m.experiments[1].config.arm.velocity_limit, 0.02);
+    EXPECT_EQ(m.experiments[1].config.arm.joints.size(), 7u);
+    const Manifest plain = parse_manifest(
+        nlohmann::json::parse(std::string(R"({"study": "s", "base": )") + base + "}"));
+    EXPECT_EQ(m.experiments[0].config.arm.name, plain.experiments[0].config.arm.name);
+    EXPECT_EQ(arm::to_json(m.experiments[0].config.arm),
+              arm::to_json(plain.experiments[0].config.arm))
+        << base;  // 0.01 is the paper's velocity limit: the same arm
+  }
+  // Each experiment's own arm: the override's paper2dof keeps its inactive joints.
+  const Manifest m = parse_manifest(nlohmann::json::parse(R"({"study": "s",
+      "experiments": [{"name": "a"}, {"name": "b", "config": {"arm": "paper2dof"}}],
+      "sweep": {"/arm/joints/0/max": [2.0]}})"));
+  ASSERT_EQ(m.experiments.size(), 2u);
+  EXPECT_EQ(m.experiments[1].config.arm.name, "paper2dof");
+  EXPECT_FALSE(m.experiments[1].config.arm.joints[1].active);
+  EXPECT_DOUBLE_EQ(m.experiments[1].config.arm.joints[0].max, 2.0);
+}
+
+TEST(Manifest, SweepPointersMustFitEveryExperiment) {
+  // Each experiment must be valid on its own: a sweep replaces values of a resolved configuration.
+  const auto p = problems_of(R"({"study": "s", "base": {"iterations": 15000},
+      "sweep": {"/iterations": [20000]}})");
+  EXPECT_TRUE(names(p, "/base/iterations", "multiple of")) << describe(p);
+  const auto q = problems_of(R"({"study": "s",
+      "experiments": [{"name": "a"}, {"name": "short", "config": {"arm": {"joints": [
+          {"name": "j", "axis": "y", "min": -1, "max": 1, "length": 1}]}}}],
+      "sweep": {"/arm/joints/3/max": [0.5]}})");
+  EXPECT_TRUE(names(q, "/sweep/~1arm~1joints~13~1max", "experiment \"short\"")) << describe(q);
+  const auto r = problems_of(R"({"study": "s",
+      "sweep": {"/arm": ["paper2dof", "paper7"], "/arm/velocity_limit": [0.02]}})");
+  EXPECT_TRUE(names(r, "/sweep/~1arm~1velocity_limit", "inside the swept path /arm"))
+      << describe(r);
+}
+
+TEST(Manifest, DuplicateSweepValuesAreRefused) {
+  // 500 and 500.0 are one number: two experiments with one configuration.
+  auto p = problems_of(R"({"study": "s", "sweep": {"/xcsf/max_population": [500, 2000, 500.0]}})");
+  EXPECT_TRUE(names(p, "/sweep/~1xcsf~1max_population/2", "repeats value 0")) << describe(p);
+  p = problems_of(R"({"study": "s", "sweep": {"/xcsf": [{"beta": 0.1}, {"beta": 0.10}]}})");
+  EXPECT_TRUE(names(p, "/sweep/~1xcsf/1", "repeats value 0")) << describe(p);
+  // Exactly: 2^53 + 1 is not 2^53, although their doubles are equal.
+  p = problems_of(
+      R"({"study": "s", "sweep": {"/iterations": [9007199254740993, 9007199254740992.0]}})");
+  EXPECT_FALSE(names(p, "/sweep/~1iterations/1", "repeats")) << describe(p);
+  const Manifest m = parse_manifest(
+      nlohmann::json::parse(R"({"study": "s", "sweep": {"/xcsf/max_population": [500, 501]}})"));
+  EXPECT_EQ(m.experiments.size(), 2u);
 }
 
 TEST(SafeName, Rules) {

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <limits>
+
 #include "tests/support/input_problems.hpp"
 
 namespace xcsfarm::engine {
@@ -72,6 +75,46 @@ TEST(TrialConfig, CrossFieldRules) {
                     "/movement/joint", "no active joint"));
   EXPECT_TRUE(names(problems_of(R"({"movement": {"enabled": true, "start": [0, 0]}})"),
                     "/movement/start", "one angle per active joint"));
+}
+
+TEST(TrialConfig, IntegersAreRangeCheckedExactly) {
+  // 2^63 is an unsigned JSON integer whose double equals INT64_MAX's: it used to pass and wrap.
+  auto p = problems_of(R"({"test": {"interval": 9223372036854775808}})");
+  EXPECT_TRUE(names(p, "/test/interval", "must be in [-9223372036854775808, 9223372036854775807]"))
+      << describe(p);
+  p = problems_of(R"({"record_interval": 9223372036854775808})");
+  EXPECT_TRUE(
+      names(p, "/record_interval", "must be in [-9223372036854775808, 9223372036854775807]"))
+      << describe(p);
+  // Beyond the int64 range the parser keeps a double, which rounds to -2^63.
+  p = problems_of(R"({"record_interval": -9223372036854775809})");
+  EXPECT_TRUE(names(p, "/record_interval", "representable range")) << describe(p);
+  // 2^64 is parsed as a double; it used to be cast (undefined) to seed 0.
+  for (const char* seed : {"18446744073709551616", "1.8446744073709552e19", "-1", "-1.0"}) {
+    p = problems_of(std::string(R"({"seed": )") + seed + "}");
+    EXPECT_TRUE(names(p, "/seed", "must be in [0, 18446744073709551615]")) << seed << describe(p);
+  }
+  EXPECT_TRUE(names(problems_of(R"({"seed": 2.5})"), "/seed", "must be an integer"));
+  // The limits themselves, and integral doubles, are exact.
+  const TrialConfig c = trial_config_from_json(nlohmann::json::parse(
+      R"({"iterations": 0, "test": {"interval": 9223372036854775807},
+          "record_interval": 9223372036854775807, "seed": 18446744073709551615})"));
+  EXPECT_EQ(c.test.interval, std::numeric_limits<std::int64_t>::max());
+  EXPECT_EQ(c.record_interval, std::numeric_limits<std::int64_t>::max());
+  EXPECT_EQ(c.seed, std::numeric_limits<std::uint64_t>::max());
+  EXPECT_EQ(trial_config_from_json(nlohmann::json::parse(R"({"seed": 1.8e19})")).seed,
+            18'000'000'000'000'000'000u);
+}
+
+TEST(TrialConfig, AnInvalidArmFileIsReportedAtTheField) {
+  // A file that exists but is no arm (a manifest): the field, then the file, then the pointer in
+  // it.
+  const auto p = problems_of(R"({"arm": "tests/schema/examples/valid/minimal.json"})");
+  const std::string file =
+      std::string(XCSFARM_SOURCE_DIR) + "/tests/schema/examples/valid/minimal.json";
+  EXPECT_TRUE(names(p, "/arm", "arm file " + file + ": /joints: is required")) << describe(p);
+  EXPECT_TRUE(names(p, "/arm", "arm file " + file + ": /study: unknown key")) << describe(p);
+  for (const InputProblem& problem : p) EXPECT_EQ(problem.where, "/arm") << describe(p);
 }
 
 }  // namespace
