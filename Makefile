@@ -1,6 +1,7 @@
 # xcsf-arm: the two entry points of the README, and the pieces they are made of.
 #   make run    install what is missing, build (Release), run the main job
-#   make test   install what is missing, build, run every test (Release, then ASan+UBSan)
+#   make test   install what is missing, build, run every test (Release, then ASan+UBSan), then
+#               the parallel scheduler's tests (label "parallel") under ThreadSanitizer
 # Run ./scripts/setup.sh first on a machine without make (the README's commands do).
 
 JOBS ?= $(shell nproc)
@@ -18,7 +19,7 @@ build: setup
 run: build
 	bash scripts/run_main_job.sh
 
-test: setup test-release test-asan
+test: setup test-release test-asan test-tsan
 
 test-release: build
 	ctest --preset release $(CTEST_ARGS)
@@ -28,10 +29,11 @@ test-asan: setup
 	cmake --build --preset asan -j $(JOBS)
 	ctest --preset asan $(CTEST_ARGS)
 
+# Only what runs threads: the scheduler's engine and end-to-end tests (and the binary they run).
 test-tsan: setup
 	cmake --preset tsan
-	cmake --build --preset tsan -j $(JOBS)
-	ctest --preset tsan $(CTEST_ARGS)
+	cmake --build --preset tsan -j $(JOBS) --target xcsf-arm study_test study_cli_test
+	ctest --preset tsan -L parallel $(CTEST_ARGS)
 
 bench: build
 	./build/release/bench/xcsfarm_bench

@@ -373,6 +373,36 @@ class TrialRunner {
   const std::optional<InjectedFailure>& failure_;
 };
 
+// What the workers of the study run in flight share. Workers reach it through an atomic, not
+// through lambda captures: Debian's libtbb is not built with ThreadSanitizer, so TSan cannot see
+// the hand-off of a task object to the thread that runs it, and would report every captured
+// variable as a race; an acquire load of this pointer is a synchronisation TSan sees. One study
+// runs at a time per process (g_pool_mutex).
+struct WorkerPool {
+  const std::vector<WorkItem>* work = nullptr;
+  std::vector<TrialResult>* results = nullptr;
+  const TrialRunner* runner = nullptr;
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> finished{0};
+};
+
+std::atomic<WorkerPool*> g_pool{nullptr};
+std::mutex g_pool_mutex;
+
+// One worker: takes the next trial until none is left (trials start in order); after a stop
+// request the rest are left pending.
+void work_loop() {
+  WorkerPool* pool = g_pool.load(std::memory_order_acquire);
+  for (std::size_t i = pool->next++; i < pool->work->size(); i = pool->next++) {
+    if (stop_signal() != 0) {
+      (*pool->results)[i] = {Outcome::kInterrupted, "not started"};
+      continue;
+    }
+    (*pool->results)[i] = pool->runner->run((*pool->work)[i]);
+  }
+  pool->finished.fetch_add(1, std::memory_order_release);
+}
+
 nlohmann::json pointer_value(const nlohmann::json& j, const std::string& pointer) {
   try {
     return j.at(nlohmann::json::json_pointer(pointer));
@@ -690,26 +720,21 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
 
   std::vector<TrialResult> results(work.size());
   if (!work.empty()) {
-    TrialRunner runner(dir, manifest, options, progress, failure);
-    std::atomic<std::size_t> next{0};
+    const TrialRunner runner(dir, manifest, options, progress, failure);
+    WorkerPool pool{&work, &results, &runner};
+    const int workers = std::min<int>(jobs, static_cast<int>(work.size()));
+    std::lock_guard<std::mutex> one_study(g_pool_mutex);
+    g_pool.store(&pool, std::memory_order_release);
     tbb::task_arena arena(jobs);
-    arena.execute([&] {
+    arena.execute([workers] {
       tbb::task_group group;
-      const int workers = std::min<int>(jobs, static_cast<int>(work.size()));
-      for (int w = 0; w < workers; ++w) {
-        group.run([&] {
-          // Trials start in order, one per worker; a stop request leaves the rest pending.
-          for (std::size_t i = next++; i < work.size(); i = next++) {
-            if (stop_signal() != 0) {
-              results[i] = {Outcome::kInterrupted, "not started"};
-              continue;
-            }
-            results[i] = runner.run(work[i]);
-          }
-        });
-      }
+      for (int w = 0; w < workers; ++w) group.run([] { work_loop(); });
       group.wait();
     });
+    // group.wait() has joined the workers, but inside libtbb; this acquire makes their writes
+    // visible in a way ThreadSanitizer also sees.
+    while (pool.finished.load(std::memory_order_acquire) < workers) std::this_thread::yield();
+    g_pool.store(nullptr, std::memory_order_release);
   }
 
   for (std::size_t i = 0; i < work.size(); ++i) {

@@ -13,4 +13,7 @@ target_link_libraries(study_cli_test PRIVATE nlohmann_json::nlohmann_json GTest:
 target_include_directories(study_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(study_cli_test PRIVATE XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>")
 add_dependencies(study_cli_test xcsf-arm)
+if(XCSFARM_SANITIZE)
+  target_compile_definitions(study_cli_test PRIVATE XCSFARM_SANITIZED=1)
+endif()
 gtest_discover_tests(study_cli_test PROPERTIES LABELS parallel)

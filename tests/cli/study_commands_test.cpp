@@ -37,12 +37,22 @@ constexpr const char* kTiny = R"({
            "test": {"interval": 1000, "tasks": 10}, "xcsf": {"max_population": 100}},
   "sweep": {"/task_space": ["cartesian", "egocentric"]}})";
 
-// 2 experiments x 2 trials of a few seconds each: long enough to be killed mid-run.
+// 2 experiments x 2 trials of a few seconds each: long enough to be killed mid-run. Sanitizer
+// builds run the learner 5 to 30 times slower, so they get a shorter study with the same
+// structure (several checkpoints per trial).
+#ifdef XCSFARM_SANITIZED
+constexpr const char* kMedium = R"({
+  "study": "medium", "seed": 5, "trials": 2,
+  "base": {"iterations": 4000, "record_interval": 500,
+           "test": {"interval": 500, "tasks": 10}, "xcsf": {"max_population": 150}},
+  "sweep": {"/task_space": ["cartesian", "egocentric"]}})";
+#else
 constexpr const char* kMedium = R"({
   "study": "medium", "seed": 5, "trials": 2,
   "base": {"iterations": 16000, "record_interval": 500,
            "test": {"interval": 2000, "tasks": 30}, "xcsf": {"max_population": 300}},
   "sweep": {"/task_space": ["cartesian", "egocentric"]}})";
+#endif
 
 std::string manifest(const std::string& dir, const std::string& text) {
   const std::string path = dir + "/manifest.in.json";
@@ -280,7 +290,9 @@ TEST(RunCommand, AFailingTrialIsIsolatedAndRerunnable) {
       << r.out;
   EXPECT_NE(r.out.find("results.h5 not written"), std::string::npos);
   const CliResult status = run_cli("status '" + out + "'");
-  EXPECT_NE(status.out.find("failed      1000/3000 (33 %)           0.000   1  injected failure"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("failed      1000/3000 (33 %)           0.000   1  injected failure"),
+            std::string::npos)
+      << status.out;
   const CliResult rerun = run_cli("resume '" + out + "' -q");
   EXPECT_EQ(rerun.exit_code, 0) << rerun.err;
   EXPECT_NE(rerun.out.find("1 trial(s) finished now, 5 already done, 0 failed"), std::string::npos)
@@ -350,18 +362,23 @@ TEST(RunCommand, BadManifestsExitTwoNamingTheFieldAndCreateNothing) {
        {"/experiments/0/name: must be safe as a file name"}},
       {R"({"study": "s", "trials": -1, "seed": -2})",
        {"/seed: is out of the representable range", "/trials: must be in [1, 100000]"}},
+      // 200,000 levels: refused before parsing (a recursive copy would overflow the stack).
+      {"{\"study\": " + std::string(200000, '[') + std::string(200000, ']') + "}",
+       {"invalid JSON: nested deeper than 64 levels at line 1, column 74"}},
+      {"{\"study\": \"s\xff\xfe\"}", {"invalid JSON", "ill-formed UTF-8"}},
   };
   const std::string dir = scratch("bad");
   for (const BadManifest& c : cases) {
+    const std::string shown = c.text.substr(0, 200);
     const std::string path = manifest(dir, c.text), out = dir + "/never";
     const CliResult r = run_cli("run '" + path + "' --out '" + out + "'");
-    EXPECT_EQ(r.exit_code, 2) << c.text << "\n" << r.err;
+    EXPECT_EQ(r.exit_code, 2) << shown << "\n" << r.err;
     for (const std::string& m : c.messages) {
-      EXPECT_NE(r.err.find(m), std::string::npos) << c.text << "\nstderr: " << r.err;
+      EXPECT_NE(r.err.find(m), std::string::npos) << shown << "\nstderr: " << r.err;
     }
-    EXPECT_TRUE(r.out.empty()) << c.text;
-    EXPECT_FALSE(fs::exists(out)) << c.text;
-    EXPECT_FALSE(fs::exists("results/s")) << c.text;
+    EXPECT_TRUE(r.out.empty()) << shown;
+    EXPECT_FALSE(fs::exists(out)) << shown;
+    EXPECT_FALSE(fs::exists("results/s")) << shown;
   }
 }
 
