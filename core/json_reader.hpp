@@ -275,7 +275,49 @@ class JsonReader {
 };
 
 // Parses JSON text; a syntax error becomes an InputError naming `source` with line and column.
+// The deepest nesting of objects and arrays a configuration may have. Configurations need about
+// 6 levels; nlohmann::json copies and compares values recursively, so a document nested 100,000
+// deep would overflow the stack on its first copy, and is refused before it is parsed.
+inline constexpr int kMaxJsonDepth = 64;
+
+// Where `text` first nests deeper than kMaxJsonDepth, as "line L, column C", or "" when it
+// does not (brackets inside strings do not count).
+inline std::string json_too_deep_at(const std::string& text) {
+  int depth = 0, line = 1, column = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    ++column;
+    if (c == '\n') {
+      ++line;
+      column = 0;
+    }
+    if (in_string) {
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
+      continue;
+    }
+    if (c == '"')
+      in_string = true;
+    else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) {
+        return "line " + std::to_string(line) + ", column " + std::to_string(column);
+      }
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return "";
+}
+
 inline nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
+  if (const std::string at = json_too_deep_at(text); !at.empty()) {
+    throw InputError(source, "invalid JSON: nested deeper than " + std::to_string(kMaxJsonDepth) +
+                                 " levels at " + at);
+  }
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
