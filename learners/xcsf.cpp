@@ -363,6 +363,19 @@ void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSe
   XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
   XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
   const std::int64_t experienced = control_experience();
+  if (condensing_ && options_.condensation_closest > 0 && macro_size() > 0) {
+    // During condensation the learner matches by closest classifiers (learn() and predict()); the
+    // controller uses the same set, so no posture is left without a model once covering stops.
+    std::array<int, kMaxCondensationClosest> set;
+    const int count = closest_set(x.data(), set.data());
+    for (int a = 0; a < count; ++a) {
+      const int i = set[a];
+      if (stats_[i].experience < experienced) continue;
+      const double d = squared_distance(n_, centre(i), shape(i), x.data());
+      out.append(std::exp(-d)) = Eigen::Map<const Eigen::MatrixXd>(weights(i), m_, p_);
+    }
+    return;
+  }
   for_each_match(x.data(), [&](int i, double d) {
     if (stats_[i].experience < experienced) return;
     out.append(std::exp(-d)) = Eigen::Map<const Eigen::MatrixXd>(weights(i), m_, p_);
@@ -530,16 +543,22 @@ void Xcsf::update_fields(const double* x, const double* phi, const double* y) {
     const int i = match_[a];
     FieldStats& s = stats_[i];
     const double* p = match_predictions_.data() + a * m;
-    for (int o = 0; o < m; ++o) error_[o] = y[o] - p[o];
+    double abs_error = 0.0;
+    for (int o = 0; o < m; ++o) {
+      error_[o] = y[o] - p[o];
+      abs_error += std::abs(error_[o]);
+    }
     ++s.experience;
     field_input(i, x, phi, input_.data());
     rls_update<Q, M>(q_, m_, input_.data(), error_.data(), options_.rls_lambda, weights(i), gain(i),
                      v_phi_.data());
-    // The error estimate uses the updated prediction (a-posteriori error), as the authors' Java
-    // implementation does; moyenne adaptive modifiee: plain averages for the first 1/beta samples.
-    linear_predict<Q, M>(q_, m_, weights(i), input_.data(), error_.data());
-    double abs_error = 0.0;
-    for (int o = 0; o < m; ++o) abs_error += std::abs(y[o] - error_[o]);
+    if (!options_.a_priori_error) {
+      // The a-posteriori error: with the prediction after the update (see XcsfOptions).
+      linear_predict<Q, M>(q_, m_, weights(i), input_.data(), error_.data());
+      abs_error = 0.0;
+      for (int o = 0; o < m; ++o) abs_error += std::abs(y[o] - error_[o]);
+    }
+    // Moyenne adaptive modifiee: plain averages for the first 1/beta samples.
     abs_error /= m;
     const double rate = std::max(1.0 / static_cast<double>(s.experience), options_.beta);
     s.error += rate * (abs_error - s.error);
@@ -610,7 +629,12 @@ void Xcsf::init_child(Child& child, int parent) {
   std::copy_n(weights(parent), w_stride_, child.weights.begin());
   // A fresh gain matrix V0 (as the authors' Java XCSF reproduces an RLS prediction): the
   // offspring's condition differs from its parent's, so it must be free to re-fit its weights.
-  reset_gain(child.gain.data());
+  if (options_.offspring_gain_reset) {
+    reset_gain(child.gain.data());
+  } else {
+    std::copy_n(gains_.begin() + static_cast<std::ptrdiff_t>(parent) * v_stride_, v_stride_,
+                child.gain.begin());
+  }
   shift_offset(child, -1.0);
   const FieldStats& p = stats_[parent];
   child.stats = FieldStats{};

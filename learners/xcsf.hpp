@@ -112,7 +112,10 @@ class Xcsf {
 
   // The controller's view (paper section 3.2): appends to `out` (shape m x p) every matching field
   // with experience >= control_experience(), with its activity exp(-d^2) and its Jacobian (the
-  // m x p weights without the offset column), in the learner's raw units.
+  // m x p weights without the offset column), in the learner's raw units. During condensation
+  // (with condensation_closest > 0) the fields are the experienced ones of the closest-classifier
+  // set that learn() and predict() use, matching or not: covering has stopped, so threshold
+  // matching would leave postures without any model (and the controller without a command).
   void local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out) const;
   int control_experience() const { return 2 * n_; }
 

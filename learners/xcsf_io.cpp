@@ -23,7 +23,7 @@ namespace xcsfarm::learners {
 namespace {
 
 constexpr char kMagic[8] = {'X', 'C', 'S', 'F', 'L', 'R', 'N', '\0'};
-constexpr std::uint32_t kFormatVersion = 2;
+constexpr std::uint32_t kFormatVersion = 3;
 
 class Writer {
  public:
@@ -90,6 +90,8 @@ class Xcsf::Io {
     w.put(o.cover_stretch_max);
     w.put<std::int32_t>(o.stats_window);
     w.put<std::int32_t>(o.condensation_closest);
+    w.put<std::uint8_t>(o.a_priori_error ? 1 : 0);
+    w.put<std::uint8_t>(o.offspring_gain_reset ? 1 : 0);
   }
 
   static XcsfOptions read_options(Reader& r) {
@@ -106,6 +108,8 @@ class Xcsf::Io {
     o.cover_stretch_max = r.get<double>();
     o.stats_window = r.get<std::int32_t>();
     o.condensation_closest = r.get<std::int32_t>();
+    o.a_priori_error = r.get<std::uint8_t>() != 0;
+    o.offspring_gain_reset = r.get<std::uint8_t>() != 0;
     return o;
   }
 

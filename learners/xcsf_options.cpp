@@ -62,6 +62,8 @@ XcsfOptions xcsf_options_from_json(const nlohmann::json& j, const std::string& p
     r.integer("condensation_closest", o.condensation_closest,
               in_closed(0, kMaxCondensationClosest));
     r.integer("stats_window", o.stats_window, at_least(1));
+    r.boolean("a_priori_error", o.a_priori_error);
+    r.boolean("offspring_gain_reset", o.offspring_gain_reset);
     r.finish();
   }
   if (problems.empty()) problems = validate(o, pointer);
@@ -90,7 +92,9 @@ nlohmann::json to_json(const XcsfOptions& o) {
           {"cover_stretch_min", o.cover_stretch_min},
           {"cover_stretch_max", o.cover_stretch_max},
           {"condensation_closest", o.condensation_closest},
-          {"stats_window", o.stats_window}};
+          {"stats_window", o.stats_window},
+          {"a_priori_error", o.a_priori_error},
+          {"offspring_gain_reset", o.offspring_gain_reset}};
 }
 
 }  // namespace xcsfarm::learners

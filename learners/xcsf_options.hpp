@@ -74,6 +74,14 @@ struct XcsfOptions {
   // numerosities sum to at least this many micro-classifiers (Java default 20), whether or not they
   // match. 0 keeps threshold matching and uses the single closest field only when nothing matches.
   int condensation_closest = 20;  // at most kMaxCondensationClosest
+  // Which prediction a field's error estimate compares with the sample: false (the authors' Java
+  // XCSF, as issue 3 read it) the prediction after this sample's RLS update (a-posteriori); true
+  // the prediction before it (a-priori, as XCS, Wilson's XCSF and xcsf-dev/xcsf do).
+  bool a_priori_error = false;
+  // Whether an offspring's RLS gain matrix starts afresh at V0 (true, the authors' Java XCSF as
+  // issue 3 read it) or is copied from its parent (false), so that a young field is as stiff as
+  // the parent whose weights it carries.
+  bool offspring_gain_reset = true;
 };
 
 // Every violated rule of `options`, each named by its JSON pointer below `pointer`.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -288,6 +289,63 @@ TEST(Xcsf, InvalidDimensionsAndOptionsThrowInputError) {
   EXPECT_THROW(Xcsf({2, 2, 1}, bad), InputError);
   EXPECT_THROW(Xcsf({0, 2, 1}, XcsfOptions{}), InputError);
   EXPECT_THROW(Xcsf({2, 3, 1, PredictionInput::kCentredCondition}, XcsfOptions{}), InputError);
+}
+
+}  // namespace
+}  // namespace xcsfarm::learners
+
+namespace xcsfarm::learners {
+namespace {
+
+// During condensation (closest-classifier matching) the controller's view uses the set that
+// learn() and predict() use: the experienced fields among the closest ones, with activity
+// exp(-d^2) also outside the ellipsoids, so a posture no field contains still gets local models,
+// and predict() is the fitness-weighted mean of exactly those fields' predictions.
+TEST(Xcsf, CondensationControllerViewIsTheClosestSet) {
+  XcsfOptions o;
+  o.max_population = 300;
+  o.eps0 = 1e-9;
+  o.condensation_closest = 5;
+  Xcsf learner({2, 2, 1}, o);
+  Rng rng(31);
+  for (int t = 0; t < 4000; ++t) {
+    const Eigen::VectorXd x = random_vector(2, rng);
+    const Eigen::VectorXd phi = random_vector(2, rng, -1.0, 1.0);
+    learner.learn(x, phi, Eigen::VectorXd::Constant(1, x[0] * phi[0] - phi[1]), rng);
+  }
+  learner.start_condensation();
+  const PopulationExport e = learner.export_population();
+  for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.3, 0.7), Eigen::Vector2d(9.0, -9.0)}) {
+    // The closest fields by d^2 until their numerosities reach 5.
+    std::vector<std::pair<double, int>> by_distance;
+    for (int i = 0; i < e.centres.rows(); ++i) {
+      const Eigen::Vector2d d = x - e.centres.row(i).transpose();
+      const Eigen::Matrix2d shape =
+          Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(e.shapes.row(i).data());
+      by_distance.push_back({d.dot(shape * d), i});
+    }
+    std::sort(by_distance.begin(), by_distance.end());
+    LocalModelSet models(1, 2);
+    learner.local_models(x, models);
+    const Eigen::Vector2d phi(0.4, -0.8);
+    double fitness_sum = 0.0, prediction = 0.0;
+    int numerosity = 0, k = 0;
+    for (std::size_t r = 0; r < by_distance.size() && numerosity < 5; ++r) {
+      const auto [d2, i] = by_distance[r];
+      numerosity += static_cast<int>(e.numerosity[i]);
+      const Eigen::RowVector2d j(e.jacobians(i, 0), e.jacobians(i, 1));
+      fitness_sum += e.fitness[i];
+      prediction += e.fitness[i] * j.dot(phi);
+      if (e.experience[i] < learner.control_experience()) continue;
+      ASSERT_LT(k, models.size());
+      EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-12 * std::max(1.0, std::exp(-d2)));
+      EXPECT_EQ(models.jacobian(k)(0, 0), j[0]);
+      ++k;
+    }
+    EXPECT_EQ(k, models.size());
+    EXPECT_GT(models.size(), 0);
+    EXPECT_NEAR(learner.predict(x, phi)[0], prediction / fitness_sum, 1e-12);
+  }
 }
 
 }  // namespace
