@@ -20,7 +20,7 @@ JointVector noise_sigma(const ArmModel& model, const MotorNoiseOptions& options)
 }
 
 MotorNoise::MotorNoise(const ArmModel& model, const MotorNoiseOptions& options)
-    : sigma_(noise_sigma(model, options)) {}
+    : sigma_(noise_sigma(model, options)), before_limit_(options.before_limit) {}
 
 void MotorNoise::sample(Rng& rng, JointVector& out) {
   out.resize(sigma_.size());
@@ -56,13 +56,21 @@ JointVector limit_velocity(const ArmModel& model, const JointVector& command) {
 void execute(const ArmModel& model, const JointVector& q, const JointVector& command,
              MotorNoise* noise, Rng* rng, MotorStep& out) {
   const JointVector start = model.clamp(q);
-  out.commanded = limit_velocity(model, command);
-  out.noisy = out.commanded;
-  if (noise != nullptr) {
+  if (noise != nullptr && noise->before_limit()) {
     XCSFARM_CHECK(rng != nullptr, "motor noise needs a random engine");
     JointVector draw;
     noise->sample(*rng, draw);
-    out.noisy += draw;
+    out.commanded = limit_velocity(model, command);
+    out.noisy = limit_velocity(model, command + draw);
+  } else {
+    out.commanded = limit_velocity(model, command);
+    out.noisy = out.commanded;
+    if (noise != nullptr) {
+      XCSFARM_CHECK(rng != nullptr, "motor noise needs a random engine");
+      JointVector draw;
+      noise->sample(*rng, draw);
+      out.noisy += draw;
+    }
   }
   out.posture = model.clamp(start + out.noisy);
   out.executed = out.posture - start;

@@ -27,6 +27,11 @@ std::string noise_basis_name(NoiseBasis basis);
 struct MotorNoiseOptions {
   double fraction = 0.05;                        // the paper's 0.05; 0 switches noise off
   NoiseBasis basis = NoiseBasis::kCommandRange;  // see NoiseBasis
+  // Where the noise enters: false adds it to the command after velocity limiting (the executed
+  // motion may exceed the limit by the noise); true adds it to the controller's command before
+  // the limit, so the device's velocity bound applies to command plus noise (paper section 4:
+  // "the executed angular movements ... are constrained to a maximum velocity").
+  bool before_limit = false;
 };
 
 // Per-joint standard deviation (dof entries, rad per step) of the noise `options` describe.
@@ -39,6 +44,7 @@ class MotorNoise {
   MotorNoise(const ArmModel& model, const MotorNoiseOptions& options);
 
   const JointVector& sigma() const { return sigma_; }
+  bool before_limit() const { return before_limit_; }
   // Writes one draw (dof entries) into `out`, using `rng`.
   void sample(Rng& rng, JointVector& out);
 
@@ -47,6 +53,7 @@ class MotorNoise {
 
  private:
   JointVector sigma_;
+  bool before_limit_ = false;
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
 

@@ -67,6 +67,7 @@ void read_noise(JsonReader& parent, arm::MotorNoiseOptions& noise,
   JsonReader r(*j, parent.pointer_to("noise"), problems);
   r.number("fraction", noise.fraction, in_closed(0, 1));
   r.choice("basis", noise.basis, kBases);
+  r.boolean("before_limit", noise.before_limit);
   r.finish();
 }
 
@@ -206,7 +207,10 @@ nlohmann::json to_json(const TrialConfig& c) {
       {"xcsf", learners::to_json(c.xcsf)},
       {"learner_length_unit", length_unit_name(c.learner_length_unit)},
       {"iterations", c.iterations},
-      {"noise", {{"fraction", c.noise.fraction}, {"basis", arm::noise_basis_name(c.noise.basis)}}},
+      {"noise",
+       {{"fraction", c.noise.fraction},
+        {"basis", arm::noise_basis_name(c.noise.basis)},
+        {"before_limit", c.noise.before_limit}}},
       {"null_space_gain", c.null_space_gain},
       {"controller",
        {{"relative_cutoff", c.controller.inverse.relative_cutoff},

@@ -151,5 +151,40 @@ TEST(ReducedArmMotor, InactiveJointsNeverMove) {
   }
 }
 
+// Noise before the limit (MotorNoiseOptions::before_limit): the device's velocity bound applies to
+// command plus noise, so the executed motion never exceeds it, whatever the noise.
+TEST_F(Motor, NoiseBeforeTheLimitIsBoundedByTheVelocityLimit) {
+  const MotorNoiseOptions options{0.05, NoiseBasis::kJointRange, true};
+  MotorNoise noise(model, options);
+  Rng rng(5);
+  MotorStep step;
+  for (int k = 0; k < 200; ++k) {
+    const JointVector command = random_posture(model, rng) - model.centre();
+    execute(model, model.centre(), command, &noise, &rng, step);
+    EXPECT_LE(step.executed.cwiseQuotient(model.max_velocity()).cwiseAbs().maxCoeff(), 1.0 + 1e-12);
+    EXPECT_EQ(step.commanded, limit_velocity(model, command));
+  }
+  // A zero command: the noise (sigma 0.0195 to 0.195 rad, far above 0.01) is scaled to the limit.
+  execute(model, model.centre(), JointVector::Zero(7), &noise, &rng, step);
+  EXPECT_NEAR(step.executed.cwiseQuotient(model.max_velocity()).cwiseAbs().maxCoeff(), 1.0, 1e-12);
+}
+
+TEST_F(Motor, NoiseBeforeTheLimitIsTheLimitOfCommandPlusTheSameDraw) {
+  const MotorNoiseOptions options{0.05, NoiseBasis::kJointRange, true};
+  MotorNoise noise(model, options), replay(model, options);
+  Rng rng(6), replay_rng(6);
+  MotorStep step;
+  const JointVector command = joints({0.5, -0.2, 0.1, 0, 0.05, 0, -1.0});
+  execute(model, model.centre(), command, &noise, &rng, step);
+  JointVector draw;
+  replay.sample(replay_rng, draw);
+  EXPECT_EQ(step.noisy, limit_velocity(model, command + draw));
+  // After the limit (the default), the same draw is added to the limited command.
+  MotorNoise after(model, {0.05, NoiseBasis::kJointRange, false});
+  Rng after_rng(6);
+  execute(model, model.centre(), command, &after, &after_rng, step);
+  EXPECT_EQ(step.noisy, limit_velocity(model, command) + draw);
+}
+
 }  // namespace
 }  // namespace xcsfarm::arm
