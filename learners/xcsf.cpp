@@ -363,9 +363,16 @@ void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSe
   XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
   XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
   const std::int64_t experienced = control_experience();
+  const auto before = out.size();
+  for_each_match(x.data(), [&](int i, double d) {
+    if (stats_[i].experience < experienced) return;
+    out.append(std::exp(-d)) = Eigen::Map<const Eigen::MatrixXd>(weights(i), m_, p_);
+  });
+  if (out.size() > before) return;
   if (condensing_ && options_.condensation_closest > 0 && macro_size() > 0) {
-    // During condensation the learner matches by closest classifiers (learn() and predict()); the
-    // controller uses the same set, so no posture is left without a model once covering stops.
+    // No experienced field matches. During condensation covering has stopped, and learn() and
+    // predict() use the closest-classifier set; the controller falls back to the same set, so no
+    // posture is left without a model.
     std::array<int, kMaxCondensationClosest> set;
     const int count = closest_set(x.data(), set.data());
     for (int a = 0; a < count; ++a) {
@@ -374,12 +381,7 @@ void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSe
       const double d = squared_distance(n_, centre(i), shape(i), x.data());
       out.append(std::exp(-d)) = Eigen::Map<const Eigen::MatrixXd>(weights(i), m_, p_);
     }
-    return;
   }
-  for_each_match(x.data(), [&](int i, double d) {
-    if (stats_[i].experience < experienced) return;
-    out.append(std::exp(-d)) = Eigen::Map<const Eigen::MatrixXd>(weights(i), m_, p_);
-  });
 }
 
 // ---- learning ----------------------------------------------------------------------------------

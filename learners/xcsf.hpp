@@ -113,9 +113,11 @@ class Xcsf {
   // The controller's view (paper section 3.2): appends to `out` (shape m x p) every matching field
   // with experience >= control_experience(), with its activity exp(-d^2) and its Jacobian (the
   // m x p weights without the offset column), in the learner's raw units. During condensation
-  // (with condensation_closest > 0) the fields are the experienced ones of the closest-classifier
-  // set that learn() and predict() use, matching or not: covering has stopped, so threshold
-  // matching would leave postures without any model (and the controller without a command).
+  // (with condensation_closest > 0), where no experienced field matches, the experienced fields
+  // of the closest-classifier set that learn() and predict() use instead (activity below exp(-1)):
+  // covering has stopped, so threshold matching alone would leave postures without any model and
+  // the controller without a command. (Measured in issue 4, REPRODUCTION.md: the closest set at
+  // every posture cost reach at N = 2,000; threshold matching alone cost most of it at N = 500.)
   void local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out) const;
   int control_experience() const { return 2 * n_; }
 

@@ -297,11 +297,12 @@ TEST(Xcsf, InvalidDimensionsAndOptionsThrowInputError) {
 namespace xcsfarm::learners {
 namespace {
 
-// During condensation (closest-classifier matching) the controller's view uses the set that
-// learn() and predict() use: the experienced fields among the closest ones, with activity
-// exp(-d^2) also outside the ellipsoids, so a posture no field contains still gets local models,
-// and predict() is the fitness-weighted mean of exactly those fields' predictions.
-TEST(Xcsf, CondensationControllerViewIsTheClosestSet) {
+// During condensation (closest-classifier matching, no covering) the controller's view is the
+// experienced matching fields, as the paper's section 3.2 says, and only where none matches the
+// experienced fields of the closest-classifier set that learn() and predict() use, with activity
+// exp(-d^2) (below exp(-1) outside the ellipsoids): no posture is left without local models, and
+// there predict() is the fitness-weighted mean of exactly those fields' predictions.
+TEST(Xcsf, CondensationControllerViewFallsBackToTheClosestSet) {
   XcsfOptions o;
   o.max_population = 300;
   o.eps0 = 1e-9;
@@ -315,8 +316,7 @@ TEST(Xcsf, CondensationControllerViewIsTheClosestSet) {
   }
   learner.start_condensation();
   const PopulationExport e = learner.export_population();
-  for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.3, 0.7), Eigen::Vector2d(9.0, -9.0)}) {
-    // The closest fields by d^2 until their numerosities reach 5.
+  const auto distances = [&](const Eigen::Vector2d& x) {
     std::vector<std::pair<double, int>> by_distance;
     for (int i = 0; i < e.centres.rows(); ++i) {
       const Eigen::Vector2d d = x - e.centres.row(i).transpose();
@@ -324,28 +324,49 @@ TEST(Xcsf, CondensationControllerViewIsTheClosestSet) {
           Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(e.shapes.row(i).data());
       by_distance.push_back({d.dot(shape * d), i});
     }
-    std::sort(by_distance.begin(), by_distance.end());
+    return by_distance;
+  };
+  const Eigen::Vector2d phi(0.4, -0.8);
+  // Inside the population: the experienced matching fields, in index order.
+  {
+    const Eigen::Vector2d x(0.3, 0.7);
     LocalModelSet models(1, 2);
     learner.local_models(x, models);
-    const Eigen::Vector2d phi(0.4, -0.8);
-    double fitness_sum = 0.0, prediction = 0.0;
-    int numerosity = 0, k = 0;
-    for (std::size_t r = 0; r < by_distance.size() && numerosity < 5; ++r) {
-      const auto [d2, i] = by_distance[r];
-      numerosity += static_cast<int>(e.numerosity[i]);
-      const Eigen::RowVector2d j(e.jacobians(i, 0), e.jacobians(i, 1));
-      fitness_sum += e.fitness[i];
-      prediction += e.fitness[i] * j.dot(phi);
-      if (e.experience[i] < learner.control_experience()) continue;
+    int k = 0;
+    for (const auto& [d2, i] : distances(x)) {
+      if (d2 >= 1.0 || e.experience[i] < learner.control_experience()) continue;
       ASSERT_LT(k, models.size());
-      EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-12 * std::max(1.0, std::exp(-d2)));
-      EXPECT_EQ(models.jacobian(k)(0, 0), j[0]);
+      EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-12);
+      EXPECT_EQ(models.jacobian(k)(0, 0), e.jacobians(i, 0));
       ++k;
     }
+    EXPECT_GT(k, 0);
     EXPECT_EQ(k, models.size());
-    EXPECT_GT(models.size(), 0);
-    EXPECT_NEAR(learner.predict(x, phi)[0], prediction / fitness_sum, 1e-12);
   }
+  // Far outside every field: the closest fields by d^2 until their numerosities reach 5.
+  const Eigen::Vector2d x(9.0, -9.0);
+  std::vector<std::pair<double, int>> by_distance = distances(x);
+  std::sort(by_distance.begin(), by_distance.end());
+  LocalModelSet models(1, 2);
+  learner.local_models(x, models);
+  double fitness_sum = 0.0, prediction = 0.0;
+  int numerosity = 0, k = 0;
+  for (std::size_t r = 0; r < by_distance.size() && numerosity < 5; ++r) {
+    const auto [d2, i] = by_distance[r];
+    ASSERT_GE(d2, 1.0);
+    numerosity += static_cast<int>(e.numerosity[i]);
+    const Eigen::RowVector2d j(e.jacobians(i, 0), e.jacobians(i, 1));
+    fitness_sum += e.fitness[i];
+    prediction += e.fitness[i] * j.dot(phi);
+    if (e.experience[i] < learner.control_experience()) continue;
+    ASSERT_LT(k, models.size());
+    EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-12 * std::max(1.0, std::exp(-d2)));
+    EXPECT_EQ(models.jacobian(k)(0, 0), j[0]);
+    ++k;
+  }
+  EXPECT_EQ(k, models.size());
+  EXPECT_GT(models.size(), 0);
+  EXPECT_NEAR(learner.predict(x, phi)[0], prediction / fitness_sum, 1e-12);
 }
 
 }  // namespace
