@@ -371,3 +371,28 @@ TEST(Xcsf, CondensationControllerViewFallsBackToTheClosestSet) {
 
 }  // namespace
 }  // namespace xcsfarm::learners
+
+namespace xcsfarm::learners {
+namespace {
+
+// The error estimate's two readings on a field's first sample (rate 1 under the moyenne adaptive
+// modifiee): a-priori it is the zero model's error mean |y|; a-posteriori the error left after the
+// RLS step, |y| / (1 + phi^T V0 phi) per output for one sample.
+TEST(Xcsf, APrioriAndAPosterioriErrorOnTheFirstSample) {
+  const Eigen::Vector2d x(0.5, 0.5), phi(0.3, -0.4);
+  const Eigen::VectorXd y = Eigen::VectorXd::Constant(1, 0.8);
+  for (const bool a_priori : {false, true}) {
+    XcsfOptions o;
+    o.theta_ga = 1e9;
+    o.eps0 = 1e-12;
+    o.a_priori_error = a_priori;
+    Xcsf learner({2, 2, 1}, o);
+    Rng rng(41);
+    ASSERT_TRUE(learner.learn(x, phi, y, rng));
+    const double expected = a_priori ? 0.8 : 0.8 / (1.0 + o.rls_init * phi.squaredNorm());
+    EXPECT_NEAR(learner.export_population().error[0], expected, 1e-12) << a_priori;
+  }
+}
+
+}  // namespace
+}  // namespace xcsfarm::learners
