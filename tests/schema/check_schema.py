@@ -110,6 +110,8 @@ class Checker:
         defs = self.schema["$defs"]
         resolver = jsonschema.RefResolver.from_schema(self.schema)
         self.arm_validator = jsonschema.Draft202012Validator(defs["armObject"], resolver=resolver)
+        self.trial_validator = jsonschema.Draft202012Validator(defs["trialConfig"],
+                                                               resolver=resolver)
 
         objects = {"trialConfig": "trialConfigPatch", "armObject": "armPatch"}
         objects.update({k: k + "Patch" for k in
@@ -174,15 +176,34 @@ class Checker:
         configs = os.path.join(self.source, "configs")
         arms_dir = os.path.join(configs, "arms") + os.sep
         files = sorted(glob.glob(os.path.join(configs, "**", "*.json"), recursive=True))
-        manifests = [f for f in files if f != self.schema_path and not f.startswith(arms_dir)]
+        trials_dir = os.path.join(configs, "trials") + os.sep
+        manifests = [f for f in files if f != self.schema_path and not f.startswith(arms_dir)
+                     and not f.startswith(trials_dir)]
         arms = [f for f in files if f.startswith(arms_dir)]
+        # Trial configurations (xcsf-arm trial --config): the schema's trialConfig, and the engine
+        # through a manifest whose base is the file.
+        for path in (f for f in files if f.startswith(trials_dir)):
+            for problem in self.expect_schema(path, self.trial_validator, accept=True):
+                self.fail(problem)
+            with open(path) as f:
+                wrapped = {"study": "shipped", "base": json.load(f)}
+            with tempfile.TemporaryDirectory() as tmp:
+                manifest = os.path.join(tmp, "manifest.json")
+                with open(manifest, "w") as f:
+                    json.dump(wrapped, f)
+                rc, _, err = self.validate(manifest)
+            if rc != EXIT_OK:
+                self.fail(f"{path}: the engine rejects a shipped trial configuration "
+                          f"(exit {rc}):\n{err}")
         for path in manifests:
-            self.expect_schema(path, self.validator, accept=True)
+            for problem in self.expect_schema(path, self.validator, accept=True):
+                self.fail(problem)
             rc, _, err = self.validate(path)
             if rc != EXIT_OK:
                 self.fail(f"{path}: the engine rejects a shipped manifest (exit {rc}):\n{err}")
         for path in arms:
-            self.expect_schema(path, self.arm_validator, accept=True)
+            for problem in self.expect_schema(path, self.arm_validator, accept=True):
+                self.fail(problem)
             with open(path) as f:
                 dof = sum(1 for j in json.load(f)["joints"] if j.get("active", True))
             rc, _, err = self.run("arm", "--arm", path, "--q=" + ",".join(["0"] * dof))
