@@ -725,12 +725,23 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     const int workers = std::min<int>(jobs, static_cast<int>(work.size()));
     std::lock_guard<std::mutex> one_study(g_pool_mutex);
     g_pool.store(&pool, std::memory_order_release);
+#ifndef __SANITIZE_THREAD__
     tbb::task_arena arena(jobs);
     arena.execute([workers] {
       tbb::task_group group;
       for (int w = 0; w < workers; ++w) group.run([] { work_loop(); });
       group.wait();
     });
+#else
+    // Under ThreadSanitizer the same worker loop runs on std::threads: Debian's libtbb is not
+    // instrumented, so TSan cannot see how a task object passes to the thread that runs it and
+    // reports TBB's own task bookkeeping (task_group.h's function_task::finalize) as a race on
+    // some runs. What the TSan tests check -- the workers' shared state and everything a trial
+    // does -- is the same code either way.
+    std::vector<std::thread> threads;
+    for (int w = 0; w < workers; ++w) threads.emplace_back(work_loop);
+    for (std::thread& t : threads) t.join();
+#endif
     // group.wait() has joined the workers, but inside libtbb; this acquire makes their writes
     // visible in a way ThreadSanitizer also sees.
     while (pool.finished.load(std::memory_order_acquire) < workers) std::this_thread::yield();
