@@ -53,6 +53,17 @@ TrialRecords records_of(const std::string& dir, const Manifest& m, int experimen
   return read_trial_file(trial_path(dir, e.name, trial, ".h5"), e);
 }
 
+// Every trial of `m` in study directory `a` equals the same trial in `b` (expect_identical
+// ignores the wall-clock seconds).
+void expect_same_trials(const std::string& a, const std::string& b, const Manifest& m) {
+  for (int e = 0; e < static_cast<int>(m.experiments.size()); ++e) {
+    for (int t = 0; t < m.trials; ++t) {
+      SCOPED_TRACE("experiment " + std::to_string(e) + ", trial " + std::to_string(t));
+      expect_identical(records_of(a, m, e, t), records_of(b, m, e, t));
+    }
+  }
+}
+
 TEST(Files, AtomicWriteCreatesParentsAndLeavesNoTemporary) {
   const std::string dir = scratch("atomic");
   const std::string path = dir + "/a/b/file.txt";
@@ -138,11 +149,7 @@ TEST(Study, ChunkedAdvanceEqualsWholeIntervals) {
   int tests = 0;
   while (!chunked.done()) tests += chunked.advance(137) != nullptr ? 1 : 0;
   EXPECT_EQ(tests, 3);
-  expect_identical(chunked.records(), [&] {
-    TrialRecords r = expected;
-    r.seconds = 0.0;
-    return r;
-  }());
+  expect_identical(chunked.records(), expected);
   EXPECT_EQ(chunked.save(), whole.save());
 }
 
@@ -171,10 +178,7 @@ TEST(Study, RunWritesEveryTrialAndStoresItsIdentity) {
   // A trial of the study equals the same trial run alone.
   TrialConfig alone = m.experiments[1].config;
   alone.seed = trial_seed(m, m.experiments[1], 1);
-  TrialRecords expected = Trial(alone).run();
-  TrialRecords got = records_of(dir, m, 1, 1);
-  expected.seconds = got.seconds = 0.0;
-  expect_identical(got, expected);
+  expect_identical(records_of(dir, m, 1, 1), Trial(alone).run());
 
   // Running again recomputes nothing.
   const auto written = fs::last_write_time(trial_path(dir, m.experiments[0].name, 0, ".h5"));
@@ -189,13 +193,7 @@ TEST(Study, OneAndTwoJobsGiveIdenticalTrials) {
   const std::string one = scratch("jobs1"), two = scratch("jobs2");
   run_study(m, quiet(one, 1));
   run_study(m, quiet(two, 2));
-  for (int e = 0; e < 2; ++e) {
-    for (int t = 0; t < 3; ++t) {
-      TrialRecords a = records_of(one, m, e, t), b = records_of(two, m, e, t);
-      a.seconds = b.seconds = 0.0;
-      expect_identical(a, b);
-    }
-  }
+  expect_same_trials(one, two, m);
 }
 
 TEST(Study, AStoppedStudyResumesToTheSameResults) {
@@ -211,13 +209,7 @@ TEST(Study, AStoppedStudyResumesToTheSameResults) {
   EXPECT_FALSE(fs::exists(stopped + "/results.h5"));
   const RunSummary resumed = run_study(load_study(stopped), quiet(stopped, 2));
   EXPECT_EQ(resumed.done, 4);
-  for (int e = 0; e < 2; ++e) {
-    for (int t = 0; t < 2; ++t) {
-      TrialRecords a = records_of(straight, m, e, t), b = records_of(stopped, m, e, t);
-      a.seconds = b.seconds = 0.0;
-      expect_identical(a, b);
-    }
-  }
+  expect_same_trials(straight, stopped, m);
 }
 
 TEST(Study, AResumedCheckpointContinuesBitIdentically) {
@@ -238,9 +230,7 @@ TEST(Study, AResumedCheckpointContinuesBitIdentically) {
   clear_stop();
   write_file_atomically(trial_path(dir, e.name, 0, ".ckpt"), partial.save());
   run_study(m, o);
-  TrialRecords a = records_of(straight, m, 0, 0), b = records_of(dir, m, 0, 0);
-  a.seconds = b.seconds = 0.0;
-  expect_identical(a, b);
+  expect_identical(records_of(straight, m, 0, 0), records_of(dir, m, 0, 0));
   EXPECT_NE(read_file(dir + "/run.log").find("resumed from its checkpoint at iteration 1321"),
             std::string::npos);
 }
@@ -257,9 +247,7 @@ TEST(Study, ACorruptCheckpointRestartsTheTrialWithAWarning) {
   EXPECT_TRUE(s.failed.empty());
   const std::string log = read_file(dir + "/run.log");
   EXPECT_NE(log.find("is unusable, the trial restarts from iteration 0"), std::string::npos) << log;
-  TrialRecords a = records_of(straight, m, 0, 0), b = records_of(dir, m, 0, 0);
-  a.seconds = b.seconds = 0.0;
-  expect_identical(a, b);
+  expect_identical(records_of(straight, m, 0, 0), records_of(dir, m, 0, 0));
 }
 
 TEST(Study, AFailingTrialIsIsolated) {
