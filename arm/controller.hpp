@@ -5,13 +5,15 @@
 //   q_dot   = sum_i a_i q_dot_i / sum_i a_i               (eq. 5, activity-weighted average)
 //
 // With one model of weight 1 this is plain pseudoinverse control with null-space redundancy
-// resolution. The pseudoinverse is computed from the eigen-decomposition of J J^T (3 x 3), which
+// resolution. The pseudoinverse is defined by the eigen-decomposition of J J^T (3 x 3), which
 // gives J's singular values sigma_k = sqrt(lambda_k) and left singular vectors: J^+ = J^T U W U^T.
 // Truncated (default): W_kk = 1 / lambda_k for sigma_k > max(absolute_cutoff, relative_cutoff *
 // sigma_max), else 0 -- a zero Jacobian (an untrained model) gives J^+ = 0 and the command q_dot_0.
 // Damped least squares (damping mu > 0): W_kk = 1 / (lambda_k + mu^2), i.e. J^T (J J^T + mu^2
 // I)^-1. Either way the command is finite and, per model, bounded by |xi_dot| / cutoff + 2
-// |q_dot_0|. Nothing here allocates on the heap.
+// |q_dot_0|. The controller never forms J^+: per model it applies it to one vector
+// (apply_pseudoinverse), in closed form wherever no singular value is cut, which is nearly always
+// (issue 6: this was two thirds of a trial's time). Nothing here allocates on the heap.
 
 #include <Eigen/Core>
 #include <string>
@@ -46,6 +48,13 @@ struct ControllerOptions {
 
 // The pseudoinverse of `jacobian` (3 x dof) as described in the file comment.
 JacobianInverse pseudoinverse(const Jacobian& jacobian, const PseudoinverseOptions& options);
+
+// pseudoinverse(jacobian, options) * v without forming the matrix: where no singular value is cut,
+// in closed form, J^T (J J^T + mu^2 I)^-1 v through the 3 x 3 adjugate (a few dozen multiply-adds;
+// what the controller does per local model); otherwise through pseudoinverse(). Equal to it up to
+// rounding (relative 1e-10 for the conditioning the closed form accepts).
+JointVector apply_pseudoinverse(const Jacobian& jacobian, const Eigen::Vector3d& v,
+                                const PseudoinverseOptions& options);
 
 // The secondary task q_dot_0 = gain (target - q) (paper section 2.1): target is the centre of each
 // joint's range, except for joints given a preferred angle (paper section 4.4). Switch tasks during
@@ -82,6 +91,9 @@ class Controller {
   // One pass of eqs. 4 and 5 with the joints in `frozen` (1 = frozen) taken out.
   JointVector solve(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
                     const JointVector& q0, const JointVector& frozen) const;
+  template <int N>  // N joints fixed at compile time (0: any)
+  JointVector solve_fixed(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
+                          const JointVector& q0, const JointVector& frozen) const;
 
   const ArmModel& model_;
   ControllerOptions options_;

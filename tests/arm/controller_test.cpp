@@ -101,6 +101,43 @@ TEST(Pseudoinverse, NearSingularIsBounded) {
   }
 }
 
+// The controller's closed form (apply_pseudoinverse) against the eigen-decomposition it shortcuts:
+// well-conditioned, near-singular (both sides of the cut), rank-deficient and zero Jacobians,
+// scaled from 1e-6 to 1e3, truncated and damped, 2 to 7 joints.
+TEST(Pseudoinverse, AppliedEqualsTheMatrixTimesTheVector) {
+  Rng rng(7);
+  const PseudoinverseOptions truncated{};
+  const PseudoinverseOptions damped{1e-3, 1e-9, 0.01};
+  const PseudoinverseOptions coarse{0.1, 1e-4, 0.0};
+  int cases = 0;
+  for (int n = 2; n <= 7; ++n) {
+    for (const double tiny : {1.0, 1e-2, 1e-3, 1.5e-3, 5e-4, 1e-5, 1e-9, 0.0}) {
+      for (const double scale : {1e-6, 1e-3, 1.0, 1e3}) {
+        Jacobian j = random_jacobian(n, rng);
+        j.row(2) = j.row(0) + tiny * j.row(2);  // tiny = 1: generic; 0: rank 2
+        j *= scale;
+        const Eigen::Vector3d v = random_vector(3, rng).head<3>();
+        for (const auto& options : {truncated, damped, coarse}) {
+          const JointVector expected = pseudoinverse(j, options) * v;
+          const JointVector got = apply_pseudoinverse(j, v, options);
+          ASSERT_EQ(got.size(), n);
+          EXPECT_LE((got - expected).norm(), 1e-9 * expected.norm() + 1e-300)
+              << "n " << n << " tiny " << tiny << " scale " << scale << " damping "
+              << options.damping << " cutoff " << options.relative_cutoff;
+          ++cases;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 6 * 8 * 4 * 3);
+  // The zero Jacobian (an untrained model) and one below the absolute cutoff give zero.
+  for (const auto& options : {truncated, damped}) {
+    EXPECT_EQ(apply_pseudoinverse(Jacobian::Zero(3, 7), {1, 2, 3}, options), JointVector::Zero(7));
+    EXPECT_EQ(apply_pseudoinverse(1e-12 * Jacobian::Ones(3, 7), {1, 2, 3}, options),
+              JointVector::Zero(7));
+  }
+}
+
 class ControllerTest : public ::testing::Test {
  protected:
   ArmModel model{paper7_spec()};
