@@ -17,6 +17,10 @@ set(XCSFARM_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,und
 
 # Warnings for every target of this project (STYLE.md item 11).
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No fused multiply-add contraction: a * b + c rounds twice on every target, so code built for (or
+# dispatched to) AVX2/AVX-512 computes the same bits as the x86-64 baseline (learners/xcsf.cpp's
+# matching kernels rely on it; so does comparing results across machines).
+add_compile_options(-ffp-contract=off)
 # Lets tests forbid Eigen heap allocation in hot loops (Eigen::internal::set_is_malloc_allowed).
 add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 if(XCSFARM_WERROR)

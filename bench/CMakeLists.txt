@@ -3,3 +3,6 @@ target_link_libraries(xcsfarm_bench PRIVATE xcsfarm::arm benchmark::benchmark)
 
 add_executable(xcsfarm_learners_bench learners_bench.cpp)
 target_link_libraries(xcsfarm_learners_bench PRIVATE xcsfarm::learners benchmark::benchmark)
+
+add_executable(xcsfarm_engine_bench engine_bench.cpp)
+target_link_libraries(xcsfarm_engine_bench PRIVATE xcsfarm::engine benchmark::benchmark)

@@ -9,6 +9,7 @@
 // set allocates only while it grows to the largest match set it sees (reserve() avoids even that).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -27,27 +28,37 @@ class LocalModelSet {
     task_dim_ = task_dim;
     dof_ = dof;
     clear();
+    if (jacobians_.size() < activities_.size() * block()) {
+      jacobians_.resize(activities_.size() * block());
+    }
   }
 
   // Empties the set, keeping shape and capacity.
-  void clear() {
-    activities_.clear();
-    jacobians_.clear();
-  }
+  void clear() { count_ = 0; }
 
   // Makes room for `models` models without further allocation.
   void reserve(std::size_t models) {
-    activities_.reserve(models);
-    jacobians_.reserve(models * block());
+    if (models > activities_.size()) {
+      activities_.resize(models);
+      jacobians_.resize(models * block());
+    }
   }
 
   // Appends a model with the given activity and returns its Jacobian (task_dim x dof,
   // zero-initialised) for the caller to fill.
   Eigen::Map<Eigen::MatrixXd> append(double activity) {
-    activities_.push_back(activity);
-    jacobians_.resize(jacobians_.size() + block(), 0.0);
-    return Eigen::Map<Eigen::MatrixXd>(jacobians_.data() + jacobians_.size() - block(), task_dim_,
-                                       dof_);
+    double* j = append_uninitialised(activity);
+    std::fill(j, j + block(), 0.0);
+    return Eigen::Map<Eigen::MatrixXd>(j, task_dim_, dof_);
+  }
+
+  // Appends a model with the given activity and returns its Jacobian's storage (task_dim x dof,
+  // column-major, unspecified contents) for the caller to overwrite entirely. The fast path of a
+  // learner that copies its models out.
+  double* append_uninitialised(double activity) {
+    if (count_ == activities_.size()) reserve(std::max<std::size_t>(16, 2 * count_));
+    activities_[count_] = activity;
+    return jacobians_.data() + count_++ * block();
   }
 
   // Appends a copy of `jacobian` (task_dim x dof) with the given activity.
@@ -58,14 +69,17 @@ class LocalModelSet {
     append(activity) = jacobian;
   }
 
-  int size() const { return static_cast<int>(activities_.size()); }
-  bool empty() const { return activities_.empty(); }
+  int size() const { return static_cast<int>(count_); }
+  bool empty() const { return count_ == 0; }
   int task_dim() const { return task_dim_; }
   int dof() const { return dof_; }
   double activity(int i) const { return activities_[static_cast<std::size_t>(i)]; }
   Eigen::Map<const Eigen::MatrixXd> jacobian(int i) const {
-    return Eigen::Map<const Eigen::MatrixXd>(
-        jacobians_.data() + static_cast<std::size_t>(i) * block(), task_dim_, dof_);
+    return Eigen::Map<const Eigen::MatrixXd>(jacobian_data(i), task_dim_, dof_);
+  }
+  // Model i's Jacobian storage: task_dim x dof, column-major.
+  const double* jacobian_data(int i) const {
+    return jacobians_.data() + static_cast<std::size_t>(i) * block();
   }
 
  private:
@@ -73,8 +87,9 @@ class LocalModelSet {
 
   int task_dim_ = 0;
   int dof_ = 0;
-  std::vector<double> activities_;
-  std::vector<double> jacobians_;  // column-major task_dim x dof blocks, one per model
+  std::size_t count_ = 0;           // models in the set
+  std::vector<double> activities_;  // capacity entries, the first count_ in use
+  std::vector<double> jacobians_;   // column-major task_dim x dof blocks, one per model
 };
 
 }  // namespace xcsfarm

@@ -35,27 +35,21 @@ XcsfLearner::XcsfLearner(const arm::ArmModel& model, const learners::XcsfOptions
                          std::int64_t total_iterations, const Eigen::Vector3d& output_scale)
     : model_(model),
       xcsf_(arm_dims(model), options, total_iterations),
-      output_scale_(output_scale) {
-  raw_.reset(3, model.dof());
-  raw_.reserve(static_cast<std::size_t>(options.max_population) + 4);
-}
+      output_scale_(output_scale),
+      row_scale_(output_scale.cwiseInverse()),
+      column_scale_(model.max_velocity().cwiseInverse()) {}
 
 XcsfLearner::XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf,
                          const Eigen::Vector3d& output_scale)
-    : model_(model), xcsf_(std::move(xcsf)), output_scale_(output_scale) {
-  raw_.reset(3, model.dof());
-  raw_.reserve(static_cast<std::size_t>(xcsf_.options().max_population) + 4);
-}
+    : model_(model),
+      xcsf_(std::move(xcsf)),
+      output_scale_(output_scale),
+      row_scale_(output_scale.cwiseInverse()),
+      column_scale_(model.max_velocity().cwiseInverse()) {}
 
 void XcsfLearner::local_models(const arm::JointVector& q, LocalModelSet& out) const {
-  raw_.clear();
-  xcsf_.local_models(model_.normalise(q), raw_);
   out.reset(3, model_.dof());
-  const arm::JointVector inverse_speed = model_.max_velocity().cwiseInverse();
-  for (int i = 0; i < raw_.size(); ++i) {
-    out.append(raw_.activity(i)) =
-        output_scale_.cwiseInverse().asDiagonal() * raw_.jacobian(i) * inverse_speed.asDiagonal();
-  }
+  xcsf_.local_models(model_.normalise(q), out, row_scale_.data(), column_scale_.data());
 }
 
 Eigen::Vector3d XcsfLearner::predict(const arm::JointVector& q,

@@ -84,7 +84,9 @@ class XcsfLearner : public KinematicsLearner {
   const arm::ArmModel& model_;
   learners::Xcsf xcsf_;
   Eigen::Vector3d output_scale_;
-  mutable LocalModelSet raw_;  // workspace of local_models(): the learner's raw units
+  // From the learner's units to the arm's: J_arm = diag(row_scale_) J diag(column_scale_).
+  Eigen::Vector3d row_scale_;      // 1 / output_scale_
+  arm::JointVector column_scale_;  // 1 / max_velocity
 };
 
 // u for the trial's task space and learner length unit: lengths scaled, angles not.

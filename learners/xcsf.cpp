@@ -104,9 +104,11 @@ void Xcsf::reserve_storage() {
   match_predictions_.reserve(cap * m_);
   scratch_.reserve(cap);
   block_sums_.reserve(cap / 64 + 1);
-  box_centre_.assign(cap * n_, 0.0);
+  // Padded by one register of eight lanes: the dense kernel reads whole registers.
+  box_centre_.assign(cap * n_ + 8, 0.0);
   box_half_.assign(cap * n_, 0.0);
   box_radius2_.assign(cap, 0.0);
+  box_shape_.assign(cap * n_ * n_ + 8, 0.0);
 }
 
 // ---- matching and prediction -------------------------------------------------------------------
@@ -140,6 +142,110 @@ double partial_distance(int n_dynamic, const double* centre, const double* shape
 
 }  // namespace
 
+namespace {
+
+// The matching kernels on the structure-of-arrays copies of a block of `len` fields (coordinate j
+// of field t's centre at centre[j * stride + t], likewise its half-widths; entry e of its A,
+// row-major, at shape[e * stride + t]). Vectorised across fields, they are built for AVX-512, AVX2
+// and the x86-64 baseline and chosen at load time by the CPU (target_clones). None may contract
+// a * b + c into a fused multiply-add (the build passes -ffp-contract=off), so every variant
+// computes the same bits.
+
+// Bounding box: worst[t] = max_j |x_j - c_tj| - h_tj; with kSphere also radial[t] = |x - c_t|^2.
+template <int N, bool kSphere>
+[[gnu::always_inline]] inline void box_test_impl(const double* x, const double* centre,
+                                                 const double* half, std::size_t stride, int len,
+                                                 double* worst, double* radial) {
+  {
+    const double xj = x[0];
+    for (int t = 0; t < len; ++t) {
+      const double d = xj - centre[t];
+      worst[t] = std::abs(d) - half[t];
+      if constexpr (kSphere) radial[t] = d * d;
+    }
+  }
+  for (int j = 1; j < N; ++j) {
+    const double* c = centre + j * stride;
+    const double* h = half + j * stride;
+    const double xj = x[j];
+    for (int t = 0; t < len; ++t) {
+      const double d = xj - c[t];
+      worst[t] = std::max(worst[t], std::abs(d) - h[t]);
+      if constexpr (kSphere) radial[t] += d * d;
+    }
+  }
+}
+
+// sum[t] = |A_t (x - c_t)|^2 in partial_distance()'s order of operations for each field, eight
+// fields at a time held in registers. Reads up to len rounded up to 8 (the arrays are padded).
+template <int N>
+[[gnu::always_inline]] inline void dense_distances_impl(const double* x, const double* centre,
+                                                        const double* shape, std::size_t stride,
+                                                        int len, double* sum) {
+  constexpr int kLanes = 8;
+  for (int t0 = 0; t0 < len; t0 += kLanes) {
+    double diff[N][kLanes];
+    for (int j = 0; j < N; ++j) {
+      const double* c = centre + j * stride + t0;
+      for (int u = 0; u < kLanes; ++u) diff[j][u] = x[j] - c[u];
+    }
+    double acc[kLanes] = {};
+    for (int k = 0; k < N; ++k) {
+      double dot[kLanes] = {};
+      for (int j = 0; j < N; ++j) {
+        const double* a = shape + (k * N + j) * stride + t0;
+        for (int u = 0; u < kLanes; ++u) dot[u] += a[u] * diff[j][u];
+      }
+      for (int u = 0; u < kLanes; ++u) acc[u] += dot[u] * dot[u];
+    }
+    for (int u = 0; u < kLanes; ++u) sum[t0 + u] = acc[u];
+  }
+}
+
+#define XCSFARM_KERNELS(N)                                                                     \
+  __attribute__((target_clones("avx512f", "avx2", "default"))) void box_test_##N(              \
+      const double* x, const double* centre, const double* half, std::size_t stride, int len,  \
+      double* worst, double* radial) {                                                         \
+    box_test_impl<N, (N >= 4)>(x, centre, half, stride, len, worst, radial);                   \
+  }                                                                                            \
+  __attribute__((target_clones("avx512f", "avx2", "default"))) void dense_distances_##N(       \
+      const double* x, const double* centre, const double* shape, std::size_t stride, int len, \
+      double* sum) {                                                                           \
+    dense_distances_impl<N>(x, centre, shape, stride, len, sum);                               \
+  }
+XCSFARM_KERNELS(1)
+XCSFARM_KERNELS(2)
+XCSFARM_KERNELS(3)
+XCSFARM_KERNELS(4)
+XCSFARM_KERNELS(5)
+XCSFARM_KERNELS(6)
+XCSFARM_KERNELS(7)
+#undef XCSFARM_KERNELS
+
+// The fixed-size kernels by N (1..7).
+template <int N>
+void box_test(const double* x, const double* centre, const double* half, std::size_t stride,
+              int len, double* worst, double* radial) {
+  static_assert(N >= 1 && N <= 7);
+  constexpr void (*kernels[])(const double*, const double*, const double*, std::size_t, int,
+                              double*, double*) = {box_test_1, box_test_2, box_test_3, box_test_4,
+                                                   box_test_5, box_test_6, box_test_7};
+  kernels[N - 1](x, centre, half, stride, len, worst, radial);
+}
+
+template <int N>
+void dense_distances(const double* x, const double* centre, const double* shape, std::size_t stride,
+                     int len, double* sum) {
+  static_assert(N >= 1 && N <= 7);
+  constexpr void (*kernels[])(const double*, const double*, const double*, std::size_t, int,
+                              double*) = {dense_distances_1, dense_distances_2, dense_distances_3,
+                                          dense_distances_4, dense_distances_5, dense_distances_6,
+                                          dense_distances_7};
+  kernels[N - 1](x, centre, shape, stride, len, sum);
+}
+
+}  // namespace
+
 // Calls f(i, d2) for every field i whose ellipsoid contains x (d2 = d^2 < 1), in index order.
 // Blocks of fields first pass the bounding-box (and, from 4-D on, bounding-sphere) test on the
 // structure-of-arrays copies of centre and half-widths (branch-free, vectorised: the largest |x_j -
@@ -158,24 +264,28 @@ void Xcsf::match_fixed(const double* x, F&& f) const {
   const auto cap = static_cast<std::size_t>(capacity_);
   for (int b = 0; b < fields; b += kBlock) {
     const int len = std::min(kBlock, fields - b);
-    {
-      const double* c = box_centre_.data() + b;
-      const double* h = box_half_.data() + b;
-      const double xj = x[0];
-      for (int t = 0; t < len; ++t) {
-        const double d = xj - c[t];
-        worst[t] = std::abs(d) - h[t];
-        if constexpr (kSphere) radial[t] = d * d;
+    if constexpr (N > 0) {
+      box_test<N>(x, box_centre_.data() + b, box_half_.data() + b, cap, len, worst, radial);
+    } else {
+      {
+        const double* c = box_centre_.data() + b;
+        const double* h = box_half_.data() + b;
+        const double xj = x[0];
+        for (int t = 0; t < len; ++t) {
+          const double d = xj - c[t];
+          worst[t] = std::abs(d) - h[t];
+          radial[t] = d * d;
+        }
       }
-    }
-    for (int j = 1; j < n; ++j) {
-      const double* c = box_centre_.data() + j * cap + b;
-      const double* h = box_half_.data() + j * cap + b;
-      const double xj = x[j];
-      for (int t = 0; t < len; ++t) {
-        const double d = xj - c[t];
-        worst[t] = std::max(worst[t], std::abs(d) - h[t]);
-        if constexpr (kSphere) radial[t] += d * d;
+      for (int j = 1; j < n; ++j) {
+        const double* c = box_centre_.data() + j * cap + b;
+        const double* h = box_half_.data() + j * cap + b;
+        const double xj = x[j];
+        for (int t = 0; t < len; ++t) {
+          const double d = xj - c[t];
+          worst[t] = std::max(worst[t], std::abs(d) - h[t]);
+          radial[t] += d * d;
+        }
       }
     }
     // Branch-free compaction of the candidates, then the exact test.
@@ -191,6 +301,22 @@ void Xcsf::match_fixed(const double* x, F&& f) const {
       for (int t = 0; t < len; ++t) {
         candidates[count] = t;
         count += worst[t] <= 0.0 ? 1 : 0;
+      }
+    }
+    if constexpr (N > 0) {
+      if (4 * count > len) {
+        // Many candidates (large fields, as early in learning and with overgeneral populations):
+        // the exact distance of every field of the block, vectorised across fields on the
+        // structure-of-arrays copy of the shapes. Each field's sum is formed in the same order as
+        // partial_distance()'s (which stops early only once it is >= 1, and the sum only grows),
+        // and the predicate is the same, so the fields and distances are identical.
+        alignas(64) double sum[kBlock];
+        dense_distances<N>(x, box_centre_.data() + b, box_shape_.data() + b, cap, len, sum);
+        for (int c = 0; c < count; ++c) {
+          const int t = candidates[c];
+          if (sum[t] < 1.0) f(b + t, sum[t]);
+        }
+        continue;
       }
     }
     if constexpr (kSphere) {
@@ -245,6 +371,7 @@ void Xcsf::sync_box(int i) {
     box_centre_[j * cap + i] = centre(i)[j];
     box_half_[j * cap + i] = half_widths(i)[j];
   }
+  for (int e = 0; e < n_ * n_; ++e) box_shape_[e * cap + i] = shape(i)[e];
   // The ellipsoid lies in the ball of its longest semi-axis; the margin keeps rounding from
   // rejecting a point the exact test accepts.
   const double longest = *std::max_element(stretches(i), stretches(i) + n_);
@@ -360,13 +487,30 @@ Eigen::VectorXd Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
 }
 
 void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out) const {
+  local_models(x, out, nullptr, nullptr);
+}
+
+void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out,
+                        const double* row_scale, const double* column_scale) const {
   XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
   XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
   const std::int64_t experienced = control_experience();
   const auto before = out.size();
+  // J (m x p, column-major: the first m * p weights), each entry (row_scale[o] * J_ok) *
+  // column_scale[k] when scaled.
+  const auto copy = [&](int i, double d) {
+    const double* w = weights(i);
+    double* j = out.append_uninitialised(std::exp(-d));
+    if (row_scale == nullptr) {
+      std::copy(w, w + m_ * p_, j);
+      return;
+    }
+    for (int k = 0; k < p_; ++k) {
+      for (int o = 0; o < m_; ++o) j[k * m_ + o] = row_scale[o] * w[k * m_ + o] * column_scale[k];
+    }
+  };
   for_each_match(x.data(), [&](int i, double d) {
-    if (stats_[i].experience < experienced) return;
-    out.append(std::exp(-d)) = Eigen::Map<const Eigen::MatrixXd>(weights(i), m_, p_);
+    if (stats_[i].experience >= experienced) copy(i, d);
   });
   if (out.size() > before) return;
   if (condensing_ && options_.condensation_closest > 0 && macro_size() > 0) {
@@ -378,8 +522,7 @@ void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSe
     for (int a = 0; a < count; ++a) {
       const int i = set[a];
       if (stats_[i].experience < experienced) continue;
-      const double d = squared_distance(n_, centre(i), shape(i), x.data());
-      out.append(std::exp(-d)) = Eigen::Map<const Eigen::MatrixXd>(weights(i), m_, p_);
+      copy(i, squared_distance(n_, centre(i), shape(i), x.data()));
     }
   }
 }

@@ -119,6 +119,10 @@ class Xcsf {
   // the controller without a command. (Measured in issue 4, REPRODUCTION.md: the closest set at
   // every posture cost reach at N = 2,000; threshold matching alone cost most of it at N = 500.)
   void local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out) const;
+  // The same with every Jacobian entry rescaled: (row_scale[o] * J_ok) * column_scale[k] (m and
+  // p entries), e.g. into the arm's units, in the one pass that copies the models out.
+  void local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out,
+                    const double* row_scale, const double* column_scale) const;
   int control_experience() const { return 2 * n_; }
 
   // Starts condensation now (also done automatically, see the constructor): reproduction without
@@ -237,7 +241,8 @@ class Xcsf {
   // Structure-of-arrays copies for the vectorised bounding-box prefilter: entry j * capacity_ + i
   // is coordinate j of field i's centre and half-width (derived from geometry_, not saved).
   // box_radius2_[i]: the squared longest semi-axis of field i (bounding sphere, with a margin).
-  std::vector<double> box_centre_, box_half_, box_radius2_;
+  // box_shape_[e * capacity_ + i]: entry e of field i's A (row-major), for the dense exact test.
+  std::vector<double> box_centre_, box_half_, box_radius2_, box_shape_;
   std::int64_t micro_ = 0;
   std::int64_t iteration_ = 0;
   std::int64_t learning_iterations_ = 0;

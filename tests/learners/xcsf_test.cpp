@@ -396,3 +396,72 @@ TEST(Xcsf, APrioriAndAPosterioriErrorOnTheFirstSample) {
 
 }  // namespace
 }  // namespace xcsfarm::learners
+
+namespace xcsfarm::learners {
+namespace {
+
+// Matching is vectorised in two regimes per block of fields: sparse (bounding-box candidates, then
+// the exact test with early exit) and dense (the exact distance of every field at once, used when
+// many fields are candidates). Both must give what a field-by-field test on the exported shapes
+// gives: covering with large fields (stretches 1 to 4 in the unit cube) makes most blocks dense,
+// small ones (at most 0.05) sparse. A field within 1e-9 of its boundary could go either way in
+// rounding and is skipped (its activity is still compared when both sides include it).
+TEST(Xcsf, DenseAndSparseMatchingAgreeWithAFieldByFieldTest) {
+  for (const int n : {2, 3, 4, 7}) {
+    for (const double stretch_max : {4.0, 0.05}) {
+      XcsfOptions o;
+      o.max_population = 1200;
+      o.cover_stretch_min = stretch_max / 4;
+      o.cover_stretch_max = stretch_max;
+      o.eps0 = 1e-6;
+      Xcsf learner({n, n, 3}, o);
+      Rng rng(static_cast<std::uint64_t>(40 + n));
+      for (int t = 0; t < 3000; ++t) {
+        const Eigen::VectorXd x = random_vector(n, rng);
+        const Eigen::VectorXd phi = random_vector(n, rng, -1.0, 1.0);
+        Eigen::Vector3d y(phi.sum(), x[0] * phi[0], std::sin(3 * x[n - 1]) * phi[n - 1]);
+        learner.learn(x, phi, y, rng);
+      }
+      const PopulationExport e = learner.export_population();
+      int compared = 0, matched_total = 0;
+      for (int probe = 0; probe < 50; ++probe) {
+        const Eigen::VectorXd x = random_vector(n, rng);
+        LocalModelSet models(3, n);
+        learner.local_models(x, models);
+        int k = 0;
+        bool ambiguous = false;
+        for (int i = 0; i < e.centres.rows(); ++i) {
+          if (e.experience[i] < 2 * n) continue;
+          const Eigen::VectorXd d = x - e.centres.row(i).transpose();
+          const Eigen::MatrixXd shape = Eigen::Map<
+              const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+              e.shapes.row(i).data(), n, n);
+          const double d2 = d.dot(shape * d);
+          if (std::abs(d2 - 1.0) < 1e-9) {
+            ambiguous = true;
+            break;
+          }
+          if (d2 >= 1.0) continue;
+          ASSERT_LT(k, models.size());
+          EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-9);
+          ++k;
+        }
+        if (ambiguous) continue;
+        EXPECT_EQ(k, models.size()) << "n " << n << " stretch " << stretch_max;
+        ++compared;
+        matched_total += k;
+      }
+      EXPECT_GE(compared, 45);
+      // The two regimes really differ: large fields match many at once, small ones few.
+      const double mean_matched = static_cast<double>(matched_total) / compared;
+      if (stretch_max > 1.0) {
+        EXPECT_GT(mean_matched, 0.25 * learner.macro_size()) << "n " << n;
+      } else {
+        EXPECT_LT(mean_matched, 0.1 * learner.macro_size()) << "n " << n;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace xcsfarm::learners

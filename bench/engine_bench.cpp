@@ -1,0 +1,144 @@
+// Google Benchmark: the costs of a real trial (issue 6), on populations learnt by goal babbling on
+// the paper's 7-DoF arm rather than on synthetic data: one control step of the offline test
+// (the learner's local models at a posture, then the controller's per-model inversion and
+// weighted average), one learning iteration of goal babbling, one offline test of 1,000 tasks, and
+// a whole trial of 20,000 iterations.
+//
+// The trained trials are built once per process (cached by their parameters) and take a few
+// seconds each. Arguments: task space (0 Cartesian, 1 egocentric), N, learning iterations before
+// measuring.
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <random>
+#include <tuple>
+
+#include "arm/controller.hpp"
+#include "engine/offline_test.hpp"
+#include "engine/trial.hpp"
+
+namespace xcsfarm::engine {
+namespace {
+
+TrialConfig bench_config(int space, int population, std::int64_t iterations) {
+  TrialConfig config;
+  config.task_space = space == 0 ? arm::TaskSpace::kCartesian : arm::TaskSpace::kEgocentric;
+  config.xcsf.max_population = population;
+  config.iterations = iterations;
+  config.test.interval = iterations;
+  config.seed = 1;
+  return config;
+}
+
+// A trial that has learnt for `trained` iterations (without testing), built once per arguments.
+Trial& trained_trial(int space, int population, std::int64_t trained) {
+  static std::map<std::tuple<int, int, std::int64_t>, std::unique_ptr<Trial>> cache;
+  auto& slot = cache[{space, population, trained}];
+  if (!slot) {
+    // Room for the learning iterations the benchmarks add afterwards.
+    slot = std::make_unique<Trial>(bench_config(space, population, 100 * trained));
+    slot->learn(trained);
+  }
+  return *slot;
+}
+
+void add_population_counters(benchmark::State& state, const Trial& trial) {
+  const LearnerStatistics s = trial.learner().statistics();
+  state.counters["macro"] = s.macro;
+  state.counters["micro"] = static_cast<double>(s.micro);
+}
+
+// One control step of the offline test at the test's start postures: local models, then the
+// command that moves the end effector towards the task's goal.
+void BM_ControlStep(benchmark::State& state) {
+  const Trial& trial = trained_trial(static_cast<int>(state.range(0)),
+                                     static_cast<int>(state.range(1)), state.range(2));
+  const arm::ArmModel& model = trial.model();
+  Rng rng(7);
+  const std::vector<ReachingTask> tasks = make_test_tasks(model, trial.config().test, rng);
+  const arm::Controller controller(model);
+  const arm::SecondaryTask centre = arm::SecondaryTask::centre(model);
+  LocalModelSet models(3, model.dof());
+  std::size_t t = 0;
+  double matched = 0;
+  for (auto _ : state) {
+    const ReachingTask& task = tasks[t++ % tasks.size()];
+    trial.learner().local_models(task.start, models);
+    const Eigen::Vector3d xi_dot = 0.01 * task.goal_cartesian;
+    const arm::JointVector q_dot = controller.command(models, xi_dot, task.start, centre);
+    benchmark::DoNotOptimize(q_dot.data());
+    matched += models.size();
+  }
+  add_population_counters(state, trial);
+  state.counters["models"] = matched / static_cast<double>(state.iterations());
+}
+
+// The local models alone (matching and copying out the experienced fields).
+void BM_LocalModels(benchmark::State& state) {
+  const Trial& trial = trained_trial(static_cast<int>(state.range(0)),
+                                     static_cast<int>(state.range(1)), state.range(2));
+  const arm::ArmModel& model = trial.model();
+  Rng rng(7);
+  const std::vector<ReachingTask> tasks = make_test_tasks(model, trial.config().test, rng);
+  LocalModelSet models(3, model.dof());
+  std::size_t t = 0;
+  for (auto _ : state) {
+    trial.learner().local_models(tasks[t++ % tasks.size()].start, models);
+    benchmark::DoNotOptimize(models.size());
+  }
+  add_population_counters(state, trial);
+}
+
+// One learning iteration of goal babbling (control step, execution, learn()), continuing the
+// cached trial.
+void BM_LearningIteration(benchmark::State& state) {
+  Trial& trial = trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                               state.range(2));
+  for (auto _ : state) trial.learn(1);
+  add_population_counters(state, trial);
+}
+
+// One offline test of the paper's 1,000 tasks on the cached trial's learner.
+void BM_OfflineTest(benchmark::State& state) {
+  const Trial& trial = trained_trial(static_cast<int>(state.range(0)),
+                                     static_cast<int>(state.range(1)), state.range(2));
+  double reach = 0, steps = 0;
+  for (auto _ : state) {
+    const TestPoint point = trial.test();
+    reach = point.result.reach_share;
+    steps = point.result.mean_steps;
+  }
+  add_population_counters(state, trial);
+  state.counters["reach"] = reach;
+  state.counters["mean_steps"] = steps;
+}
+
+// A whole trial of 20,000 iterations from scratch, with its two offline tests.
+void BM_Trial20k(benchmark::State& state) {
+  for (auto _ : state) {
+    TrialConfig config =
+        bench_config(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), 20'000);
+    config.test.interval = 10'000;
+    Trial trial(config);
+    const TrialRecords records = trial.run();
+    benchmark::DoNotOptimize(records.tests.size());
+  }
+}
+
+void trained_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"space", "N", "trained"});
+  for (const int space : {0, 1}) b->Args({space, 2000, 50'000});
+}
+
+BENCHMARK(BM_ControlStep)->Apply(trained_args)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LocalModels)->Apply(trained_args)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LearningIteration)->Apply(trained_args)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_OfflineTest)->Apply(trained_args)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Trial20k)->Args({0, 2000})->Unit(benchmark::kSecond)->Iterations(1);
+
+}  // namespace
+}  // namespace xcsfarm::engine
+
+BENCHMARK_MAIN();
