@@ -1,0 +1,304 @@
+#!/usr/bin/python3
+"""ctest checks of analysis/plot.py and analysis/summary.py (issue 7).
+
+    /usr/bin/python3 tests/python/check_analysis.py study --engine XCSF_ARM --source REPO
+    /usr/bin/python3 tests/python/check_analysis.py bad-input --source REPO
+
+study: runs a tiny study through the real CLI (7-DoF Cartesian and egocentric experiments with the
+single movement, a 2-DoF Cartesian and a 3-DoF egocentric one, 3 trials each) and a partial one
+(2 of 3 trials, merged, an experiment of the same name without the movement), then plot.py and
+summary.py on their results.h5: every expected figure is written (PNG, and PDF with --pdf),
+non-empty and of its format, nothing else is, what has no data is skipped with a message, and
+every number of the summary tables equals the one recomputed here from the per-trial datasets
+with h5py (not from the stored quantiles the scripts read).
+bad-input: a missing path, a directory, a text file, an HDF5 file of another kind, a trial file
+and an output directory that cannot be created: exit code 2 and a message naming the path.
+
+Run it with /usr/bin/python3; without numpy, h5py or matplotlib it exits 77 (ctest: skipped).
+"""
+
+import argparse
+import importlib
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+SKIP = 77
+try:
+    import h5py
+    import numpy as np
+
+    importlib.import_module("matplotlib")  # for plot.py
+except ImportError as missing:
+    print(f"SKIP: {missing}; run with /usr/bin/python3 (apt-get install python3-numpy "
+          "python3-h5py python3-matplotlib)")
+    sys.exit(SKIP)
+
+MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-"}
+MOVEMENT = {"enabled": True, "steps": 60, "switch_at": 30}
+FLOAT = r"-?\d+(?:\.\d+)?"
+
+
+class Check:
+    def __init__(self, source):
+        self.source = source
+        self.failures = []
+
+    def expect(self, condition, what):
+        if not condition:
+            self.failures.append(what)
+        return condition
+
+    def script(self, name, *args):
+        path = os.path.join(self.source, "analysis", name)
+        p = subprocess.run([sys.executable, path, *args], capture_output=True, text=True,
+                           timeout=300)
+        return p.returncode, p.stdout, p.stderr
+
+
+# -- the tiny studies -------------------------------------------------------------------------
+
+def tiny_manifests(source):
+    arms = os.path.join(source, "configs", "arms")
+    base = {"iterations": 2000, "record_interval": 250, "test": {"interval": 500, "tasks": 10},
+            "xcsf": {"max_population": 100}}
+    full = {"study": "analysis_full", "seed": 3, "trials": 3, "base": base, "experiments": [
+        {"name": "cart7", "config": {"task_space": "cartesian", "movement": MOVEMENT}},
+        {"name": "ego7", "config": {"task_space": "egocentric", "movement": MOVEMENT}},
+        {"name": "cart2", "config": {"arm": os.path.join(arms, "paper2dof.json"),
+                                     "task_space": "cartesian"}},
+        {"name": "ego3", "config": {"arm": os.path.join(arms, "paper3dof.json"),
+                                    "task_space": "egocentric"}}]}
+    partial = {"study": "analysis_partial", "seed": 4, "trials": 3, "base": base,
+               "experiments": [{"name": "cart7", "config": {"task_space": "cartesian"}}]}
+    return full, partial
+
+
+def run_engine(engine, work, manifest, trials=None):
+    path = os.path.join(work, manifest["study"] + ".json")
+    with open(path, "w") as f:
+        json.dump(manifest, f)
+    out = os.path.join(work, manifest["study"])
+    cmd = [engine, "run", path, "--out", out, "--jobs", "2", "--quiet"]
+    if trials:
+        cmd += ["--trials", trials]
+    commands = [cmd] + ([[engine, "merge", out]] if trials else [])
+    for command in commands:
+        p = subprocess.run(command, capture_output=True, text=True, timeout=300)
+        if p.returncode != 0:
+            raise RuntimeError(f"{' '.join(command)}: exit {p.returncode}\n{p.stdout}{p.stderr}")
+    return os.path.join(out, "results.h5")
+
+
+# -- plot.py ----------------------------------------------------------------------------------
+
+def expected_figures(names, per_kind):
+    """File stems of plot.py: per_kind maps 'curve', 'fields', 'movement' to experiment labels."""
+    stems = {"fig5_6_offline_performance", "fig8_extents"}
+    stems |= {f"fig4_learning_curve_{n}" for n in names}
+    stems |= {f"fig7_receptive_fields_{n}" for n in per_kind.get("fields", [])}
+    stems |= {f"fig9_10_movement_{n}" for n in per_kind.get("movement", [])}
+    return stems
+
+
+def check_plot(c, results, out, stems, formats, skipped=(), extra=()):
+    args = [*results, "--out", out, *extra] + (["--pdf"] if "pdf" in formats else [])
+    rc, stdout, stderr = c.script("plot.py", *args)
+    where = f"plot.py {' '.join(args)}"
+    if not c.expect(rc == 0, f"{where}: exit {rc}\n{stderr}"):
+        return
+    printed = stdout.split()
+    want = {os.path.join(out, f"{s}.{ext}") for s in stems for ext in formats}
+    c.expect(set(printed) == want and len(printed) == len(want),
+             f"{where}: printed {sorted(printed)}, expected {sorted(want)}")
+    on_disk = {os.path.join(out, n) for n in os.listdir(out)}
+    c.expect(on_disk == want, f"{where}: wrote {sorted(on_disk)}, expected {sorted(want)}")
+    for path in sorted(want & on_disk):
+        with open(path, "rb") as f:
+            head = f.read(16)
+        size = os.path.getsize(path)
+        ext = path.rsplit(".", 1)[1]
+        c.expect(size > 1000 and head.startswith(MAGIC[ext]),
+                 f"{path}: {size} bytes, starts {head!r}: not a {ext} figure")
+    for what in skipped:
+        c.expect(f"skipped {what}" in stderr, f"{where}: no skip message for {what}:\n{stderr}")
+    if not skipped:
+        c.expect("skipped" not in stderr, f"{where}: unexpected skip:\n{stderr}")
+
+
+# -- summary.py -------------------------------------------------------------------------------
+
+def final_numbers(e):
+    """What summary.py must print for one experiment, from the per-trial datasets."""
+    present = e["present"][()].astype(bool)
+    final = {k: e[k][()][present][:, -1] for k in ("reach", "path_efficiency")}
+    fields = np.array([e["populations"][f"trial-{t:03d}"].attrs["fields"]
+                       for t in np.flatnonzero(present)], dtype=float)
+    numbers = {"trials": f"{present.sum()}/{len(present)}",
+               "iterations": int(e["test_iterations"][-1]),
+               "fields_mean": fields.mean(), "fields_sd": fields.std(ddof=1)}
+    for k, v in final.items():
+        scale = 100.0 if k == "reach" else 1.0
+        q1, median, q3 = np.quantile(v, [0.25, 0.5, 0.75])
+        numbers[k] = [scale * median, scale * q1, scale * q3, scale * v.min()]
+    steps = [int(g.attrs["reached_at"]) for g in e.get("movement", {}).values()]
+    numbers["movement"] = steps
+    return numbers
+
+
+def close(text, value, what, c):
+    """A printed number equals `value` to the printed number of decimals."""
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    c.expect(abs(float(text) - value) <= 0.5 * 10 ** -decimals + 1e-9,
+             f"{what}: printed {text}, the HDF5 gives {value!r}")
+
+
+def parse_rows(stdout, fmt, header_start):
+    """The data rows of the table whose header starts with `header_start`, as lists of cells."""
+    lines = stdout.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.lstrip("| ").startswith(header_start))
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.strip():
+            break
+        if fmt == "markdown":
+            rows.append([cell.strip() for cell in line.strip().strip("|").split("|")])
+        else:
+            rows.append(re.split(r"\s{2,}", line.strip()))
+    return rows
+
+
+def check_summary(c, path, fmt):
+    rc, stdout, stderr = c.script("summary.py", path, "--format", fmt)
+    where = f"summary.py {path} --format {fmt}"
+    if not c.expect(rc == 0, f"{where}: exit {rc}\n{stderr}"):
+        return
+    with h5py.File(path, "r") as f:
+        names = json.loads(f.attrs["experiments"])
+        expected = {n: final_numbers(f["experiments"][n]) for n in names}
+    rows = {r[0]: r for r in parse_rows(stdout, fmt, "experiment  " if fmt == "plain"
+                                        else "experiment |")}
+    c.expect(sorted(rows) == sorted(names), f"{where}: rows {sorted(rows)}, expected {names}")
+    for name, want in expected.items():
+        r = rows.get(name)
+        if r is None or not c.expect(len(r) == 10, f"{where}: row {r}"):
+            continue
+        c.expect(r[3] == want["trials"], f"{where}: {name} trials {r[3]} != {want['trials']}")
+        c.expect(r[4] == str(want["iterations"]), f"{where}: {name} iterations {r[4]}")
+        for col, key in ((5, "reach"), (7, "path_efficiency")):
+            printed = re.findall(FLOAT, r[col]) + re.findall(FLOAT, r[col + 1])
+            if c.expect(len(printed) == 4, f"{where}: {name} {key} cells {r[col:col + 2]}"):
+                for text, value, label in zip(printed, want[key],
+                                              ("median", "q1", "q3", "worst")):
+                    close(text, value, f"{where}: {name} {key} {label}", c)
+        fields = re.findall(FLOAT, r[9])
+        if c.expect(len(fields) == 2, f"{where}: {name} fields cell {r[9]!r}"):
+            close(fields[0], want["fields_mean"], f"{where}: {name} fields mean", c)
+            close(fields[1], want["fields_sd"], f"{where}: {name} fields SD", c)
+    moved = {n: w["movement"] for n, w in expected.items() if w["movement"]}
+    if not moved:
+        c.expect("Single movement" not in stdout, f"{where}: a movement table without movements")
+        return
+    rows = {r[0]: r for r in parse_rows(stdout, fmt, "experiment  movements" if fmt == "plain"
+                                        else "experiment | movements")}
+    c.expect(sorted(rows) == sorted(moved), f"{where}: movement rows {sorted(rows)}")
+    for name, steps in moved.items():
+        r = rows.get(name)
+        if r is None:
+            continue
+        reached = [s for s in steps if s >= 0]
+        c.expect(r[1] == str(len(steps)), f"{where}: {name} movements {r[1]}")
+        c.expect(r[3] == str(len(steps) - len(reached)), f"{where}: {name} not reached {r[3]}")
+        if reached:
+            got = [float(x) for x in re.findall(FLOAT, r[2])]
+            want = [float(np.median(reached)), min(reached), max(reached)]
+            c.expect(got == want, f"{where}: {name} reached at {got}, expected {want}")
+
+
+def check_study(c, engine, work):
+    full, partial = tiny_manifests(c.source)
+    full_h5 = run_engine(engine, work, full)
+    partial_h5 = run_engine(engine, work, partial, trials="0,2")
+    names = [e["name"] for e in full["experiments"]]
+    stems = expected_figures(names, {"fields": ["cart2", "ego3"], "movement": ["cart7", "ego7"]})
+    check_plot(c, [full_h5], os.path.join(work, "plots_full"), stems, ["png", "pdf"])
+    check_plot(c, [partial_h5], os.path.join(work, "plots_partial"),
+               expected_figures(["cart7"], {}), ["png"],
+               skipped=["fig7 receptive fields", "fig9_10 movement"])
+    # An absent --trial: the per-trial figures are skipped, the others drawn.
+    check_plot(c, [full_h5], os.path.join(work, "plots_trial9"), expected_figures(names, {}),
+               ["png"], skipped=["fig7 receptive fields of cart2", "fig9_10 movement of cart7"],
+               extra=["--trial", "9"])
+    # Two files: the experiment name both have is labelled study/name (study_name in files).
+    both = names[1:] + ["analysis_full_cart7", "analysis_partial_cart7"]
+    check_plot(c, [full_h5, partial_h5], os.path.join(work, "plots_both"),
+               expected_figures(both, {"fields": ["cart2", "ego3"],
+                                       "movement": ["analysis_full_cart7", "ego7"]}), ["png"])
+    for path in (full_h5, partial_h5):
+        for fmt in ("markdown", "plain"):
+            check_summary(c, path, fmt)
+
+
+# -- bad input --------------------------------------------------------------------------------
+
+def check_bad_input(c, work):
+    text = os.path.join(work, "notes.h5")
+    with open(text, "w") as f:
+        f.write("not an HDF5 file\n")
+    foreign = os.path.join(work, "foreign.h5")
+    with h5py.File(foreign, "w") as f:
+        f["x"] = np.arange(3)
+    trial = os.path.join(work, "trial-000.h5")
+    with h5py.File(trial, "w") as f:
+        f.attrs["format"] = "xcsf-arm trial"
+    cases = [(os.path.join(work, "missing", "results.h5"), "no such file"),
+             (work, "is a directory"), (text, "not an HDF5 file"),
+             (foreign, "not an xcsf-arm results file"), (trial, "single trial")]
+    for script in ("plot.py", "summary.py"):
+        for path, why in cases:
+            extra = ["--out", os.path.join(work, "plots")] if script == "plot.py" else []
+            rc, stdout, stderr = c.script(script, path, *extra)
+            c.expect(rc == 2 and path in stderr and why in stderr,
+                     f"{script} {path}: exit {rc}, stderr {stderr!r} (expected exit 2 naming "
+                     f"the path: {why})")
+            c.expect(not stdout.strip(), f"{script} {path}: printed {stdout!r}")
+    # An output directory that cannot be created, for a (hand-made, empty) results file.
+    results = os.path.join(work, "results.h5")
+    with h5py.File(results, "w") as f:
+        f.attrs.update({"format": "xcsf-arm results", "schema_version": 1, "study": "x",
+                        "trials": 1, "experiments": "[]", "complete": 1})
+    blocked = os.path.join(text, "plots")  # below a regular file
+    rc, _, stderr = c.script("plot.py", results, "--out", blocked)
+    c.expect(rc == 2 and blocked in stderr, f"plot.py --out {blocked}: exit {rc}, {stderr!r}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("case", choices=["study", "bad-input"])
+    parser.add_argument("--engine", help="the xcsf-arm binary (case study)")
+    parser.add_argument("--source", default=os.path.join(os.path.dirname(__file__), "..", ".."),
+                        help="the repository root")
+    args = parser.parse_args()
+    c = Check(os.path.abspath(args.source))
+    with tempfile.TemporaryDirectory(prefix="xcsfarm_analysis.") as work:
+        if args.case == "study":
+            if not args.engine or not os.access(args.engine, os.X_OK):
+                print(f"FAIL: the engine {args.engine} is not an executable (build xcsf-arm)")
+                return 1
+            check_study(c, os.path.abspath(args.engine), work)
+        else:
+            check_bad_input(c, work)
+    for f in c.failures:
+        print("FAIL: " + f)
+    if c.failures:
+        print(f"{len(c.failures)} failure(s)")
+        return 1
+    print(f"OK: analysis {args.case}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
