@@ -170,7 +170,7 @@ class Drawer:
     def save(self, fig, stem):
         for ext in self.formats:
             path = os.path.join(self.out, f"{stem}.{ext}")
-            fig.savefig(path, dpi=self.dpi, bbox_inches="tight")
+            fig.savefig(path, dpi=self.dpi)
             self.written.append(path)
             print(path, flush=True)
         plt.close(fig)

@@ -5,8 +5,9 @@
     /usr/bin/python3 tests/python/check_analysis.py bad-input --source REPO
 
 study: runs a tiny study through the real CLI (7-DoF Cartesian and egocentric experiments with the
-single movement, a 2-DoF Cartesian and a 3-DoF egocentric one, 3 trials each) and a partial one
-(2 of 3 trials, merged, an experiment of the same name without the movement), then plot.py and
+single movement, a 2-DoF Cartesian and a 3-DoF egocentric one, 3 trials each), a partial one
+(2 of 3 trials, merged, an experiment of the same name without the movement) and a one-trial one
+(the same experiment name again, for two files at once), then plot.py and
 summary.py on their results.h5: every expected figure is written (PNG, and PDF with --pdf),
 non-empty and of its format, nothing else is, what has no data is skipped with a message, and
 every number of the summary tables equals the one recomputed here from the per-trial datasets
@@ -74,7 +75,8 @@ def tiny_manifests(source):
                                     "task_space": "egocentric"}}]}
     partial = {"study": "analysis_partial", "seed": 4, "trials": 3, "base": base,
                "experiments": [{"name": "cart7", "config": {"task_space": "cartesian"}}]}
-    return full, partial
+    other = dict(partial, study="analysis_other", seed=5, trials=1)
+    return full, partial, other
 
 
 def run_engine(engine, work, manifest, trials=None):
@@ -139,7 +141,8 @@ def final_numbers(e):
                        for t in np.flatnonzero(present)], dtype=float)
     numbers = {"trials": f"{present.sum()}/{len(present)}",
                "iterations": int(e["test_iterations"][-1]),
-               "fields_mean": fields.mean(), "fields_sd": fields.std(ddof=1)}
+               "fields_mean": fields.mean(),
+               "fields_sd": fields.std(ddof=1) if fields.size > 1 else None}
     for k, v in final.items():
         scale = 100.0 if k == "reach" else 1.0
         q1, median, q3 = np.quantile(v, [0.25, 0.5, 0.75])
@@ -195,9 +198,14 @@ def check_summary(c, path, fmt):
                                               ("median", "q1", "q3", "worst")):
                     close(text, value, f"{where}: {name} {key} {label}", c)
         fields = re.findall(FLOAT, r[9])
-        if c.expect(len(fields) == 2, f"{where}: {name} fields cell {r[9]!r}"):
+        sd = want["fields_sd"]
+        if c.expect(len(fields) == (1 if sd is None else 2) and " ± " in r[9],
+                    f"{where}: {name} fields cell {r[9]!r}"):
             close(fields[0], want["fields_mean"], f"{where}: {name} fields mean", c)
-            close(fields[1], want["fields_sd"], f"{where}: {name} fields SD", c)
+            if sd is None:
+                c.expect(r[9].endswith("± n/a"), f"{where}: {name} one trial's SD {r[9]!r}")
+            else:
+                close(fields[1], sd, f"{where}: {name} fields SD", c)
     moved = {n: w["movement"] for n, w in expected.items() if w["movement"]}
     if not moved:
         c.expect("Single movement" not in stdout, f"{where}: a movement table without movements")
@@ -219,9 +227,10 @@ def check_summary(c, path, fmt):
 
 
 def check_study(c, engine, work):
-    full, partial = tiny_manifests(c.source)
+    full, partial, other = tiny_manifests(c.source)
     full_h5 = run_engine(engine, work, full)
     partial_h5 = run_engine(engine, work, partial, trials="0,2")
+    other_h5 = run_engine(engine, work, other)
     names = [e["name"] for e in full["experiments"]]
     stems = expected_figures(names, {"fields": ["cart2", "ego3"], "movement": ["cart7", "ego7"]})
     check_plot(c, [full_h5], os.path.join(work, "plots_full"), stems, ["png", "pdf"])
@@ -233,11 +242,14 @@ def check_study(c, engine, work):
                ["png"], skipped=["fig7 receptive fields of cart2", "fig9_10 movement of cart7"],
                extra=["--trial", "9"])
     # Two files: the experiment name both have is labelled study/name (study_name in files).
-    both = names[1:] + ["analysis_full_cart7", "analysis_partial_cart7"]
-    check_plot(c, [full_h5, partial_h5], os.path.join(work, "plots_both"),
-               expected_figures(both, {"fields": ["cart2", "ego3"],
-                                       "movement": ["analysis_full_cart7", "ego7"]}), ["png"])
-    for path in (full_h5, partial_h5):
+    check_plot(c, [partial_h5, other_h5], os.path.join(work, "plots_both"),
+               expected_figures(["analysis_partial_cart7", "analysis_other_cart7"], {}),
+               ["png"], skipped=["fig7 receptive fields", "fig9_10 movement"])
+    rc, _, stderr = c.script("plot.py", partial_h5, partial_h5, "--out",
+                             os.path.join(work, "plots_twice"))
+    c.expect(rc == 2 and "given twice" in stderr and partial_h5 in stderr,
+             f"plot.py with the same file twice: exit {rc}, {stderr!r}")
+    for path in (full_h5, partial_h5, other_h5):
         for fmt in ("markdown", "plain"):
             check_summary(c, path, fmt)
 
