@@ -65,6 +65,27 @@ bool XcsfLearner::learn(const arm::JointVector& q, const arm::JointVector& q_dot
   return xcsf_.learn(model_.normalise(q), q_dot.cwiseQuotient(model_.max_velocity()), y, rng);
 }
 
+void XcsfLearner::begin_step(const arm::JointVector& q) {
+  xcsf_.begin_step(model_.normalise(q));
+}
+
+void XcsfLearner::step_local_models(LocalModelSet& out) const {
+  out.reset(3, model_.dof());
+  xcsf_.step_local_models(out, row_scale_.data(), column_scale_.data());
+}
+
+Eigen::Vector3d XcsfLearner::step_predict(const arm::JointVector& q_dot) const {
+  Eigen::Vector3d out;
+  xcsf_.step_predict(q_dot.cwiseQuotient(model_.max_velocity()), out);
+  return out.cwiseQuotient(output_scale_);
+}
+
+bool XcsfLearner::step_learn(const arm::JointVector& q_dot, const Eigen::Vector3d& xi_dot,
+                             Rng& rng) {
+  const Eigen::Vector3d y = xi_dot.cwiseProduct(output_scale_);
+  return xcsf_.learn_step(q_dot.cwiseQuotient(model_.max_velocity()), y, rng);
+}
+
 LearnerStatistics XcsfLearner::statistics() const {
   return {xcsf_.macro_size(), xcsf_.micro_size()};
 }

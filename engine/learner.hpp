@@ -39,8 +39,25 @@ class KinematicsLearner {
   virtual bool learn(const arm::JointVector& q, const arm::JointVector& q_dot,
                      const Eigen::Vector3d& xi_dot, Rng& rng) = 0;
   virtual LearnerStatistics statistics() const = 0;
+
+  // One goal-babbling iteration at posture q: begin_step(q), step_local_models(out),
+  // step_predict(q_dot), step_learn(q_dot, xi_dot, rng), in that order, give exactly what
+  // local_models(q, out), predict(q, q_dot) and learn(q, q_dot, xi_dot, rng) give; a learner may
+  // share work between them (XCSF matches once instead of three times). The defaults call those.
+  virtual void begin_step(const arm::JointVector& q) { step_q_ = q; }
+  virtual void step_local_models(LocalModelSet& out) const { local_models(step_q_, out); }
+  virtual Eigen::Vector3d step_predict(const arm::JointVector& q_dot) const {
+    return predict(step_q_, q_dot);
+  }
+  virtual bool step_learn(const arm::JointVector& q_dot, const Eigen::Vector3d& xi_dot, Rng& rng) {
+    return learn(step_q_, q_dot, xi_dot, rng);
+  }
+
   // XCSF's learner, or null for the oracle.
   virtual const learners::Xcsf* xcsf() const { return nullptr; }
+
+ protected:
+  arm::JointVector step_q_;  // the posture of the open step
 };
 
 // The arm's true Jacobian in the trial's task space. learn() changes nothing.
@@ -78,6 +95,10 @@ class XcsfLearner : public KinematicsLearner {
   bool learn(const arm::JointVector& q, const arm::JointVector& q_dot,
              const Eigen::Vector3d& xi_dot, Rng& rng) override;
   LearnerStatistics statistics() const override;
+  void begin_step(const arm::JointVector& q) override;
+  void step_local_models(LocalModelSet& out) const override;
+  Eigen::Vector3d step_predict(const arm::JointVector& q_dot) const override;
+  bool step_learn(const arm::JointVector& q_dot, const Eigen::Vector3d& xi_dot, Rng& rng) override;
   const learners::Xcsf* xcsf() const override { return &xcsf_; }
 
  private:

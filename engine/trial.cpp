@@ -79,16 +79,18 @@ void Trial::learning_step() {
     draw_goal();
   }
   ++goal_steps_;
-  learner_->local_models(q_, models_);
+  // local_models, predict and learn at q_, sharing the learner's matching.
+  learner_->begin_step(q_);
+  learner_->step_local_models(models_);
   const arm::JointVector command = controller_.command(
       models_, arm::task_difference(config_.task_space, goal_, xi), q_, centre_);
   arm::execute(*model_, q_, command, &noise_, &rng_, step_);
   Eigen::Vector3d xi_next;
   arm::task_kinematics(*model_, config_.task_space, step_.posture, xi_next, nullptr);
   const Eigen::Vector3d observed = arm::task_difference(config_.task_space, xi_next, xi);
-  const Eigen::Vector3d predicted = learner_->predict(q_, step_.executed);
+  const Eigen::Vector3d predicted = learner_->step_predict(step_.executed);
   error_sum_ += (predicted - observed).cwiseAbs().mean();
-  learned_ += learner_->learn(q_, step_.executed, observed, rng_) ? 1 : 0;
+  learned_ += learner_->step_learn(step_.executed, observed, rng_) ? 1 : 0;
   ++window_;
   q_ = step_.posture;
   ++iteration_;

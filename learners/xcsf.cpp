@@ -101,6 +101,8 @@ void Xcsf::reserve_storage() {
   gains_.reserve(cap * v_stride_);
   stats_.reserve(cap);
   match_.reserve(cap);
+  step_d2_.reserve(cap);
+  step_x_.setZero(n_);
   match_predictions_.reserve(cap * m_);
   scratch_.reserve(cap);
   block_sums_.reserve(cap / 64 + 1);
@@ -466,17 +468,25 @@ void Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
     }
     return;
   }
+  predict_threshold(px, pphi, out.data(), [&](bool weighted, double* sum, double& weight_sum) {
+    return accumulate_matching(px, pphi, weighted, sum, weight_sum);
+  });
+}
+
+template <typename Accumulate>
+void Xcsf::predict_threshold(const double* x, const double* phi, double* out,
+                             Accumulate&& accumulate) const {
   double weight_sum = 0.0;
-  int matched = accumulate_matching(px, pphi, true, out.data(), weight_sum);
+  int matched = accumulate(true, out, weight_sum);
   if (matched > 0 && weight_sum <= 0.0) {  // every fitness zero: the plain mean
-    matched = accumulate_matching(px, pphi, false, out.data(), weight_sum);
+    matched = accumulate(false, out, weight_sum);
   }
   if (matched > 0) {
-    out /= weight_sum;
+    for (int o = 0; o < m_; ++o) out[o] /= weight_sum;
     return;
   }
-  out.setZero();
-  if (const int c = closest(px); c >= 0) field_accumulate(c, px, pphi, 1.0, out.data());
+  for (int o = 0; o < m_; ++o) out[o] = 0.0;
+  if (const int c = closest(x); c >= 0) field_accumulate(c, x, phi, 1.0, out);
 }
 
 Eigen::VectorXd Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -496,19 +506,7 @@ void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSe
   XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
   const std::int64_t experienced = control_experience();
   const auto before = out.size();
-  // J (m x p, column-major: the first m * p weights), each entry (row_scale[o] * J_ok) *
-  // column_scale[k] when scaled.
-  const auto copy = [&](int i, double d) {
-    const double* w = weights(i);
-    double* j = out.append_uninitialised(std::exp(-d));
-    if (row_scale == nullptr) {
-      std::copy(w, w + m_ * p_, j);
-      return;
-    }
-    for (int k = 0; k < p_; ++k) {
-      for (int o = 0; o < m_; ++o) j[k * m_ + o] = row_scale[o] * w[k * m_ + o] * column_scale[k];
-    }
-  };
+  const auto copy = [&](int i, double d) { copy_model(i, d, out, row_scale, column_scale); };
   for_each_match(x.data(), [&](int i, double d) {
     if (stats_[i].experience >= experienced) copy(i, d);
   });
@@ -527,6 +525,89 @@ void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSe
   }
 }
 
+void Xcsf::copy_model(int i, double d2, LocalModelSet& out, const double* row_scale,
+                      const double* column_scale) const {
+  // J (m x p, column-major: the first m * p weights), each entry (row_scale[o] * J_ok) *
+  // column_scale[k] when scaled.
+  const double* w = weights(i);
+  double* j = out.append_uninitialised(std::exp(-d2));
+  if (row_scale == nullptr) {
+    std::copy(w, w + m_ * p_, j);
+    return;
+  }
+  for (int k = 0; k < p_; ++k) {
+    for (int o = 0; o < m_; ++o) j[k * m_ + o] = row_scale[o] * w[k * m_ + o] * column_scale[k];
+  }
+}
+
+// ---- one goal-babbling iteration, matched once ------------------------------------------------
+
+bool Xcsf::step_shares_matching() const {
+  // During condensation with closest-classifier matching, learn() and predict() use the closest
+  // set and the controller's view may fall back to it: those calls go their own way.
+  return !(condensing_ && options_.condensation_closest > 0 && macro_size() > 0);
+}
+
+void Xcsf::begin_step(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  XCSFARM_CHECK(x.size() == n_, "begin_step: x has the wrong size");
+  step_x_ = x;
+  step_open_ = true;
+  match_.clear();
+  step_d2_.clear();
+  if (!step_shares_matching()) return;
+  for_each_match(step_x_.data(), [&](int i, double d) {
+    match_.push_back(i);
+    step_d2_.push_back(d);
+  });
+}
+
+void Xcsf::step_local_models(LocalModelSet& out, const double* row_scale,
+                             const double* column_scale) const {
+  XCSFARM_CHECK(step_open_, "step_local_models: no begin_step()");
+  if (!step_shares_matching()) return local_models(step_x_, out, row_scale, column_scale);
+  XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
+  // As local_models(): outside condensation there is no fallback to the closest set.
+  const std::int64_t experienced = control_experience();
+  for (std::size_t a = 0; a < match_.size(); ++a) {
+    if (stats_[match_[a]].experience >= experienced) {
+      copy_model(match_[a], step_d2_[a], out, row_scale, column_scale);
+    }
+  }
+}
+
+void Xcsf::step_predict(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                        Eigen::Ref<Eigen::VectorXd> out) const {
+  XCSFARM_CHECK(step_open_, "step_predict: no begin_step()");
+  if (!step_shares_matching()) return predict(step_x_, phi, out);
+  XCSFARM_CHECK(out.size() == m_, "predict: wrong output size");
+  const bool separate = dims_.prediction_input == PredictionInput::kSeparate;
+  XCSFARM_CHECK(!separate || phi.size() == p_, "predict: phi has the wrong size");
+  const double* px = step_x_.data();
+  const double* pphi = separate ? phi.data() : nullptr;
+  // accumulate_matching() over the remembered match set (the same fields in the same order).
+  predict_threshold(px, pphi, out.data(), [&](bool weighted, double* sum, double& weight_sum) {
+    for (int o = 0; o < m_; ++o) sum[o] = 0.0;
+    weight_sum = 0.0;
+    for (const int i : match_) {
+      const double weight = weighted ? stats_[i].fitness : 1.0;
+      field_accumulate(i, px, pphi, weight, sum);
+      weight_sum += weight;
+    }
+    return static_cast<int>(match_.size());
+  });
+}
+
+bool Xcsf::learn_step(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                      const Eigen::Ref<const Eigen::VectorXd>& y, Rng& rng) {
+  XCSFARM_CHECK(step_open_, "learn_step: no begin_step()");
+  step_open_ = false;
+  const bool separate = dims_.prediction_input == PredictionInput::kSeparate;
+  XCSFARM_CHECK(y.size() == m_, "learn: wrong output size");
+  XCSFARM_CHECK(!separate || phi.size() == p_, "learn: phi has the wrong size");
+  return learn_at(step_x_.data(), separate ? phi.data() : nullptr, y.data(), rng,
+                  step_shares_matching());
+}
+
 // ---- learning ----------------------------------------------------------------------------------
 
 bool Xcsf::learn(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -535,19 +616,23 @@ bool Xcsf::learn(const Eigen::Ref<const Eigen::VectorXd>& x,
   const bool separate = dims_.prediction_input == PredictionInput::kSeparate;
   XCSFARM_CHECK(x.size() == n_ && y.size() == m_, "learn: wrong input or output size");
   XCSFARM_CHECK(!separate || phi.size() == p_, "learn: phi has the wrong size");
-  const double* px = x.data();
-  const double* pphi = separate ? phi.data() : nullptr;
+  step_open_ = false;
+  return learn_at(x.data(), separate ? phi.data() : nullptr, y.data(), rng, false);
+}
+
+// `matched`: match_ already holds the threshold match set at x (begin_step()), unchanged since.
+bool Xcsf::learn_at(const double* px, const double* pphi, const double* y, Rng& rng, bool matched) {
   ++iteration_;
   if (!condensing_ && condensation_iteration_ >= 0 && iteration_ > condensation_iteration_) {
-    start_condensation();
+    start_condensation();  // changes gains only: a remembered match set stays valid
   }
   if (condensing_ && options_.condensation_closest > 0 && macro_size() > 0) {
     form_closest_set(px);
   } else {
-    form_match_set(px);
+    if (!matched) form_match_set(px);
     if (match_.empty() && condensing_ && macro_size() > 0) match_.push_back(closest(px));
   }
-  if (match_.empty()) cover(px, y.data(), rng);
+  if (match_.empty()) cover(px, y, rng);
 
   system_prediction(px, pphi, system_.data());
   double error = 0.0;
@@ -557,7 +642,7 @@ bool Xcsf::learn(const Eigen::Ref<const Eigen::VectorXd>& x,
   record(error, learned);
   if (!learned) return false;
   ++learning_iterations_;
-  update_match_set(px, pphi, y.data());
+  update_match_set(px, pphi, y);
   run_ga(px, rng);
   return true;
 }

@@ -125,6 +125,20 @@ class Xcsf {
                     const double* row_scale, const double* column_scale) const;
   int control_experience() const { return 2 * n_; }
 
+  // One goal-babbling iteration at x with a single matching pass. begin_step(x) forms the match
+  // set; then step_local_models(), step_predict(phi) and learn_step(phi, y) give exactly what
+  // local_models(x), predict(x, phi) and learn(x, phi, y) give (bit for bit), in that order, with
+  // nothing else changing the learner in between; learn_step() ends the step. (The separate calls
+  // would match three times: issue 6 measured matching as most of a learning iteration.) During
+  // condensation with closest-classifier matching the calls go their own way, as the separate ones.
+  void begin_step(const Eigen::Ref<const Eigen::VectorXd>& x);
+  void step_local_models(LocalModelSet& out, const double* row_scale = nullptr,
+                         const double* column_scale = nullptr) const;
+  void step_predict(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                    Eigen::Ref<Eigen::VectorXd> out) const;
+  bool learn_step(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                  const Eigen::Ref<const Eigen::VectorXd>& y, Rng& rng);
+
   // Starts condensation now (also done automatically, see the constructor): reproduction without
   // crossover and mutation, closest-field matching instead of covering, and V0 added to every
   // field's RLS gain matrix.
@@ -195,6 +209,13 @@ class Xcsf {
   int accumulate_matching(const double* x, const double* phi, bool weighted, double* out,
                           double& weight_sum) const;
 
+  template <typename Accumulate>
+  void predict_threshold(const double* x, const double* phi, double* out,
+                         Accumulate&& accumulate) const;
+  void copy_model(int i, double d2, LocalModelSet& out, const double* row_scale,
+                  const double* column_scale) const;
+  bool step_shares_matching() const;
+  bool learn_at(const double* x, const double* phi, const double* y, Rng& rng, bool matched);
   void form_match_set(const double* x);
   int closest_set(const double* x, int* out) const;
   void form_closest_set(const double* x);
@@ -254,6 +275,10 @@ class Xcsf {
 
   // Workspaces (contents are not part of the state).
   std::vector<int> match_;
+  // The open goal-babbling step (begin_step()): its x and the d^2 of each field of match_.
+  Eigen::VectorXd step_x_;
+  std::vector<double> step_d2_;
+  bool step_open_ = false;
   std::vector<double> match_predictions_;  // |M| x m
   std::vector<double> scratch_;            // per-field accuracy or deletion votes
   std::vector<double> block_sums_;         // deletion roulette: vote sums of blocks of fields

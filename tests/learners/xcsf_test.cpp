@@ -465,3 +465,64 @@ TEST(Xcsf, DenseAndSparseMatchingAgreeWithAFieldByFieldTest) {
 
 }  // namespace
 }  // namespace xcsfarm::learners
+
+namespace xcsfarm::learners {
+namespace {
+
+// The goal-babbling step API (one matching pass) against the separate calls, bit for bit: the
+// controller's view, the prediction and the learning outcome of every iteration, and the whole
+// learner at the end. 7-D velocity kinematics with N = 400 through covering, the GA, deletion and
+// condensation (from 2,700 of 3,000 iterations), once with closest-classifier matching during
+// condensation and once with threshold matching.
+TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
+  for (const int closest : {20, 0}) {
+    XcsfOptions o;
+    o.max_population = 400;
+    o.eps0 = 1e-4;
+    o.theta_ga = 20;
+    o.condensation_closest = closest;
+    Xcsf separate({7, 7, 3}, o, 3000), stepped({7, 7, 3}, o, 3000);
+    Rng rng_a(11), rng_b(11), data(12);
+    const double rows[3] = {0.5, 2.0, 1.0};
+    const double columns[7] = {1.0, 0.5, 2.0, 1.0, 1.5, 1.0, 0.25};
+    LocalModelSet a(3, 7), b(3, 7);
+    Eigen::Vector3d pa, pb;
+    for (int t = 0; t < 3000; ++t) {
+      const Eigen::VectorXd x = random_vector(7, data);
+      const Eigen::VectorXd phi = random_vector(7, data, -1.0, 1.0);
+      const Eigen::Vector3d y(phi.sum() * x[0], phi[1] - phi[2] * x[3], std::cos(x[6]) * phi[6]);
+      a.clear();
+      separate.local_models(x, a, rows, columns);
+      separate.predict(x, phi, pa);
+      const bool la = separate.learn(x, phi, y, rng_a);
+      b.clear();
+      stepped.begin_step(x);
+      stepped.step_local_models(b, rows, columns);
+      stepped.step_predict(phi, pb);
+      const bool lb = stepped.learn_step(phi, y, rng_b);
+      ASSERT_EQ(a.size(), b.size()) << "iteration " << t;
+      for (int k = 0; k < a.size(); ++k) {
+        ASSERT_EQ(a.activity(k), b.activity(k));
+        ASSERT_EQ(a.jacobian(k), b.jacobian(k));
+      }
+      ASSERT_EQ(pa, pb) << "iteration " << t;
+      ASSERT_EQ(la, lb);
+    }
+    EXPECT_TRUE(stepped.condensing());
+    EXPECT_EQ(separate.save_to_string(), stepped.save_to_string());
+    EXPECT_GT(stepped.macro_size(), 20);
+  }
+  // Out of order is a programming error, caught.
+  Xcsf learner({2, 2, 1}, XcsfOptions{});
+  Rng rng(1);
+  LocalModelSet models(1, 2);
+  EXPECT_THROW(learner.step_local_models(models), std::logic_error);
+  learner.begin_step(Eigen::Vector2d(0.5, 0.5));
+  learner.learn_step(Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, 0.3), rng);
+  EXPECT_THROW(
+      learner.learn_step(Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, 0.3), rng),
+      std::logic_error);
+}
+
+}  // namespace
+}  // namespace xcsfarm::learners
