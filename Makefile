@@ -36,7 +36,7 @@ test-tsan: setup
 	ctest --preset tsan -L parallel $(CTEST_ARGS)
 
 bench: build
-	./build/release/bench/xcsfarm_bench
+	bash scripts/bench.sh
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

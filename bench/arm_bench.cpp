@@ -1,5 +1,6 @@
 // Google Benchmark: the arm's per-step costs (forward kinematics with the Jacobian in both task
-// spaces, the pseudoinverse, a controller step over a set of local models).
+// spaces, the pseudoinverse as a matrix and applied to a vector, a controller step over a set of
+// local models).
 
 #include <benchmark/benchmark.h>
 
@@ -37,6 +38,21 @@ void BM_Pseudoinverse(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Pseudoinverse);
+
+// What the controller does per local model: J^+ applied to one vector (closed form).
+void BM_ApplyPseudoinverse(benchmark::State& state) {
+  const ArmModel model(paper7_spec());
+  Eigen::Vector3d xi;
+  Jacobian j;
+  task_kinematics(model, TaskSpace::kCartesian, model.centre(), xi, &j);
+  Eigen::Vector3d v(0.01, 0.0, -0.01);
+  for (auto _ : state) {
+    JointVector q = apply_pseudoinverse(j, v, {});
+    benchmark::DoNotOptimize(q.data());
+    v[0] += 1e-12;
+  }
+}
+BENCHMARK(BM_ApplyPseudoinverse);
 
 void BM_ControllerStep(benchmark::State& state) {
   const ArmModel model(paper7_spec());

@@ -6,7 +6,8 @@
 //
 // The trained trials are built once per process (cached by their parameters) and take a few
 // seconds each. Arguments: task space (0 Cartesian, 1 egocentric), N, learning iterations before
-// measuring.
+// measuring, and the arm's active joints (7: paper7, 3: paper3dof, 2: paper2dof). The scaling
+// rows (docs/PERFORMANCE.md) vary N at 7 joints and the joints at N = 2,000.
 
 #include <benchmark/benchmark.h>
 
@@ -15,6 +16,7 @@
 #include <random>
 #include <tuple>
 
+#include "arm/arm_json.hpp"
 #include "arm/controller.hpp"
 #include "engine/offline_test.hpp"
 #include "engine/trial.hpp"
@@ -22,8 +24,9 @@
 namespace xcsfarm::engine {
 namespace {
 
-TrialConfig bench_config(int space, int population, std::int64_t iterations) {
+TrialConfig bench_config(int space, int population, std::int64_t iterations, int joints = 7) {
   TrialConfig config;
+  config.arm = arm::builtin_arm(joints == 7 ? "paper7" : joints == 3 ? "paper3dof" : "paper2dof");
   config.task_space = space == 0 ? arm::TaskSpace::kCartesian : arm::TaskSpace::kEgocentric;
   config.xcsf.max_population = population;
   config.iterations = iterations;
@@ -33,12 +36,12 @@ TrialConfig bench_config(int space, int population, std::int64_t iterations) {
 }
 
 // A trial that has learnt for `trained` iterations (without testing), built once per arguments.
-Trial& trained_trial(int space, int population, std::int64_t trained) {
-  static std::map<std::tuple<int, int, std::int64_t>, std::unique_ptr<Trial>> cache;
-  auto& slot = cache[{space, population, trained}];
+Trial& trained_trial(int space, int population, std::int64_t trained, int joints) {
+  static std::map<std::tuple<int, int, std::int64_t, int>, std::unique_ptr<Trial>> cache;
+  auto& slot = cache[{space, population, trained, joints}];
   if (!slot) {
     // Room for the learning iterations the benchmarks add afterwards.
-    slot = std::make_unique<Trial>(bench_config(space, population, 100 * trained));
+    slot = std::make_unique<Trial>(bench_config(space, population, 100 * trained, joints));
     slot->learn(trained);
   }
   return *slot;
@@ -53,8 +56,9 @@ void add_population_counters(benchmark::State& state, const Trial& trial) {
 // One control step of the offline test at the test's start postures: local models, then the
 // command that moves the end effector towards the task's goal.
 void BM_ControlStep(benchmark::State& state) {
-  const Trial& trial = trained_trial(static_cast<int>(state.range(0)),
-                                     static_cast<int>(state.range(1)), state.range(2));
+  const Trial& trial =
+      trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                    state.range(2), static_cast<int>(state.range(3)));
   const arm::ArmModel& model = trial.model();
   Rng rng(7);
   const std::vector<ReachingTask> tasks = make_test_tasks(model, trial.config().test, rng);
@@ -77,8 +81,9 @@ void BM_ControlStep(benchmark::State& state) {
 
 // The local models alone (matching and copying out the experienced fields).
 void BM_LocalModels(benchmark::State& state) {
-  const Trial& trial = trained_trial(static_cast<int>(state.range(0)),
-                                     static_cast<int>(state.range(1)), state.range(2));
+  const Trial& trial =
+      trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                    state.range(2), static_cast<int>(state.range(3)));
   const arm::ArmModel& model = trial.model();
   Rng rng(7);
   const std::vector<ReachingTask> tasks = make_test_tasks(model, trial.config().test, rng);
@@ -95,15 +100,16 @@ void BM_LocalModels(benchmark::State& state) {
 // cached trial.
 void BM_LearningIteration(benchmark::State& state) {
   Trial& trial = trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                               state.range(2));
+                               state.range(2), static_cast<int>(state.range(3)));
   for (auto _ : state) trial.learn(1);
   add_population_counters(state, trial);
 }
 
 // One offline test of the paper's 1,000 tasks on the cached trial's learner.
 void BM_OfflineTest(benchmark::State& state) {
-  const Trial& trial = trained_trial(static_cast<int>(state.range(0)),
-                                     static_cast<int>(state.range(1)), state.range(2));
+  const Trial& trial =
+      trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                    state.range(2), static_cast<int>(state.range(3)));
   double reach = 0, steps = 0;
   for (auto _ : state) {
     const TestPoint point = trial.test();
@@ -127,15 +133,26 @@ void BM_Trial20k(benchmark::State& state) {
   }
 }
 
+// Both spaces at the paper's N = 2,000 and 7 joints after 50,000 iterations.
 void trained_args(benchmark::internal::Benchmark* b) {
-  b->ArgNames({"space", "N", "trained"});
-  for (const int space : {0, 1}) b->Args({space, 2000, 50'000});
+  b->ArgNames({"space", "N", "trained", "joints"});
+  for (const int space : {0, 1}) b->Args({space, 2000, 50'000, 7});
+}
+
+// Scaling (Cartesian): N = 500, 1,000, 4,000, 8,000 at 7 joints, and 2 and 3 joints at N = 2,000
+// (N = 2,000 at 7 joints is a trained_args row).
+void scaling_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"space", "N", "trained", "joints"});
+  for (const int n : {500, 1000, 4000, 8000}) b->Args({0, n, 50'000, 7});
+  for (const int joints : {2, 3}) b->Args({0, 2000, 50'000, joints});
 }
 
 BENCHMARK(BM_ControlStep)->Apply(trained_args)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LocalModels)->Apply(trained_args)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LearningIteration)->Apply(trained_args)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OfflineTest)->Apply(trained_args)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ControlStep)->Apply(scaling_args)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LearningIteration)->Apply(scaling_args)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Trial20k)->Args({0, 2000})->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

@@ -29,8 +29,9 @@ inline void linear_predict(int q_dynamic, int m_dynamic, const double* weights, 
 // One RLS step given the a-priori error e = y - W phi (m entries). W is m x q and V q x q, both
 // column-major; V stays exactly symmetric. `v_phi` is q entries of scratch space.
 template <int Q = 0, int M = 0>
-inline void rls_update(int q_dynamic, int m_dynamic, const double* phi, const double* error,
-                       double lambda, double* weights, double* gain, double* v_phi) {
+[[gnu::always_inline]] inline void rls_update(int q_dynamic, int m_dynamic, const double* phi,
+                                              const double* error, double lambda, double* weights,
+                                              double* gain, double* v_phi) {
   const int q = Q > 0 ? Q : q_dynamic;
   const int m = M > 0 ? M : m_dynamic;
   double denominator = lambda;

@@ -762,6 +762,20 @@ void Xcsf::update_match_set(const double* x, const double* phi, const double* y)
   update_fields<0, 0>(x, phi, y);
 }
 
+namespace {
+
+// rls_update<7, 3> (the arm's local Jacobians: 7 joint velocities, 3 task outputs) built for
+// AVX-512, AVX2 and the baseline (target_clones, as the matching kernels): vectorised across the
+// independent entries of V phi, W and V, each computed in the same order, without fused
+// multiply-adds, so every variant gives the same bits.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void rls_update_7x3(
+    const double* phi, const double* error, double lambda, double* weights, double* gain,
+    double* v_phi) {
+  rls_update<7, 3>(7, 3, phi, error, lambda, weights, gain, v_phi);
+}
+
+}  // namespace
+
 template <int Q, int M>
 void Xcsf::update_fields(const double* x, const double* phi, const double* y) {
   const int m = M > 0 ? M : m_;
@@ -780,8 +794,13 @@ void Xcsf::update_fields(const double* x, const double* phi, const double* y) {
     }
     ++s.experience;
     field_input(i, x, phi, input_.data());
-    rls_update<Q, M>(q_, m_, input_.data(), error_.data(), options_.rls_lambda, weights(i), gain(i),
+    if constexpr (Q == 7 && M == 3) {
+      rls_update_7x3(input_.data(), error_.data(), options_.rls_lambda, weights(i), gain(i),
                      v_phi_.data());
+    } else {
+      rls_update<Q, M>(q_, m_, input_.data(), error_.data(), options_.rls_lambda, weights(i),
+                       gain(i), v_phi_.data());
+    }
     if (!options_.a_priori_error) {
       // The a-posteriori error: with the prediction after the update (see XcsfOptions).
       linear_predict<Q, M>(q_, m_, weights(i), input_.data(), error_.data());
