@@ -59,6 +59,9 @@ Trial::Trial(TrialConfig config)
   Rng task_rng = stream(config_.seed, 2);
   tasks_ = make_test_tasks(*model_, config_.test, task_rng);
   models_.reserve(static_cast<std::size_t>(config_.xcsf.max_population) + 4);
+  // Every record has its place from the start: learning iterations allocate nothing.
+  curve_.reserve(static_cast<std::size_t>(config_.iterations / config_.record_interval));
+  tests_.reserve(static_cast<std::size_t>(config_.iterations / config_.test.interval));
   q_ = model_->centre();
   draw_goal();
 }

@@ -1,21 +1,19 @@
-#!/ usr / bin / env bash
-#The Google Benchmark suite(issue 6) in one command, with one JSON report:
+#!/usr/bin/env bash
+# The Google Benchmark suite (issue 6) in one command, with one JSON report:
 #
-#bash scripts / bench.sh[REPETITIONS][REPORT.json][FILTER](defaults 5, results / bench.json, all)
-#make bench(the same with the defaults)
+#   bash scripts/bench.sh [REPETITIONS] [REPORT.json] [FILTER]    (defaults 5, results/bench.json, all)
+#   make bench                                                     (the same with the defaults)
 #
-#Runs bench / xcsfarm_bench(arm : kinematics, pseudoinverse, controller step),
-#bench / xcsfarm_learners_bench(XCSF on synthetic data \
-                                : matching for n = 2, 3, 7 at N = 500, 2, 000,
-# 8, 000; RLS update; \
-    learning iteration) and bench / xcsfarm_engine_bench(populations learnt by goal
-#babbling on the arm : control step, local models, learning iteration, offline test of 1, 000
-#tasks, whole 20, 000 - iteration trial; scaling in N and in the joints), each benchmark REPETITIONS
-#times, and writes the medians(with mean, standard deviation and coefficient of variation) of all
-#three into REPORT.json, with the machine, the git commit and the date; then prints the medians as
-#a table.FILTER is a regular expression on benchmark names(Google Benchmark's
-#-- benchmark_filter).The machine is shared : compare ratios from one report, not absolute times
-#across reports.Needs a Release build(make build).Takes about 10 minutes with 5 repetitions.
+# Runs bench/xcsfarm_bench (arm: kinematics, pseudoinverse, controller step),
+# bench/xcsfarm_learners_bench (XCSF on synthetic data: matching for n = 2, 3, 7 at N = 500, 2,000,
+# 8,000; RLS update; learning iteration) and bench/xcsfarm_engine_bench (populations learnt by goal
+# babbling on the arm: control step, local models, learning iteration, offline test of 1,000
+# tasks, whole 20,000-iteration trial; scaling in N and in the joints), each benchmark REPETITIONS
+# times, and writes the medians (with mean, standard deviation and coefficient of variation) of all
+# three into REPORT.json, with the machine, the git commit and the date; then prints the medians as
+# a table. FILTER is a regular expression on benchmark names (Google Benchmark's
+# --benchmark_filter). The machine is shared: compare ratios from one report, not absolute times
+# across reports. Needs a Release build (make build). Takes about 10 minutes with 3 repetitions.
 set -euo pipefail
 
 REPETITIONS=${1:-5}
@@ -23,21 +21,15 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 REPORT=${2:-$ROOT/results/bench.json}
 FILTER=${3:-.}
 BENCH="$ROOT/build/release/bench"
-for b in xcsfarm_bench xcsfarm_learners_bench xcsfarm_engine_bench;
-do [[-x "$BENCH/$b"]] || {
-    echo "no Release benchmark at $BENCH/$b (run: make build)" > &2;
-    exit 1;
-  }
-done[["$REPETITIONS" = ~^[1 - 9][0 - 9] * $]] || {
-  echo "REPETITIONS must be a positive integer" > &2;
-  exit 2;
-}
+for b in xcsfarm_bench xcsfarm_learners_bench xcsfarm_engine_bench; do
+  [[ -x "$BENCH/$b" ]] || { echo "no Release benchmark at $BENCH/$b (run: make build)" >&2; exit 1; }
+done
+[[ "$REPETITIONS" =~ ^[1-9][0-9]*$ ]] || { echo "REPETITIONS must be a positive integer" >&2; exit 2; }
 WORK=$(mktemp -d /tmp/xcsfarm_bench.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
 mkdir -p "$(dirname "$REPORT")"
 
-for b in xcsfarm_bench xcsfarm_learners_bench xcsfarm_engine_bench;
-do
+for b in xcsfarm_bench xcsfarm_learners_bench xcsfarm_engine_bench; do
   echo "== $b" >&2
   "$BENCH/$b" --benchmark_filter="$FILTER" --benchmark_repetitions="$REPETITIONS" \
     --benchmark_report_aggregates_only=true --benchmark_out="$WORK/$b.json" \
@@ -63,11 +55,10 @@ for name in ("xcsfarm_bench", "xcsfarm_learners_bench", "xcsfarm_engine_bench"):
     merged["machine"].setdefault("context", data["context"])
     merged["suites"][name] = data["benchmarks"]
     for b in data["benchmarks"]:
-#With one repetition there are no aggregates : the run itself is the median.
+        # With one repetition there are no aggregates: the run itself is the median.
         if b.get("aggregate_name") == "median" or (int(reps) == 1 and b.get("run_type") == "iteration"):
             rows.append((b["run_name"], b["real_time"], b["cpu_time"], b["time_unit"],
-                         {
-  k: v for k, v in b.items() if k in
+                         {k: v for k, v in b.items() if k in
                           ("macro", "models", "matched", "time_per_field", "reach", "mean_steps")}))
 tmp = report + ".tmp"
 with open(tmp, "w") as f:

@@ -17,3 +17,9 @@ add_executable(study_test study_test.cpp)
 target_link_libraries(study_test PRIVATE xcsfarm::engine GTest::gtest_main)
 target_include_directories(study_test PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(study_test PROPERTIES LABELS parallel)
+
+# Its own binary: it replaces the global operator new to count every heap allocation.
+add_executable(engine_no_alloc_test no_alloc_test.cpp)
+target_link_libraries(engine_no_alloc_test PRIVATE xcsfarm::engine GTest::gtest_main)
+target_include_directories(engine_no_alloc_test PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(engine_no_alloc_test)
