@@ -139,11 +139,12 @@ void trained_args(benchmark::internal::Benchmark* b) {
   for (const int space : {0, 1}) b->Args({space, 2000, 50'000, 7});
 }
 
-// Scaling (Cartesian): N = 500, 1,000, 4,000, 8,000 at 7 joints, and 2 and 3 joints at N = 2,000
+// Scaling (Cartesian): N = 500, 1,000, 4,000, 8,000 at 7 joints, each after 25 N iterations
+// (about where its population fills, as N = 2,000 after 50,000), and 2 and 3 joints at N = 2,000
 // (N = 2,000 at 7 joints is a trained_args row).
 void scaling_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"space", "N", "trained", "joints"});
-  for (const int n : {500, 1000, 4000, 8000}) b->Args({0, n, 50'000, 7});
+  for (const int n : {500, 1000, 4000, 8000}) b->Args({0, n, 25 * n, 7});
   for (const int joints : {2, 3}) b->Args({0, 2000, 50'000, joints});
 }
 

@@ -153,6 +153,16 @@ namespace {
 // a * b + c into a fused multiply-add (the build passes -ffp-contract=off), so every variant
 // computes the same bits.
 
+// Under the sanitizers the kernels are plain functions (their x86-64 baseline code): the ifunc
+// resolvers that pick a variant may run while the dynamic loader relocates the program, before the
+// sanitizer runtimes are set up. The sanitized builds thus check the baseline variant, which the
+// bit-identity of all variants makes representative.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define XCSFARM_CLONES
+#else
+#define XCSFARM_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+
 // Bounding box: worst[t] = max_j |x_j - c_tj| - h_tj; with kSphere also radial[t] = |x - c_t|^2.
 template <int N, bool kSphere>
 [[gnu::always_inline]] inline void box_test_impl(const double* x, const double* centre,
@@ -204,16 +214,15 @@ template <int N>
   }
 }
 
-#define XCSFARM_KERNELS(N)                                                                     \
-  __attribute__((target_clones("avx512f", "avx2", "default"))) void box_test_##N(              \
-      const double* x, const double* centre, const double* half, std::size_t stride, int len,  \
-      double* worst, double* radial) {                                                         \
-    box_test_impl<N, (N >= 4)>(x, centre, half, stride, len, worst, radial);                   \
-  }                                                                                            \
-  __attribute__((target_clones("avx512f", "avx2", "default"))) void dense_distances_##N(       \
-      const double* x, const double* centre, const double* shape, std::size_t stride, int len, \
-      double* sum) {                                                                           \
-    dense_distances_impl<N>(x, centre, shape, stride, len, sum);                               \
+#define XCSFARM_KERNELS(N)                                                                       \
+  XCSFARM_CLONES void box_test_##N(const double* x, const double* centre, const double* half,    \
+                                   std::size_t stride, int len, double* worst, double* radial) { \
+    box_test_impl<N, (N >= 4)>(x, centre, half, stride, len, worst, radial);                     \
+  }                                                                                              \
+  XCSFARM_CLONES void dense_distances_##N(const double* x, const double* centre,                 \
+                                          const double* shape, std::size_t stride, int len,      \
+                                          double* sum) {                                         \
+    dense_distances_impl<N>(x, centre, shape, stride, len, sum);                                 \
   }
 XCSFARM_KERNELS(1)
 XCSFARM_KERNELS(2)
@@ -768,9 +777,8 @@ namespace {
 // AVX-512, AVX2 and the baseline (target_clones, as the matching kernels): vectorised across the
 // independent entries of V phi, W and V, each computed in the same order, without fused
 // multiply-adds, so every variant gives the same bits.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void rls_update_7x3(
-    const double* phi, const double* error, double lambda, double* weights, double* gain,
-    double* v_phi) {
+XCSFARM_CLONES void rls_update_7x3(const double* phi, const double* error, double lambda,
+                                   double* weights, double* gain, double* v_phi) {
   rls_update<7, 3>(7, 3, phi, error, lambda, weights, gain, v_phi);
 }
 
