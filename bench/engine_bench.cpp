@@ -53,15 +53,22 @@ void add_population_counters(benchmark::State& state, const Trial& trial) {
   state.counters["micro"] = static_cast<double>(s.micro);
 }
 
+// The benchmark's trial (its arguments) and a set of test tasks (seed 7) to take postures from.
+Trial& state_trial(const benchmark::State& state) {
+  return trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                       state.range(2), static_cast<int>(state.range(3)));
+}
+std::vector<ReachingTask> bench_tasks(const Trial& trial) {
+  Rng rng(7);
+  return make_test_tasks(trial.model(), trial.config().test, rng);
+}
+
 // One control step of the offline test at the test's start postures: local models, then the
 // command that moves the end effector towards the task's goal.
 void BM_ControlStep(benchmark::State& state) {
-  const Trial& trial =
-      trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                    state.range(2), static_cast<int>(state.range(3)));
+  const Trial& trial = state_trial(state);
   const arm::ArmModel& model = trial.model();
-  Rng rng(7);
-  const std::vector<ReachingTask> tasks = make_test_tasks(model, trial.config().test, rng);
+  const std::vector<ReachingTask> tasks = bench_tasks(trial);
   const arm::Controller controller(model);
   const arm::SecondaryTask centre = arm::SecondaryTask::centre(model);
   LocalModelSet models(3, model.dof());
@@ -81,13 +88,9 @@ void BM_ControlStep(benchmark::State& state) {
 
 // The local models alone (matching and copying out the experienced fields).
 void BM_LocalModels(benchmark::State& state) {
-  const Trial& trial =
-      trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                    state.range(2), static_cast<int>(state.range(3)));
-  const arm::ArmModel& model = trial.model();
-  Rng rng(7);
-  const std::vector<ReachingTask> tasks = make_test_tasks(model, trial.config().test, rng);
-  LocalModelSet models(3, model.dof());
+  const Trial& trial = state_trial(state);
+  const std::vector<ReachingTask> tasks = bench_tasks(trial);
+  LocalModelSet models(3, trial.model().dof());
   std::size_t t = 0;
   for (auto _ : state) {
     trial.learner().local_models(tasks[t++ % tasks.size()].start, models);
@@ -99,17 +102,14 @@ void BM_LocalModels(benchmark::State& state) {
 // One learning iteration of goal babbling (control step, execution, learn()), continuing the
 // cached trial.
 void BM_LearningIteration(benchmark::State& state) {
-  Trial& trial = trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                               state.range(2), static_cast<int>(state.range(3)));
+  Trial& trial = state_trial(state);
   for (auto _ : state) trial.learn(1);
   add_population_counters(state, trial);
 }
 
 // One offline test of the paper's 1,000 tasks on the cached trial's learner.
 void BM_OfflineTest(benchmark::State& state) {
-  const Trial& trial =
-      trained_trial(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                    state.range(2), static_cast<int>(state.range(3)));
+  const Trial& trial = state_trial(state);
   double reach = 0, steps = 0;
   for (auto _ : state) {
     const TestPoint point = trial.test();
