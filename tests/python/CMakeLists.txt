@@ -16,3 +16,11 @@ if(NOT XCSFARM_SANITIZE)
   set_tests_properties(python.analysis python.analysis_bad_input
                        PROPERTIES SKIP_RETURN_CODE 77 LABELS python TIMEOUT 300)
 endif()
+
+# scripts/bench.sh and analysis/plot_bench.py on three quick benchmarks (needs the bench binaries).
+if(XCSFARM_BUILD_BENCH AND NOT XCSFARM_SANITIZE)
+  add_test(NAME python.bench_report
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_bench.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/bench)
+  set_tests_properties(python.bench_report PROPERTIES LABELS python TIMEOUT 300)
+endif()
