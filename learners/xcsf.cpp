@@ -164,10 +164,12 @@ namespace {
 #endif
 
 // Bounding box: worst[t] = max_j |x_j - c_tj| - h_tj; with kSphere also radial[t] = |x - c_t|^2.
+// N = 0: any number of dimensions, n_dynamic.
 template <int N, bool kSphere>
 [[gnu::always_inline]] inline void box_test_impl(const double* x, const double* centre,
                                                  const double* half, std::size_t stride, int len,
-                                                 double* worst, double* radial) {
+                                                 double* worst, double* radial, int n_dynamic = N) {
+  const int n = N > 0 ? N : n_dynamic;
   {
     const double xj = x[0];
     for (int t = 0; t < len; ++t) {
@@ -176,7 +178,7 @@ template <int N, bool kSphere>
       if constexpr (kSphere) radial[t] = d * d;
     }
   }
-  for (int j = 1; j < N; ++j) {
+  for (int j = 1; j < n; ++j) {
     const double* c = centre + j * stride;
     const double* h = half + j * stride;
     const double xj = x[j];
@@ -278,26 +280,8 @@ void Xcsf::match_fixed(const double* x, F&& f) const {
     if constexpr (N > 0) {
       box_test<N>(x, box_centre_.data() + b, box_half_.data() + b, cap, len, worst, radial);
     } else {
-      {
-        const double* c = box_centre_.data() + b;
-        const double* h = box_half_.data() + b;
-        const double xj = x[0];
-        for (int t = 0; t < len; ++t) {
-          const double d = xj - c[t];
-          worst[t] = std::abs(d) - h[t];
-          radial[t] = d * d;
-        }
-      }
-      for (int j = 1; j < n; ++j) {
-        const double* c = box_centre_.data() + j * cap + b;
-        const double* h = box_half_.data() + j * cap + b;
-        const double xj = x[j];
-        for (int t = 0; t < len; ++t) {
-          const double d = xj - c[t];
-          worst[t] = std::max(worst[t], std::abs(d) - h[t]);
-          radial[t] += d * d;
-        }
-      }
+      box_test_impl<0, true>(x, box_centre_.data() + b, box_half_.data() + b, cap, len, worst,
+                             radial, n);
     }
     // Branch-free compaction of the candidates, then the exact test.
     int candidates[kBlock];

@@ -407,7 +407,7 @@ namespace {
 // small ones (at most 0.05) sparse. A field within 1e-9 of its boundary could go either way in
 // rounding and is skipped (its activity is still compared when both sides include it).
 TEST(Xcsf, DenseAndSparseMatchingAgreeWithAFieldByFieldTest) {
-  for (const int n : {2, 3, 4, 7}) {
+  for (const int n : {2, 3, 4, 7, 9}) {  // 9: the generic (not fixed-size) path
     for (const double stretch_max : {4.0, 0.05}) {
       XcsfOptions o;
       o.max_population = 1200;
