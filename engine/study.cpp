@@ -423,6 +423,14 @@ std::optional<std::pair<std::string, LockHolder>> any_held_lock(const fs::path& 
   return std::nullopt;
 }
 
+// Removes a temporary file a killed run left behind (no error when there is none).
+void remove_leftover(const std::string& path) {
+  std::error_code ec;
+  if (fs::remove(path, ec) || !ec) return;
+  throw std::runtime_error("cannot remove the leftover temporary file " + path + ": " +
+                           ec.message());
+}
+
 std::string holder_text(const LockHolder& h) {
   return "process " + std::to_string(h.pid) + (h.host.empty() ? "" : " on " + h.host);
 }
@@ -683,7 +691,16 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
                                    dir + "' shows its progress");
         }
         locks.push_back(std::move(*lock));
+        // A run killed while writing leaves its temporary files; this trial's lock is held now,
+        // so nothing else writes them.
+        for (const char* suffix : {".ckpt.tmp", ".h5.tmp", ".status.json.tmp"}) {
+          remove_leftover(trial_path(dir, e.name, t, suffix));
+        }
       }
+    }
+    // The same for the study's own files, under the study lock.
+    for (const char* name : {"study.json.tmp", "manifest.json.tmp", "results.h5.tmp"}) {
+      remove_leftover((root / name).string());
     }
   }
 

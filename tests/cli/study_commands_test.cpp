@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
@@ -244,10 +245,18 @@ TEST(RunCommand, RunsKilledAtRandomMomentsResumeToIdenticalResults) {
   EXPECT_GE(kills, 2) << "the study finished before it could be interrupted";
   const CliResult status = run_cli("status '" + out + "'");
   EXPECT_NE(status.out.find("interrupted"), std::string::npos) << status.out;
+  // A kill during a write leaves a temporary file; plant one of each kind so that their removal
+  // is tested whatever moments the kills hit.
+  const fs::path experiment = *fs::directory_iterator(out + "/trials");
+  for (const fs::path& planted :
+       {experiment / "trial-000.ckpt.tmp", experiment / "trial-001.h5.tmp",
+        experiment / "trial-000.status.json.tmp", fs::path(out) / "results.h5.tmp"}) {
+    std::ofstream(planted) << "half-written";
+  }
   const CliResult resumed = run_cli("resume '" + out + "' -q");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(h5diff(reference, out + "/results.h5"), 0);
-  EXPECT_TRUE(temporaries(out).empty());
+  EXPECT_TRUE(temporaries(out).empty()) << ::testing::PrintToString(temporaries(out));
   EXPECT_NE(run_cli("status '" + out + "'").out.find("totals: 4 done"), std::string::npos);
 }
 
