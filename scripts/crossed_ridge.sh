@@ -3,14 +3,17 @@
 # 1.25 exp(-5 ((2x-1)^2 + (2y-1)^2))) on [0,1]^2; XCSF with N = 6,400, eps0 = 0.01, theta_GA = 50,
 # condensation from 90 %, 100,000 iterations; test MAE on 10,000 fresh points.
 #
-#   bash scripts/crossed_ridge.sh [SEEDS]      (default 5: seeds 1..5)
+#   bash scripts/crossed_ridge.sh [SEEDS] [CLOSEST]    (defaults 10: seeds 1..10; 10)
 #
-# Prints one line per seed (test MAE, macro-classifiers, seconds) and their medians. The data are
+# CLOSEST is condensation_closest, the micro-classifiers of the closest-classifier set that
+# condensation matches by (learners/README.md, "Crossed ridge", has the sweep that chose 10).
+# Prints one line per seed (test MAE, macro-classifiers, seconds), their medians and the worst. The data are
 # drawn by numpy under /usr/bin/python3 (the python3 first on PATH may lack numpy), seeded, so every
 # run sees the same training and test sets. Needs a Release build (make build).
 set -euo pipefail
 
-SEEDS=${1:-5}
+SEEDS=${1:-10}
+CLOSEST=${2:-10}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN="$ROOT/build/release/cli/xcsf-arm"
 WORK=$(mktemp -d /tmp/xcsfarm_ridge.XXXXXX)
@@ -31,8 +34,8 @@ for name, n in (("train", 100_000), ("test", 10_000)):
     np.savetxt(f"{sys.argv[1]}/{name}.csv", np.column_stack([x, ridge(x[:, 0], x[:, 1])]),
                delimiter=",", header="x1,x2,y1", comments="", fmt="%.17g")
 PY
-echo '{"max_population": 6400, "eps0": 0.01, "theta_ga": 50, "condensation_start": 0.9, "mu": 0.2}' \
-  >"$WORK/ridge.json"
+echo '{"max_population": 6400, "eps0": 0.01, "theta_ga": 50, "condensation_start": 0.9, "mu": 0.2,' \
+  '"condensation_closest": '"$CLOSEST"'}' >"$WORK/ridge.json"
 
 for ((s = 1; s <= SEEDS; ++s)); do
   "$BIN" fit --train "$WORK/train.csv" --test "$WORK/test.csv" --config "$WORK/ridge.json" \
@@ -46,4 +49,6 @@ for s, r in enumerate(rows, 1):
 med = lambda k: statistics.median(r[k] for r in rows)
 print(f"median: test MAE {med('test_mae'):.5f} (target <= 0.004), macro {med('macro')} "
       f"(target <= 1300), {med('seconds'):.2f} s (target <= 2.7 s)")
+worst = max(rows, key=lambda r: r["test_mae"])
+print(f"worst seed: test MAE {worst['test_mae']:.5f}, largest macro {max(r['macro'] for r in rows)}")
 PY
