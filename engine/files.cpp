@@ -93,6 +93,11 @@ void commit_file(const std::string& from, const std::string& to) {
   rename_into_place(from, to);
 }
 
+void rename_file(const std::string& from, const std::string& to) {
+  if (::rename(from.c_str(), to.c_str()) != 0) fail("rename " + from + " to", to, errno);
+  fsync_directory(fs::path(to).parent_path());
+}
+
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));

@@ -17,6 +17,10 @@ void write_file_atomically(const std::string& path, const std::string& bytes);
 // by a library, e.g. HDF5, under a temporary name).
 void commit_file(const std::string& from, const std::string& to);
 
+// Renames `from` to `to` (replacing `to`) and fsyncs the directory; throws std::runtime_error
+// naming both when it cannot, leaving `from` as it was.
+void rename_file(const std::string& from, const std::string& to);
+
 // The whole content of `path`; throws std::runtime_error naming it when it cannot be read.
 std::string read_file(const std::string& path);
 

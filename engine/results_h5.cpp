@@ -13,11 +13,13 @@
 #include <limits>
 #include <optional>
 #include <stdexcept>
+#include <string_view>
 
 #include "core/check.hpp"
 #include "core/errors.hpp"
 #include "engine/files.hpp"
 #include "engine/version.hpp"
+#include "learners/checksum.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -500,10 +502,63 @@ Handle file_access(const Context& ctx, bool writing) {
   return fapl;
 }
 
+// ---- The seal: a whole-file checksum in the HDF5 user block ------------------------------------
+//
+// Every file written here starts with a 512-byte user block (which HDF5, h5py and h5diff skip)
+// holding "xcsf-arm fnv1a64 <16 hex digits>\n": FNV-1a over every byte after the block. Readers
+// check it before HDF5 sees the file: HDF5 checksums its newer metadata but neither raw data nor
+// the global heap of variable-length strings, and a flipped byte in the latter crashes
+// libhdf5 (H5HG_read) instead of failing.
+
+constexpr hsize_t kUserBlock = 512;
+constexpr char kSealPrefix[] = "xcsf-arm fnv1a64 ";
+
+std::string seal_text(std::string_view body) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%s%016llx\n", kSealPrefix,
+                static_cast<unsigned long long>(learners::fnv1a64(body)));
+  return text;
+}
+
+// Writes the seal into the user block of the closed file `path`.
+void seal(const std::string& path, const Context& ctx) {
+  std::string bytes = read_file(path);
+  if (bytes.size() < kUserBlock) ctx.fail("", "written shorter than its user block");
+  const std::string text = seal_text(std::string_view(bytes).substr(kUserBlock));
+  std::FILE* f = std::fopen(path.c_str(), "r+b");
+  const bool written = f != nullptr && std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (f == nullptr || std::fclose(f) != 0 || !written) {
+    ctx.fail("", "cannot write the checksum (disk full?)");
+  }
+}
+
+// Checks the seal of `ctx.file` (an input: failures are InputErrors naming it).
+void check_seal(const Context& ctx) {
+  std::string bytes;
+  try {
+    bytes = read_file(ctx.file);
+  } catch (const std::exception& e) {
+    throw InputError(ctx.file, e.what());
+  }
+  const std::size_t prefix = sizeof kSealPrefix - 1;
+  if (bytes.size() < kUserBlock || bytes.compare(0, prefix, kSealPrefix) != 0) {
+    throw InputError(ctx.file,
+                     bytes.size() >= 8 && bytes.compare(0, 8, "\x89HDF\r\n\x1a\n") == 0
+                         ? "an HDF5 file without the xcsf-arm checksum (written by another "
+                           "program or an engine before 2026-12-16)"
+                         : "not an HDF5 file written by xcsf-arm (truncated or corrupt?)");
+  }
+  const std::string expected = seal_text(std::string_view(bytes).substr(kUserBlock));
+  if (bytes.compare(0, expected.size(), expected) != 0) {
+    throw InputError(ctx.file, "checksum mismatch (corrupt or truncated file)");
+  }
+}
+
 // Checks that a file is an xcsf-arm file of `format` and of this schema version; returns it open.
 Handle open_for_reading(const Context& ctx, const std::string& format) {
   std::error_code ec;
   if (!fs::is_regular_file(ctx.file, ec)) throw InputError(ctx.file, "no such file");
+  check_seal(ctx);
   if (H5Fis_hdf5(ctx.file.c_str()) <= 0) {
     throw InputError(ctx.file, "not an HDF5 file (truncated or corrupt?)");
   }
@@ -689,13 +744,17 @@ void write_durably(const std::string& path, const std::function<void(Group&)>& f
   const Context ctx{path, false};
   try {
     const Handle fapl = file_access(ctx, true);
-    Handle file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose,
+    const Handle fcpl =
+        checked(H5Pcreate(H5P_FILE_CREATE), H5Pclose, ctx, "", "cannot create a property list");
+    if (H5Pset_userblock(fcpl.get(), kUserBlock) < 0) ctx.fail("", "cannot set the user block");
+    Handle file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose,
                           ctx, "", "cannot create the file");
     {
       Group root = Group::root(file.get(), ctx);
       fill(root);
     }
     if (!file.close()) ctx.fail("", "cannot be closed (disk full?)");
+    seal(tmp, ctx);
     commit_file(tmp, path);
   } catch (...) {
     std::error_code ec;

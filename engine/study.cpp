@@ -280,18 +280,27 @@ class TrialRunner {
     status.pid = static_cast<long>(::getpid());
     status.host = host_name();
 
+    // The newest checkpoint, else the one before it (kept until the next one is in place); an
+    // unusable one (truncated, flipped bytes, another format version: Trial::restore checks the
+    // checksum and version) is never loaded, and is set aside under .bad for inspection.
+    const std::string previous = checkpoint + ".prev";
     std::unique_ptr<Trial> trial;
-    if (fs::exists(checkpoint)) {
+    for (const std::string& candidate : {checkpoint, previous}) {
+      if (trial || !fs::exists(candidate)) continue;
       try {
-        trial = Trial::restore(config, read_file(checkpoint), checkpoint);
-        progress_.line(name + ": resumed from its checkpoint at iteration " +
-                       std::to_string(trial->iteration()));
+        trial = Trial::restore(config, read_file(candidate), candidate);
+        progress_.line(name + ": resumed from " +
+                       (candidate == checkpoint ? std::string("its checkpoint")
+                                                : "its previous checkpoint " + candidate) +
+                       " at iteration " + std::to_string(trial->iteration()));
       } catch (const std::exception& error) {
-        progress_.line("warning: " + name + ": checkpoint " + checkpoint +
-                           " is unusable, the trial restarts from iteration 0: " + error.what(),
+        const bool last = candidate == previous || !fs::exists(previous);
+        progress_.line("warning: " + name + ": checkpoint " + candidate + " is unusable, " +
+                           (last ? "the trial restarts from iteration 0"
+                                 : "falling back to the previous checkpoint " + previous) +
+                           " (" + error.what() + "); set aside as " + candidate + ".bad",
                        true);
-        fs::remove(checkpoint);
-        trial.reset();
+        rename_file(candidate, candidate + ".bad");
       }
     }
     if (!trial) {
@@ -307,6 +316,10 @@ class TrialRunner {
       return base_seconds + std::chrono::duration<double>(Clock::now() - started).count();
     };
     const auto save = [&] {
+      // The current checkpoint becomes the previous one before the new one replaces it: a kill
+      // between the two renames leaves the previous one, and a checkpoint found corrupt later
+      // still has one to fall back to.
+      if (fs::exists(checkpoint)) rename_file(checkpoint, previous);
       write_file_atomically(checkpoint, trial->save());
       status.iteration = trial->iteration();
       status.seconds = elapsed();
@@ -355,6 +368,7 @@ class TrialRunner {
                        records);
     }
     fs::remove(checkpoint);
+    fs::remove(previous);
     status.state = TrialState::kDone;
     status.iteration = trial->iteration();
     status.seconds = records.seconds;
@@ -705,15 +719,27 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   }
 
   std::vector<WorkItem> work;
+  std::vector<std::string> warnings;
   std::int64_t total = 0, done_iterations = 0;
   for (const Experiment& e : manifest.experiments) {
     for (int t : selection) {
       ++summary.selected;
       total += e.config.iterations;
-      if (fs::exists(trial_path(dir, e.name, t, ".h5"))) {
-        ++summary.skipped;
-        done_iterations += e.config.iterations;
-        continue;
+      const std::string trial_file = trial_path(dir, e.name, t, ".h5");
+      if (fs::exists(trial_file)) {
+        // A finished trial counts only if its file reads back whole (format, version, identity,
+        // content checksum); a damaged one is set aside and the trial runs again.
+        try {
+          std::lock_guard<std::mutex> lock(hdf5_mutex());
+          read_trial_file(trial_file, e);
+          ++summary.skipped;
+          done_iterations += e.config.iterations;
+          continue;
+        } catch (const std::exception& error) {
+          warnings.push_back("warning: " + trial_name(e.name, t) + ": " + error.what() +
+                             "; set aside as " + trial_file + ".bad, the trial runs again");
+          rename_file(trial_file, trial_file + ".bad");
+        }
       }
       if (auto s = read_status(trial_path(dir, e.name, t, ".status.json"));
           s && fs::exists(trial_path(dir, e.name, t, ".ckpt"))) {
@@ -733,6 +759,7 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       << " already done, " << jobs << " job(s)";
     progress.line(s.str());
     if (!version_note.empty()) progress.line(version_note, true);
+    for (const std::string& w : warnings) progress.line(w, true);
   }
 
   std::vector<TrialResult> results(work.size());

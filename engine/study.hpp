@@ -12,8 +12,10 @@
 //   study.lock                     held briefly while study.json or results.h5 are written
 //   trials/<experiment>/trial-NNN.h5           a finished trial (its presence marks completion)
 //                       trial-NNN.ckpt         the trial's last checkpoint (removed once done)
-//                       trial-NNN.status.json  pending | running | done | failed, attempts,
-//                       progress trial-NNN.lock         held by the process running the trial
+//                       trial-NNN.ckpt.prev    the one before it, the fallback (removed once done)
+//                       trial-NNN.*.bad        a damaged checkpoint or trial file, set aside
+//                       trial-NNN.status.json  pending | running | done | failed, attempts
+//                       trial-NNN.lock         held by the process running the trial
 //   results.h5                     every trial of every experiment, with quartiles over trials
 
 #include <atomic>

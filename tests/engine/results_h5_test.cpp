@@ -1,5 +1,6 @@
 #include "engine/results_h5.hpp"
 
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <sys/wait.h>
@@ -17,9 +18,12 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/errors.hpp"
+#include "engine/files.hpp"
+#include "learners/checksum.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -176,12 +180,27 @@ long long read_int_attribute(const std::string& file, const std::string& name) {
   return value;
 }
 
-void set_int_attribute(const std::string& file, const std::string& name, int value) {
+// Writes the engine's seal (the checksum in the 512-byte user block, results_h5.cpp) for the file's
+// present bytes, as the engine would have: a forged but well-formed file.
+void reseal(const std::string& file) {
+  std::string bytes = read_file(file);
+  char text[64];
+  std::snprintf(
+      text, sizeof text, "xcsf-arm fnv1a64 %016llx\n",
+      static_cast<unsigned long long>(learners::fnv1a64(std::string_view(bytes).substr(512))));
+  bytes.replace(0, std::strlen(text), text);
+  std::ofstream(file, std::ios::binary) << bytes;
+}
+
+// Changes an integer root attribute through HDF5 (which breaks the seal), then reseals when asked.
+void set_int_attribute(const std::string& file, const std::string& name, int value,
+                       bool resealed = true) {
   const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   const hid_t a = H5Aopen(f, name.c_str(), H5P_DEFAULT);
   H5Awrite(a, H5T_NATIVE_INT, &value);
   H5Aclose(a);
   H5Fclose(f);
+  if (resealed) reseal(file);
 }
 
 std::vector<std::string> lines_of(const std::string& path) {
@@ -433,8 +452,16 @@ TEST_F(ResultsH5, DamagedAndForeignFilesAreRefusedWithTheirPath) {
   EXPECT_EQ(read(file, experiment("xcsf")), "");
 
   fs::copy_file(file, path("v2.h5"));
-  set_int_attribute(path("v2.h5"), "schema_version", 2);
+  set_int_attribute(path("v2.h5"), "schema_version", 2, false);
+  EXPECT_NE(read(path("v2.h5"), experiment("xcsf")).find(path("v2.h5") + ": checksum mismatch"),
+            std::string::npos);
+  reseal(path("v2.h5"));
   EXPECT_NE(read(path("v2.h5"), experiment("xcsf")).find(path("v2.h5") + ": schema version 2"),
+            std::string::npos);
+  // Written by another program: plain HDF5 without the seal.
+  const hid_t plain = H5Fcreate(path("plain.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  H5Fclose(plain);
+  EXPECT_NE(read(path("plain.h5"), experiment("xcsf")).find("without the xcsf-arm checksum"),
             std::string::npos);
   std::ofstream(path("text.h5")) << "not hdf5\n";
   EXPECT_NE(read(path("text.h5"), experiment("xcsf")).find("not an HDF5 file"), std::string::npos);
@@ -452,6 +479,63 @@ TEST_F(ResultsH5, DamagedAndForeignFilesAreRefusedWithTheirPath) {
   EXPECT_NE(merge.find(file), std::string::npos) << merge;
   EXPECT_FALSE(fs::exists(path("merged.h5")));
   EXPECT_TRUE(leftovers().empty());
+}
+
+// True when expect_bit_identical(a, b) would pass (its failures intercepted, not reported).
+bool bit_identical(const TrialRecords& a, const TrialRecords& b) {
+  ::testing::TestPartResultArray failures;
+  {
+    const ::testing::ScopedFakeTestPartResultReporter intercept(
+        ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
+    expect_bit_identical(a, b);
+  }
+  return failures.size() == 0;
+}
+
+TEST_F(ResultsH5, FlippedBytesAnywhereAreDetectedOrChangeNothing) {
+  const std::string file = path("trial.h5");
+  const TrialRecords& original = records("xcsf", 1);
+  write_trial_file(file, manifest(), experiment("xcsf"), 1, original);
+  const std::string bytes = read_file(file);
+  // A byte of raw data: the first test point's reach share, stored uncompressed.
+  const double reach = original.tests.at(0).result.reach_share;
+  const std::size_t in_data = bytes.find(std::string(reinterpret_cast<const char*>(&reach), 8));
+  ASSERT_NE(in_data, std::string::npos);
+  std::vector<std::size_t> positions{in_data, in_data + 7};
+  for (std::size_t p = 0; p < bytes.size(); p += bytes.size() / 300) positions.push_back(p);
+  int detected = 0, harmless = 0;
+  for (const std::size_t p : positions) {
+    std::string damaged = bytes;
+    damaged[p] = static_cast<char>(damaged[p] ^ 0x10);
+    write_file_atomically(path("damaged.h5"), damaged);
+    TrialRecords read;
+    try {
+      read = read_trial_file(path("damaged.h5"), experiment("xcsf"));
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(path("damaged.h5")), std::string::npos) << e.what();
+      ++detected;
+      continue;
+    }
+    ++harmless;
+    // Not detected: then the flip hit a byte that does not matter (free space, padding, the
+    // wall-clock time), and what is read is exactly what was written.
+    read.seconds = original.seconds;
+    EXPECT_TRUE(bit_identical(read, original))
+        << "an undetected flip at byte " << p << " of " << bytes.size() << " changed the records";
+  }
+  std::printf("%zu flips in a %zu-byte trial file: %d detected, %d harmless\n", positions.size(),
+              bytes.size(), detected, harmless);
+  EXPECT_GT(detected, 0);
+  // Raw data is not checksummed by HDF5; the engine's seal catches these flips.
+  for (const std::size_t p : {in_data, in_data + 7}) {
+    std::string damaged = bytes;
+    damaged[p] = static_cast<char>(damaged[p] ^ 0x10);
+    write_file_atomically(path("damaged.h5"), damaged);
+    EXPECT_NE(error_of([&] {
+                read_trial_file(path("damaged.h5"), experiment("xcsf"));
+              }).find("checksum mismatch"),
+              std::string::npos);
+  }
 }
 
 TEST_F(ResultsH5, TrialsWithOtherIterationsAreRefused) {

@@ -250,6 +250,99 @@ TEST(Study, ACorruptCheckpointRestartsTheTrialWithAWarning) {
   expect_identical(records_of(straight, m, 0, 0), records_of(dir, m, 0, 0));
 }
 
+// A checkpoint taken at `iteration` (learning only, as a killed run leaves it).
+std::string checkpoint_at(const Manifest& m, std::int64_t iteration) {
+  const Experiment& e = m.experiments[0];
+  TrialConfig c = e.config;
+  c.seed = trial_seed(m, e, 0);
+  Trial partial(c);
+  while (partial.iteration() + 1000 <= iteration) partial.advance();
+  if (partial.iteration() < iteration) partial.learn(iteration - partial.iteration());
+  return partial.save();
+}
+
+// The study created with nothing started (a stop request before the first trial).
+RunOptions created(const Manifest& m, const std::string& dir) {
+  RunOptions o = quiet(dir);
+  o.trials = {0};
+  request_stop(SIGTERM);
+  run_study(m, o);
+  clear_stop();
+  return o;
+}
+
+TEST(Study, ACorruptCheckpointFallsBackToThePreviousOne) {
+  const Manifest m = tiny_manifest(1);
+  const std::string straight = scratch("prev_straight"), dir = scratch("prev");
+  run_study(m, quiet(straight));
+  const RunOptions o = created(m, dir);
+  const std::string ckpt = trial_path(dir, m.experiments[0].name, 0, ".ckpt");
+  std::string newest = checkpoint_at(m, 2100);
+  newest[newest.size() / 2] ^= 0x01;  // one flipped bit
+  write_file_atomically(ckpt, newest);
+  write_file_atomically(ckpt + ".prev", checkpoint_at(m, 1200));
+  const RunSummary s = run_study(m, o);
+  EXPECT_EQ(s.done, 2);  // trial 0 of both experiments
+  const std::string log = read_file(dir + "/run.log");
+  EXPECT_NE(log.find("checkpoint " + ckpt +
+                     " is unusable, falling back to the previous "
+                     "checkpoint " +
+                     ckpt + ".prev"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("checksum"), std::string::npos) << log;
+  EXPECT_NE(log.find("resumed from its previous checkpoint " + ckpt + ".prev at iteration 1200"),
+            std::string::npos)
+      << log;
+  expect_identical(records_of(straight, m, 0, 0), records_of(dir, m, 0, 0));
+  EXPECT_TRUE(fs::exists(ckpt + ".bad"));  // kept for inspection
+  EXPECT_FALSE(fs::exists(ckpt));
+  EXPECT_FALSE(fs::exists(ckpt + ".prev"));
+}
+
+TEST(Study, TwoCorruptCheckpointsRestartTheTrial) {
+  const Manifest m = tiny_manifest(1);
+  const std::string straight = scratch("two_straight"), dir = scratch("two_bad");
+  run_study(m, quiet(straight));
+  const RunOptions o = created(m, dir);
+  const std::string ckpt = trial_path(dir, m.experiments[0].name, 0, ".ckpt");
+  const std::string good = checkpoint_at(m, 2100);
+  write_file_atomically(ckpt, good.substr(0, good.size() - 1));  // truncated
+  const std::string older = checkpoint_at(m, 1200);
+  write_file_atomically(ckpt + ".prev", "XCSF" + older.substr(4));  // bad magic
+  run_study(m, o);
+  const std::string log = read_file(dir + "/run.log");
+  EXPECT_NE(log.find(ckpt + " is unusable, falling back"), std::string::npos) << log;
+  EXPECT_NE(log.find(ckpt + ".prev is unusable, the trial restarts from iteration 0"),
+            std::string::npos)
+      << log;
+  expect_identical(records_of(straight, m, 0, 0), records_of(dir, m, 0, 0));
+}
+
+TEST(Study, ADamagedTrialFileIsSetAsideAndTheTrialRerun) {
+  const Manifest m = tiny_manifest(2);
+  const std::string straight = scratch("h5_straight"), dir = scratch("h5_bad");
+  run_study(m, quiet(straight));
+  run_study(m, quiet(dir));
+  const std::string file = trial_path(dir, m.experiments[1].name, 1, ".h5");
+  std::string bytes = read_file(file);
+  bytes[bytes.size() / 3] ^= 0x04;
+  write_file_atomically(file, bytes);
+  const RunSummary s = run_study(m, quiet(dir));
+  EXPECT_EQ(s.done, 1);
+  EXPECT_EQ(s.skipped, 3);
+  EXPECT_TRUE(s.results_written);
+  const std::string log = read_file(dir + "/run.log");
+  EXPECT_NE(
+      log.find("warning: " + m.experiments[1].name + "/trial-001: " + file + ": checksum mismatch"),
+      std::string::npos)
+      << log;
+  EXPECT_NE(log.find("set aside as " + file + ".bad, the trial runs again"), std::string::npos)
+      << log;
+  EXPECT_EQ(read_file(file + ".bad"), bytes);  // nothing finished is lost
+  expect_same_trials(straight, dir, m);
+}
+
 TEST(Study, AFailingTrialIsIsolated) {
   const Manifest m = tiny_manifest();
   const std::string dir = scratch("failing");
