@@ -55,6 +55,22 @@ constexpr const char* kMedium = R"({
   "sweep": {"/task_space": ["cartesian", "egocentric"]}})";
 #endif
 
+// The kill test's study: as kMedium, with three times the test points, so that ten kills, each
+// after one more line of progress, leave it unfinished (about 5 s uninterrupted in Release).
+#ifdef XCSFARM_SANITIZED
+constexpr const char* kKilled = R"({
+  "study": "killed", "seed": 5, "trials": 2,
+  "base": {"iterations": 12000, "record_interval": 500,
+           "test": {"interval": 500, "tasks": 10}, "xcsf": {"max_population": 150}},
+  "sweep": {"/task_space": ["cartesian", "egocentric"]}})";
+#else
+constexpr const char* kKilled = R"({
+  "study": "killed", "seed": 5, "trials": 2,
+  "base": {"iterations": 48000, "record_interval": 500,
+           "test": {"interval": 2000, "tasks": 30}, "xcsf": {"max_population": 300}},
+  "sweep": {"/task_space": ["cartesian", "egocentric"]}})";
+#endif
+
 std::string manifest(const std::string& dir, const std::string& text) {
   const std::string path = dir + "/manifest.in.json";
   std::ofstream(path) << text;
@@ -227,22 +243,26 @@ TEST(RunCommand, OneAndTwoJobsWriteIdenticalResults) {
 
 TEST(RunCommand, RunsKilledAtRandomMomentsResumeToIdenticalResults) {
   if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
-  const std::string reference = medium_reference();
   const std::string dir = scratch("killed");
-  const std::string m = manifest(dir, kMedium), out = dir + "/study";
-  std::mt19937 rng(2026);  // seeded: a failure replays
-  int kills = 0;
-  for (int attempt = 0; attempt < 6; ++attempt) {
+  const std::string m = manifest(dir, kKilled), out = dir + "/study";
+  ASSERT_EQ(run_cli("run '" + m + "' --out '" + dir + "/reference' --jobs 2 -q").exit_code, 0);
+  const unsigned seed = 2026;  // seeded: a failure replays
+  std::mt19937 rng(seed);
+  std::vector<int> delays;
+  for (int kill = 0; kill < 10; ++kill) {
+    // Each kill after one more line of progress (a test point or a finished trial), then a
+    // random 0-149 ms: anywhere in learning, testing, checkpointing or writing a trial file.
     const std::size_t lines = fs::exists(out + "/run.log") ? lines_of(out + "/run.log") : 0;
     Background run("run '" + m + "' --out '" + out + "' --jobs 2 -q", dir + "/bg");
     wait_for_progress(run, out + "/run.log", lines + 1);
-    std::this_thread::sleep_for(std::chrono::milliseconds(rng() % 400));
-    if (!run.running()) break;
+    delays.push_back(static_cast<int>(rng() % 150));
+    std::this_thread::sleep_for(std::chrono::milliseconds(delays.back()));
+    ASSERT_TRUE(run.running()) << "the study finished after " << kill << " kills (seed " << seed
+                               << "): make kKilled longer";
     run.signal(SIGKILL);
-    EXPECT_EQ(run.wait(), 128 + SIGKILL);
-    ++kills;
+    ASSERT_EQ(run.wait(), 128 + SIGKILL);
   }
-  EXPECT_GE(kills, 2) << "the study finished before it could be interrupted";
+  RecordProperty("kill_delays_ms", ::testing::PrintToString(delays));
   const CliResult status = run_cli("status '" + out + "'");
   EXPECT_NE(status.out.find("interrupted"), std::string::npos) << status.out;
   // A kill during a write leaves a temporary file; plant one of each kind so that their removal
@@ -255,9 +275,12 @@ TEST(RunCommand, RunsKilledAtRandomMomentsResumeToIdenticalResults) {
   }
   const CliResult resumed = run_cli("resume '" + out + "' -q");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  EXPECT_EQ(h5diff(reference, out + "/results.h5"), 0);
+  EXPECT_EQ(h5diff(dir + "/reference/results.h5", out + "/results.h5"), 0);
   EXPECT_TRUE(temporaries(out).empty()) << ::testing::PrintToString(temporaries(out));
-  EXPECT_NE(run_cli("status '" + out + "'").out.find("totals: 4 done"), std::string::npos);
+  const CliResult done = run_cli("status '" + out + "'");
+  EXPECT_NE(done.out.find("totals: 4 done, 0 running, 0 pending, 0 interrupted, 0 failed"),
+            std::string::npos)
+      << done.out;
 }
 
 void expect_clean_stop(int signal_number, const std::string& name) {
