@@ -2,6 +2,7 @@
 // subcommand calls the libraries, and exceptions map to exit codes (0 ok, 1 failure, 2 bad input).
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <exception>
 #include <iostream>
 
@@ -13,6 +14,9 @@
 
 int main(int argc, char** argv) {
   using namespace xcsfarm;
+  // A write past the file-size limit (ulimit -f, a quota) then fails with EFBIG, which the file
+  // helpers report naming the file, instead of killing the process with SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{
       "xcsf-arm: learning local linear Jacobians for robot arm control with XCSF "
       "(Stalph & Butz 2012)"};

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
@@ -435,6 +436,80 @@ TEST(RunCommand, BadFlagsAndDirectoriesExitTwo) {
   const CliResult r = run_cli("export '" + dir + "' --csv '" + dir + "/csv'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("results.h5: does not exist"), std::string::npos) << r.err;
+}
+
+// Every file under `dir` with its bytes.
+std::map<std::string, std::string> files_under(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) out[e.path().string()] = read_file(e.path().string());
+  }
+  return out;
+}
+
+TEST(RunCommand, AFullDiskFailsTheTrialNamingTheFileAndLosesNothing) {
+  if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
+  const std::string dir = scratch("full");
+  const std::string m = manifest(dir, kTiny), out = dir + "/study";
+  ASSERT_EQ(run_cli("run '" + m + "' --out '" + dir + "/reference' -q").exit_code, 0);
+  ASSERT_EQ(run_cli("run '" + m + "' --out '" + out + "' --trials 0 -q").exit_code, 0);
+  std::map<std::string, std::string> finished;
+  for (const auto& [path, bytes] : files_under(out)) {
+    if (path.size() > 3 && path.compare(path.size() - 3, 3, ".h5") == 0) finished[path] = bytes;
+  }
+  ASSERT_EQ(finished.size(), 2u);  // trial 0 of both experiments
+  // A file-size limit of 32 KiB (sh counts 512-byte blocks): the trials' checkpoints and files
+  // cannot be written, as on a full disk.
+  const CliResult full = run_cli("run '" + m + "' --out '" + out + "' -q", "ulimit -f 64;");
+  EXPECT_EQ(full.exit_code, 1) << full.err;
+  EXPECT_NE(full.err.find("cannot write " + out + "/trials/"), std::string::npos) << full.err;
+  EXPECT_NE(full.err.find("File too large"), std::string::npos) << full.err;
+  EXPECT_NE(full.err.find("Rerun them with: xcsf-arm resume " + out), std::string::npos);
+  for (const auto& [path, bytes] : finished) EXPECT_EQ(read_file(path), bytes) << path;
+  EXPECT_TRUE(temporaries(out).empty()) << ::testing::PrintToString(temporaries(out));
+  EXPECT_FALSE(fs::exists(out + "/results.h5"));
+  // With room again, resume finishes the study as if nothing had happened.
+  const CliResult resumed = run_cli("resume '" + out + "' -q");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(h5diff(dir + "/reference/results.h5", out + "/results.h5"), 0);
+}
+
+TEST(RunCommand, AnUnwritableDirectoryIsNamedAndNothingIsCreated) {
+  const std::string dir = scratch("unwritable");
+  const std::string m = manifest(dir, kTiny);
+  std::ofstream(dir + "/a_file") << "not a directory\n";
+  const CliResult r = run_cli("run '" + m + "' --out '" + dir + "/a_file/study' -q");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("cannot create the study directory " + dir + "/a_file/study"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(read_file(dir + "/a_file"), "not a directory\n");
+  if (::geteuid() == 0) {
+    std::printf("running as root: permission bits do not stop writes, read-only case skipped\n");
+    return;
+  }
+  // A finished trial in a directory that became read-only: refused, naming a path, and the
+  // finished trial is untouched.
+  const std::string out = dir + "/study";
+  ASSERT_EQ(run_cli("run '" + m + "' --out '" + out + "' --trials 0 -q").exit_code, 0);
+  const std::map<std::string, std::string> before = files_under(out);
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (e.is_directory())
+      fs::permissions(e.path(), fs::perms::owner_write, fs::perm_options::remove);
+  }
+  fs::permissions(out, fs::perms::owner_write, fs::perm_options::remove);
+  const CliResult refused = run_cli("run '" + m + "' --out '" + out + "' -q");
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.err.find(out), std::string::npos) << refused.err;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (e.is_directory()) fs::permissions(e.path(), fs::perms::owner_write, fs::perm_options::add);
+  }
+  fs::permissions(out, fs::perms::owner_write, fs::perm_options::add);
+  for (const auto& [path, bytes] : before) {
+    if (path.find(".h5") != std::string::npos) {
+      EXPECT_EQ(read_file(path), bytes) << path;
+    }
+  }
 }
 
 TEST(RunCommand, AChangedManifestIsRefusedNamingTheChange) {
