@@ -13,7 +13,9 @@ endif()
 option(XCSFARM_WERROR "Treat warnings as errors" ON)
 option(XCSFARM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(XCSFARM_BUILD_BENCH "Build the Google Benchmark suite" ON)
-set(XCSFARM_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")
+option(XCSFARM_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
+set(XCSFARM_SANITIZE "" CACHE STRING
+    "Sanitizers to build with: '', 'address,undefined', 'thread' (or, for fuzzing, 'address,undefined,fuzzer-no-link')")
 
 # Warnings for every target of this project (STYLE.md item 11).
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -52,6 +54,10 @@ add_subdirectory(arm)
 add_subdirectory(learners)
 add_subdirectory(engine)
 add_subdirectory(cli)
+
+if(XCSFARM_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(XCSFARM_BUILD_TESTS)
   enable_testing()
