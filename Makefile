@@ -1,13 +1,14 @@
 # xcsf-arm: the two entry points of the README, and the pieces they are made of.
 #   make run    install what is missing, build (Release), run the main job
 #   make test   install what is missing, build, run every test (Release, then ASan+UBSan), then
-#               the parallel scheduler's tests (label "parallel") under ThreadSanitizer
+#               the parallel scheduler's tests (label "parallel") under ThreadSanitizer, then
+#               fuzz the manifest and arm-file parsers for 15 s each (libFuzzer)
 # Run ./scripts/setup.sh first on a machine without make (the README's commands do).
 
 JOBS ?= $(shell nproc)
 CTEST_ARGS ?=
 
-.PHONY: setup build run test test-release test-asan test-tsan bench format format-check clean
+.PHONY: setup build run test test-release test-asan test-tsan test-fuzz fuzz bench format format-check clean
 
 setup:
 	bash scripts/setup.sh
@@ -19,7 +20,7 @@ build: setup
 run: build
 	bash scripts/run_main_job.sh
 
-test: setup test-release test-asan test-tsan
+test: setup test-release test-asan test-tsan test-fuzz
 
 test-release: build
 	ctest --preset release $(CTEST_ARGS)
@@ -34,6 +35,14 @@ test-tsan: setup
 	cmake --preset tsan
 	cmake --build --preset tsan -j $(JOBS) --target xcsf-arm study_test study_cli_test
 	ctest --preset tsan -L parallel $(CTEST_ARGS)
+
+# The parsers of user input under libFuzzer (clang, ASan + UBSan): FUZZ_SECONDS per target.
+FUZZ_SECONDS ?= 15
+test-fuzz: setup
+	bash scripts/fuzz.sh $(FUZZ_SECONDS)
+
+# A long fuzzing session: make fuzz FUZZ_SECONDS=300
+fuzz: test-fuzz
 
 bench: build
 	bash scripts/bench.sh

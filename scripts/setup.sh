@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libtbb-dev libhdf5-dev hdf5-tools nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-  clang-format
+  clang-format clang libclang-rt-14-dev
   python3-numpy python3-h5py python3-matplotlib python3-jsonschema
 )
 
