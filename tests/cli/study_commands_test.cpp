@@ -242,11 +242,23 @@ TEST(RunCommand, OneAndTwoJobsWriteIdenticalResults) {
   EXPECT_EQ(h5diff(dir + "/one/results.h5", dir + "/other/results.h5"), 1);
 }
 
+// One uninterrupted run of the kill tests' study.
+const std::string& killed_reference() {
+  static const std::string results = [] {
+    const std::string dir = scratch("killed_reference");
+    const CliResult r =
+        run_cli("run '" + manifest(dir, kKilled) + "' --out '" + dir + "/study' --jobs 2 --quiet");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return dir + "/study/results.h5";
+  }();
+  return results;
+}
+
 TEST(RunCommand, RunsKilledAtRandomMomentsResumeToIdenticalResults) {
   if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
+  const std::string reference = killed_reference();
   const std::string dir = scratch("killed");
   const std::string m = manifest(dir, kKilled), out = dir + "/study";
-  ASSERT_EQ(run_cli("run '" + m + "' --out '" + dir + "/reference' --jobs 2 -q").exit_code, 0);
   const unsigned seed = 2026;  // seeded: a failure replays
   std::mt19937 rng(seed);
   std::vector<int> delays;
@@ -276,12 +288,40 @@ TEST(RunCommand, RunsKilledAtRandomMomentsResumeToIdenticalResults) {
   }
   const CliResult resumed = run_cli("resume '" + out + "' -q");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  EXPECT_EQ(h5diff(dir + "/reference/results.h5", out + "/results.h5"), 0);
+  EXPECT_EQ(h5diff(reference, out + "/results.h5"), 0);
   EXPECT_TRUE(temporaries(out).empty()) << ::testing::PrintToString(temporaries(out));
   const CliResult done = run_cli("status '" + out + "'");
   EXPECT_NE(done.out.find("totals: 4 done, 0 running, 0 pending, 0 interrupted, 0 failed"),
             std::string::npos)
       << done.out;
+}
+
+TEST(RunCommand, RunsStoppedBySignalsAtRandomMomentsResumeToIdenticalResults) {
+  if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
+  const std::string reference = killed_reference();
+  const std::string dir = scratch("stopped");
+  const std::string m = manifest(dir, kKilled), out = dir + "/study";
+  std::mt19937 rng(2027);  // seeded: a failure replays
+  for (int stop = 0; stop < 6; ++stop) {
+    const int signal_number = stop % 2 == 0 ? SIGINT : SIGTERM;
+    const std::size_t lines = fs::exists(out + "/run.log") ? lines_of(out + "/run.log") : 0;
+    Background run("run '" + m + "' --out '" + out + "' --jobs 2 -q", dir + "/bg");
+    wait_for_progress(run, out + "/run.log", lines + 1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(rng() % 150));
+    ASSERT_TRUE(run.running()) << "the study finished after " << stop << " stops";
+    run.signal(signal_number);
+    ASSERT_EQ(run.wait(), 128 + signal_number) << "stop " << stop;
+    EXPECT_NE(read_file(dir + "/bg.err").find("Resume with: xcsf-arm resume " + out),
+              std::string::npos)
+        << "stop " << stop;
+    // A clean stop leaves no temporary file at all.
+    EXPECT_TRUE(temporaries(out).empty()) << ::testing::PrintToString(temporaries(out));
+  }
+  EXPECT_NE(run_cli("status '" + out + "'").out.find("interrupted"), std::string::npos);
+  const CliResult resumed = run_cli("resume '" + out + "' -q");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(h5diff(reference, out + "/results.h5"), 0);
+  EXPECT_NE(run_cli("status '" + out + "'").out.find("totals: 4 done"), std::string::npos);
 }
 
 void expect_clean_stop(int signal_number, const std::string& name) {
