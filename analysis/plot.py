@@ -281,8 +281,8 @@ class Drawer:
         centres, shapes = pop["centres"][()], pop["shapes"][()]
         joints = exp.active_joints()
         scale = self.field_scale
-        title = (f"Receptive fields: {exp.label} ({exp.describe()}), trial {trial}, "
-                 f"{len(centres)} fields at {scale:.0%} of their size")
+        title = (f"Receptive fields: {exp.label} ({exp.describe()})\n"
+                 f"trial {trial}, {len(centres)} fields at {scale:.0%} of their size")
         if len(joints) == 2:
             fig, ax = plt.subplots(figsize=(5.5, 5.5), layout="constrained")
             draw_ellipses(ax, centres, shapes, scale, joints, 0, 1)
