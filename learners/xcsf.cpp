@@ -290,7 +290,7 @@ void Xcsf::match_fixed(const double* x, F&& f) const {
       const double* r2 = box_radius2_.data() + b;
       for (int t = 0; t < len; ++t) {
         candidates[count] = t;
-        count += (worst[t] <= 0.0) & (radial[t] <= r2[t]) ? 1 : 0;
+        count += ((worst[t] <= 0.0) & (radial[t] <= r2[t])) ? 1 : 0;
       }
     } else {
       for (int t = 0; t < len; ++t) {
