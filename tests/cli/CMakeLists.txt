@@ -17,3 +17,12 @@ if(XCSFARM_SANITIZE)
   target_compile_definitions(study_cli_test PRIVATE XCSFARM_SANITIZED=1)
 endif()
 gtest_discover_tests(study_cli_test PROPERTIES LABELS parallel)
+
+# The bad-input corpus of tests/data/bad/ (cases.tsv): exit code 2, the field named, nothing created.
+add_executable(bad_input_test bad_input_test.cpp)
+target_link_libraries(bad_input_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_include_directories(bad_input_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bad_input_test PRIVATE XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>"
+  XCSFARM_BAD_INPUT_DIR="${PROJECT_SOURCE_DIR}/tests/data/bad")
+add_dependencies(bad_input_test xcsf-arm)
+gtest_discover_tests(bad_input_test)
