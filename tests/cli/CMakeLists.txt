@@ -25,4 +25,8 @@ target_include_directories(bad_input_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bad_input_test PRIVATE XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>"
   XCSFARM_BAD_INPUT_DIR="${PROJECT_SOURCE_DIR}/tests/data/bad")
 add_dependencies(bad_input_test xcsf-arm)
+# The cases are read from cases.tsv when the tests are listed: a changed corpus rebuilds the test,
+# which lists them again.
+set_property(SOURCE bad_input_test.cpp APPEND PROPERTY OBJECT_DEPENDS
+  ${PROJECT_SOURCE_DIR}/tests/data/bad/cases.tsv)
 gtest_discover_tests(bad_input_test)
