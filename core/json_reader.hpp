@@ -11,6 +11,7 @@
 //
 // After all readers are done, throw InputError(problems) if the list is not empty.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -313,6 +314,44 @@ inline std::string json_too_deep_at(const std::string& text) {
   return "";
 }
 
+// "line L, column C" of the byte at `offset` in `text` (both counted from 1, columns in bytes).
+inline std::string text_position(const std::string& text, std::size_t offset) {
+  offset = std::min(offset, text.size());
+  const std::size_t line_start = offset == 0 ? std::string::npos : text.rfind('\n', offset - 1);
+  const auto line =
+      std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(offset), '\n') + 1;
+  const std::size_t column = offset - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
+  return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+// A SAX handler that accepts every value and remembers where the parser gave up: nlohmann's
+// parse errors say where, but a number too large for a double (1e400, out_of_range.406) does not,
+// so a second, SAX pass over the text finds its position.
+class JsonErrorOffset : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  std::size_t offset = 0;  // bytes read when the parser stopped
+  std::string token;       // the last token read
+
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return true; }
+  bool key(string_t&) override { return true; }
+  bool end_object() override { return true; }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::json::exception&) override {
+    offset = position;
+    token = last_token;
+    return false;
+  }
+};
+
 inline nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
   if (const std::string at = json_too_deep_at(text); !at.empty()) {
     throw InputError(source, "invalid JSON: nested deeper than " + std::to_string(kMaxJsonDepth) +
@@ -320,12 +359,22 @@ inline nlohmann::json parse_json_text(const std::string& text, const std::string
   }
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
+  } catch (const nlohmann::json::parse_error& e) {
     std::string what = e.what();
     // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line L,
     // column C: ..."; keep everything after the bracketed id.
     if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
     throw InputError(source, "invalid JSON: " + what);
+  } catch (const nlohmann::json::exception& e) {
+    // No position in the message (e.g. "number overflow parsing '1e400'"): point at the token.
+    std::string what = e.what();
+    if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+    JsonErrorOffset where;
+    nlohmann::json::sax_parse(text, &where);
+    const std::size_t start =
+        where.offset >= where.token.size() ? where.offset - where.token.size() : where.offset;
+    throw InputError(source,
+                     "invalid JSON: parse error at " + text_position(text, start) + ": " + what);
   }
 }
 
