@@ -125,10 +125,15 @@ class BadInput : public ::testing::TestWithParam<Case> {
     }
     if (c.kind == "arm") {
       const std::string wrapper = work_ + "/uses_arm.json";
-      std::ofstream(wrapper) << nlohmann::json{{"study", "s"},
-                                               {"trials", 1},
-                                               {"base", {{"arm", kDataDir + "/" + c.file}}}}
-                                    .dump();
+      // A study of a second, should the arm be accepted.
+      const nlohmann::json base = {{"arm", kDataDir + "/" + c.file},
+                                   {"iterations", 1000},
+                                   {"test", {{"interval", 1000}, {"tasks", 5}}},
+                                   {"xcsf", {{"max_population", 50}}}};
+      std::ofstream(wrapper) << nlohmann::json{
+          {"study", "s"},
+          {"trials", 1},
+          {"base", base}}.dump();
       return {"arm --arm " + file + " --q 0", "validate " + quoted(wrapper),
               "run " + quoted(wrapper) + " --out " + quoted(work_ + "/out")};
     }
