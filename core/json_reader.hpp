@@ -352,13 +352,76 @@ class JsonErrorOffset : public nlohmann::json_sax<nlohmann::json> {
   }
 };
 
+// A parser callback that collects the JSON pointer of every key an object repeats: nlohmann keeps
+// the last value silently, so {"xcsf": {"eps0": 0.01}, "xcsf": {"max_population": 500}} would
+// drop the first "xcsf" without a word.
+class DuplicateKeys {
+ public:
+  std::vector<std::string> pointers;
+
+  bool operator()(int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        frames_.push_back({event == Event::array_start, {}, "0", 0});
+        break;
+      case Event::key:
+        on_key(parsed.get<std::string>());
+        break;
+      case Event::object_end:
+      case Event::array_end:
+        frames_.pop_back();
+        next_element();
+        break;
+      case Event::value:
+        next_element();
+        break;
+    }
+    return true;
+  }
+
+ private:
+  struct Frame {
+    bool array;
+    std::set<std::string> keys;  // of an object, so far
+    std::string token;           // the current member's key or element's index
+    std::size_t index;
+  };
+
+  void on_key(const std::string& key) {
+    Frame& f = frames_.back();
+    f.token = pointer_token(key);
+    if (f.keys.insert(key).second) return;
+    std::string pointer;
+    for (const Frame& frame : frames_) pointer += "/" + frame.token;
+    pointers.push_back(pointer);
+  }
+  void next_element() {
+    if (frames_.empty() || !frames_.back().array) return;
+    Frame& f = frames_.back();
+    f.token = std::to_string(++f.index);
+  }
+
+  std::vector<Frame> frames_;
+};
+
 inline nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
   if (const std::string at = json_too_deep_at(text); !at.empty()) {
     throw InputError(source, "invalid JSON: nested deeper than " + std::to_string(kMaxJsonDepth) +
                                  " levels at " + at);
   }
   try {
-    return nlohmann::json::parse(text);
+    DuplicateKeys duplicates;
+    nlohmann::json j = nlohmann::json::parse(text, std::ref(duplicates));
+    if (duplicates.pointers.empty()) return j;
+    std::vector<InputProblem> problems;
+    for (const std::string& pointer : duplicates.pointers) {
+      problems.push_back({source, "invalid JSON: " + pointer +
+                                      ": repeats a key of its object (the later value would "
+                                      "silently replace the earlier)"});
+    }
+    throw InputError(std::move(problems));
   } catch (const nlohmann::json::parse_error& e) {
     std::string what = e.what();
     // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line L,
