@@ -195,8 +195,9 @@ learners::XcsfOptions read_options(const std::string& path, bool centred) {
   if (!in) throw InputError("--config", "cannot read \"" + path + "\"");
   std::stringstream text;
   text << in.rdbuf();
+  const nlohmann::json j = parse_json_text(text.str(), path);  // its problems name the path
   try {
-    return learners::xcsf_options_from_json(parse_json_text(text.str(), path), "", defaults);
+    return learners::xcsf_options_from_json(j, "", defaults);
   } catch (const InputError& e) {
     std::vector<InputProblem> problems = e.problems();
     for (auto& p : problems) p.where = path + ": " + p.where;

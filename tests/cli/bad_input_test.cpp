@@ -158,7 +158,10 @@ TEST_P(BadInput, ExitsTwoNamingTheProblemAndCreatesNothing) {
     const CliResult r = run_in(work_, args, (root_ / "stderr.txt").string());
     EXPECT_EQ(r.exit_code, 2) << args << "\nexit code " << describe_exit(r.exit_code)
                               << "\nstderr: " << r.err;
-    for (const std::string& text : c.expected) {
+    for (std::string text : c.expected) {
+      if (const auto at = text.find("{file}"); at != std::string::npos) {
+        text.replace(at, 6, kDataDir + "/" + c.file);
+      }
       EXPECT_NE(r.err.find(text), std::string::npos)
           << args << "\nexpected on stderr: " << text << "\nstderr: " << r.err;
     }
