@@ -66,9 +66,15 @@ Table read_csv(const std::string& path, const std::string& flag) {
     if (t.header.empty()) {
       t.header = cells;
       for (std::size_t c = 0; c < cells.size(); ++c) {
-        if (cells[c].empty()) {
-          throw InputError(path + ":" + std::to_string(line_number) + ":" + std::to_string(c + 1),
-                           "empty column name in the header");
+        const std::string at =
+            path + ":" + std::to_string(line_number) + ":" + std::to_string(c + 1);
+        if (cells[c].empty()) throw InputError(at, "empty column name in the header");
+        // Columns are chosen by name: a repeated name would be used twice or not at all.
+        const auto first =
+            std::find(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(c), cells[c]);
+        if (first != cells.begin() + static_cast<std::ptrdiff_t>(c)) {
+          throw InputError(at, "column name \"" + cells[c] + "\" repeats column " +
+                                   std::to_string(first - cells.begin() + 1));
         }
       }
       continue;
