@@ -61,6 +61,8 @@ Table read_csv(const std::string& path, const std::string& flag) {
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
+    // A UTF-8 byte order mark (spreadsheets write one) is no part of the first column's name.
+    if (line_number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     if (trim(line).empty()) continue;
     const std::vector<std::string> cells = split(line);
     if (t.header.empty()) {

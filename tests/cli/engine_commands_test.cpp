@@ -92,6 +92,16 @@ TEST(FitCommand, LearnsALinearFunction) {
   EXPECT_TRUE(j.contains("seconds"));
 }
 
+// Spreadsheets save "CSV UTF-8" with a byte order mark: it is no part of the first column's name
+// (which would then not start with x, and the column would not be an input).
+TEST(FitCommand, IgnoresAUtf8ByteOrderMark) {
+  const std::string plain = linear_csv("plain.csv");
+  const std::string marked = write_temp("marked.csv", "\xEF\xBB\xBF" + read_file(plain));
+  const CliResult r = run_cli("fit --train " + marked + " --test " + plain + " --iterations 2000");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_LT(nlohmann::json::parse(r.out)["test_mae"].get<double>(), 0.01);
+}
+
 TEST(FitCommand, BadCsvsNameRowAndColumn) {
   const std::string good = linear_csv("good.csv");
   const std::string ragged = write_temp("ragged.csv", "x1,x2,y1\n0.1,0.2,0.3\n0.4,0.5\n");
