@@ -1,5 +1,6 @@
 #include "engine/manifest.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -123,6 +124,12 @@ std::vector<Sweep> read_sweep(JsonReader& root, const nlohmann::json& defaults,
       problems.push_back({at, "must be a non-empty array of values"});
       continue;
     }
+    if (values.size() > kMaxExperiments) {  // checked first: checking distinctness is quadratic
+      problems.push_back({at, "has " + std::to_string(values.size()) +
+                                  " values: a manifest expands to at most " +
+                                  std::to_string(kMaxExperiments) + " experiments"});
+      continue;
+    }
     if (!distinct_values(values, at, problems)) continue;
     sweeps.push_back({path, std::vector<nlohmann::json>(values.begin(), values.end())});
   }
@@ -137,6 +144,23 @@ std::vector<Sweep> read_sweep(JsonReader& root, const nlohmann::json& defaults,
     }
   }
   return sweeps;
+}
+
+// Reports a manifest whose `overrides` crossed with every combination of `sweeps` would give more
+// than kMaxExperiments experiments.
+void check_experiment_count(const std::vector<Sweep>& sweeps, std::size_t overrides,
+                            std::vector<InputProblem>& problems) {
+  if (sweeps.empty() || overrides == 0) return;
+  std::size_t count = overrides;
+  std::string product = std::to_string(overrides) + " experiment(s)";
+  for (const Sweep& s : sweeps) {
+    // Saturates above the limit (no overflow): each factor is at most kMaxExperiments.
+    count = std::min(count * s.values.size(), kMaxExperiments + 1);
+    product += " x " + std::to_string(s.values.size());
+  }
+  if (count <= kMaxExperiments) return;
+  problems.push_back({"/sweep", "expands to more than " + std::to_string(kMaxExperiments) +
+                                    " experiments (" + product + " values)"});
 }
 
 struct Override {
@@ -269,6 +293,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
   }
   const std::vector<Sweep> sweeps = read_sweep(root, defaults, problems);
   const std::vector<Override> overrides = read_experiments(root, problems);
+  check_experiment_count(sweeps, overrides.size(), problems);
   root.finish();
   if (!problems.empty()) throw InputError(std::move(problems));
 

@@ -27,7 +27,8 @@
 // "/arm/velocity_limit" sweeps the default or a named arm as well as an arm object; hence each
 // experiment must be valid on its own, and a sweep pointer must name a parameter of each one's
 // resolved configuration and not lie inside another swept pointer. A sweep's values must be
-// distinct as JSON values (500 and 500.0 are one number).
+// distinct as JSON values (500 and 500.0 are one number). A manifest expands to at most
+// kMaxExperiments experiments.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -37,6 +38,11 @@
 #include "engine/trial_config.hpp"
 
 namespace xcsfarm::engine {
+
+// The most experiments a manifest may expand to (overrides times sweep combinations): each is
+// resolved, hashed and kept in memory before anything runs, so a sweep of a few thousand values on
+// each of two paths would take minutes and gigabytes just to validate.
+inline constexpr std::size_t kMaxExperiments = 10'000;
 
 struct Experiment {
   std::string name;

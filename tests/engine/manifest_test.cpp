@@ -223,6 +223,32 @@ TEST(Manifest, DuplicateSweepValuesAreRefused) {
   EXPECT_EQ(m.experiments.size(), 2u);
 }
 
+// A sweep of values 1..n on `path`, as manifest text.
+std::string sweep_of(const std::string& path, int n) {
+  nlohmann::json values = nlohmann::json::array();
+  for (int v = 1; v <= n; ++v) values.push_back(v);
+  return "\"" + path + "\": " + values.dump();
+}
+
+TEST(Manifest, AtMostTenThousandExperiments) {
+  // 2 x 100 x 60 = 12,000 experiments: refused before any is expanded.
+  auto p = problems_of(R"({"study": "s", "experiments": [{"name": "a"}, {"name": "b"}],
+      "sweep": {)" + sweep_of("/xcsf/max_population", 100) +
+                       ", " + sweep_of("/babbling/max_steps", 60) + "}}");
+  EXPECT_TRUE(names(p, "/sweep",
+                    "expands to more than 10000 experiments (2 experiment(s) x 60 x 100 values)"))
+      << describe(p);
+  // One sweep too long on its own is refused before its values are compared pairwise.
+  p = problems_of(R"({"study": "s", "sweep": {)" + sweep_of("/xcsf/max_population", 10'001) + "}}");
+  EXPECT_TRUE(names(p, "/sweep/~1xcsf~1max_population", "has 10001 values")) << describe(p);
+  // 10,000 is allowed (a bad base keeps the sweep from being expanded: only /base is reported).
+  p = problems_of(R"({"study": "s", "base": {"iterations": -1}, "sweep": {)" +
+                  sweep_of("/xcsf/max_population", 100) + ", " +
+                  sweep_of("/babbling/max_steps", 100) + "}}");
+  EXPECT_TRUE(names(p, "/base/iterations", "must be in")) << describe(p);
+  EXPECT_FALSE(names(p, "/sweep", "")) << describe(p);
+}
+
 TEST(SafeName, Rules) {
   EXPECT_TRUE(safe_name("fig5b_N-2000.v1"));
   for (const std::string bad : {"", "..", ".hidden", "-x", "a/b", "a\\b", "/abs", "a b", "é"}) {
