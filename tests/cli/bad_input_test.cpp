@@ -154,7 +154,7 @@ TEST_P(BadInput, ExitsTwoNamingTheProblemAndCreatesNothing) {
   const Case& c = GetParam();
   ASSERT_FALSE(c.expected.empty()) << "cases.tsv line " << c.line << " expects no message";
   for (const std::string& args : commands()) {
-    const std::set<std::string> before = listing(work_);
+    const std::set<std::string> before = listing(work_), corpus = listing(kDataDir);
     const CliResult r = run_in(work_, args, (root_ / "stderr.txt").string());
     EXPECT_EQ(r.exit_code, 2) << args << "\nexit code " << describe_exit(r.exit_code)
                               << "\nstderr: " << r.err;
@@ -168,10 +168,11 @@ TEST_P(BadInput, ExitsTwoNamingTheProblemAndCreatesNothing) {
     EXPECT_EQ(r.out, "") << args;
     EXPECT_FALSE(fs::exists(work_ + "/out")) << args;
     EXPECT_EQ(listing(work_), before) << args << ": created files in the working directory";
+    EXPECT_EQ(listing(kDataDir), corpus) << args << ": created files next to the case";
   }
 }
 
-// A readable test name per case: the file name with '.' and '-' as '_'.
+// A readable test name per case: the file name, characters other than A-Z a-z 0-9 as '_'.
 std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   std::string name = info.param.file;
   for (char& ch : name) {
