@@ -61,14 +61,22 @@ Table read_csv(const std::string& path, const std::string& flag) {
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
+    // A UTF-8 byte order mark (spreadsheets write one) is no part of the first column's name.
+    if (line_number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     if (trim(line).empty()) continue;
     const std::vector<std::string> cells = split(line);
     if (t.header.empty()) {
       t.header = cells;
       for (std::size_t c = 0; c < cells.size(); ++c) {
-        if (cells[c].empty()) {
-          throw InputError(path + ":" + std::to_string(line_number) + ":" + std::to_string(c + 1),
-                           "empty column name in the header");
+        const std::string at =
+            path + ":" + std::to_string(line_number) + ":" + std::to_string(c + 1);
+        if (cells[c].empty()) throw InputError(at, "empty column name in the header");
+        // Columns are chosen by name: a repeated name would be used twice or not at all.
+        const auto first =
+            std::find(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(c), cells[c]);
+        if (first != cells.begin() + static_cast<std::ptrdiff_t>(c)) {
+          throw InputError(at, "column name \"" + cells[c] + "\" repeats column " +
+                                   std::to_string(first - cells.begin() + 1));
         }
       }
       continue;
@@ -195,8 +203,9 @@ learners::XcsfOptions read_options(const std::string& path, bool centred) {
   if (!in) throw InputError("--config", "cannot read \"" + path + "\"");
   std::stringstream text;
   text << in.rdbuf();
+  const nlohmann::json j = parse_json_text(text.str(), path);  // its problems name the path
   try {
-    return learners::xcsf_options_from_json(parse_json_text(text.str(), path), "", defaults);
+    return learners::xcsf_options_from_json(j, "", defaults);
   } catch (const InputError& e) {
     std::vector<InputProblem> problems = e.problems();
     for (auto& p : problems) p.where = path + ": " + p.where;
