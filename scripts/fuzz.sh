@@ -41,16 +41,21 @@ for target in manifest_fuzz arm_fuzz; do
     for f in tests/data/bad/*; do [[ -f $f ]] && cp "$f" "$corpus/bad-$(basename "$f")"; done
   fi
   log="$BUILD/$target.log"
+  parallel=()
+  [[ $JOBS -gt 1 ]] && parallel=(-jobs="$JOBS" -workers="$JOBS")
   rm -f "$BUILD"/fuzz-*.log  # the per-job logs of -jobs > 1 (written in the working directory)
   set +e
   # -max_len 16384: manifests are small; -timeout 10 s per input; -rss_limit 2 GiB.
   (cd "$BUILD" && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     "$BUILD/fuzz/$target" "$corpus" -dict="$ROOT/fuzz/json.dict" -max_len=16384 -timeout=10 \
-    -rss_limit_mb=2048 -max_total_time="$SECONDS_PER_TARGET" -jobs="$JOBS" -workers="$JOBS" \
+    -rss_limit_mb=2048 -max_total_time="$SECONDS_PER_TARGET" "${parallel[@]}" \
     -artifact_prefix="$findings/" -print_final_stats=1 >"$log" 2>&1)
   rc=$?
   set -e
-  runs=$(grep -h "stat::number_of_executed_units" "$log" "$BUILD"/fuzz-*.log 2>/dev/null |
+  # One process: its own log has the final stats; with -jobs, each job's fuzz-N.log has its own.
+  stats=("$log")
+  [[ $JOBS -gt 1 ]] && stats=("$BUILD"/fuzz-*.log)
+  runs=$(grep -h "stat::number_of_executed_units" "${stats[@]}" 2>/dev/null |
     awk '{s += $2} END {print s + 0}')
   found=$(find "$findings" -type f | wc -l)
   echo "$target: $runs executions in ${SECONDS_PER_TARGET} s, corpus $(find "$corpus" -type f | wc -l) inputs, findings: $found (exit $rc; log $log)"
