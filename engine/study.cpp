@@ -727,8 +727,8 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       total += e.config.iterations;
       const std::string trial_file = trial_path(dir, e.name, t, ".h5");
       if (fs::exists(trial_file)) {
-        // A finished trial counts only if its file reads back whole (format, version, identity,
-        // content checksum); a damaged one is set aside and the trial runs again.
+        // A finished trial counts only if its file reads back whole (checksum, format, version,
+        // identity); a damaged one is set aside and the trial runs again.
         try {
           std::lock_guard<std::mutex> lock(hdf5_mutex());
           read_trial_file(trial_file, e);

@@ -75,16 +75,7 @@ CliResult run_in(const std::string& dir, const std::string& args, const std::str
   const std::string command = "cd " + quoted(dir) + " && exec timeout -k 5 " +
                               std::to_string(kTimeoutSeconds) + " " + quoted(XCSFARM_CLI) + " " +
                               args + " 2>" + quoted(err_path);
-  CliResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  char buffer[4096];
-  std::size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) result.out.append(buffer, n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  result.err = read_file(err_path);
-  return result;
+  return run_shell(command, err_path);
 }
 
 // Every path under `dir`, relative to it.

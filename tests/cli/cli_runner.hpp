@@ -24,14 +24,9 @@ inline std::string read_file(const std::string& path) {
   return s.str();
 }
 
-// `args` is passed to /bin/sh after the binary's path, so quote as in a shell; `env` (e.g.
-// "NAME=value") precedes the binary.
-inline CliResult run_cli(const std::string& args, const std::string& env = "") {
-  static int counter = 0;
-  const std::string err_path = ::testing::TempDir() + "/cli_stderr_" + std::to_string(getpid()) +
-                               "_" + std::to_string(++counter) + ".txt";
-  const std::string command =
-      env + (env.empty() ? "" : " ") + "'" + XCSFARM_CLI + "' " + args + " 2>'" + err_path + "'";
+// Runs the shell command `command`, which must send its stderr to `err_path`: its exit code (128
+// + the signal when one ended it), its stdout, and the content of `err_path`.
+inline CliResult run_shell(const std::string& command, const std::string& err_path) {
   CliResult result;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return result;
@@ -41,6 +36,18 @@ inline CliResult run_cli(const std::string& args, const std::string& env = "") {
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   result.err = read_file(err_path);
+  return result;
+}
+
+// `args` is passed to /bin/sh after the binary's path, so quote as in a shell; `env` (e.g.
+// "NAME=value") precedes the binary.
+inline CliResult run_cli(const std::string& args, const std::string& env = "") {
+  static int counter = 0;
+  const std::string err_path = ::testing::TempDir() + "/cli_stderr_" + std::to_string(getpid()) +
+                               "_" + std::to_string(++counter) + ".txt";
+  const std::string command =
+      env + (env.empty() ? "" : " ") + "'" + XCSFARM_CLI + "' " + args + " 2>'" + err_path + "'";
+  CliResult result = run_shell(command, err_path);
   std::remove(err_path.c_str());
   return result;
 }
