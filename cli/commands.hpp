@@ -13,5 +13,7 @@ void add_trial_command(CLI::App& app, std::function<int()>& action);
 void add_validate_command(CLI::App& app, std::function<int()>& action);
 // run, resume, status, merge, export
 void add_study_commands(CLI::App& app, std::function<int()>& action);
+// slurm: a study as a Slurm job array
+void add_slurm_command(CLI::App& app, std::function<int()>& action);
 
 }  // namespace xcsfarm::cli

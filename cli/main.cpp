@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   cli::add_trial_command(app, action);
   cli::add_validate_command(app, action);
   cli::add_study_commands(app, action);
+  cli::add_slurm_command(app, action);
 
   try {
     app.parse(argc, argv);

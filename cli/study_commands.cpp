@@ -38,6 +38,7 @@ struct RunFlags {
   std::string dir;
   int jobs = 0;
   std::optional<std::string> trials;
+  std::vector<std::string> experiments;
   bool restart = false;
   bool quiet = false;
   int checkpoint_every = 1;
@@ -75,6 +76,7 @@ engine::RunOptions run_options(const RunFlags& f) {
   o.out_dir = f.dir;
   o.jobs = f.jobs;
   if (f.trials) o.trials = engine::parse_trial_list(*f.trials, "--trials");
+  o.experiments = f.experiments;
   o.restart = f.restart;
   o.quiet = f.quiet;
   o.checkpoint_every = f.checkpoint_every;
@@ -197,6 +199,9 @@ void add_run_flags(CLI::App* cmd, RunFlags& f) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--trials", f.trials,
                   "Only these trial indices of every experiment, e.g. 0,3,5-9 (default: all)");
+  cmd->add_option("--experiments", f.experiments,
+                  "Only these experiments, by name, e.g. cartesian,egocentric (default: all)")
+      ->delimiter(',');
   cmd->add_option("--checkpoint-every", f.checkpoint_every,
                   "Offline tests between checkpoints of a trial (default 1)")
       ->check(CLI::PositiveNumber);

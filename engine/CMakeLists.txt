@@ -8,7 +8,8 @@ add_library(xcsfarm_engine
   manifest.cpp
   results_h5.cpp
   files.cpp
-  study.cpp)
+  study.cpp
+  slurm.cpp)
 add_library(xcsfarm::engine ALIAS xcsfarm_engine)
 target_include_directories(xcsfarm_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(xcsfarm_engine PRIVATE

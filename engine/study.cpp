@@ -622,6 +622,81 @@ std::vector<TrialView> study_status(const std::string& study_dir, const Manifest
   return out;
 }
 
+FileLock claim_study(const Manifest& manifest, const std::string& dir, bool restart,
+                     std::string* version_note) {
+  const fs::path root(dir);
+  const std::string study_file = (root / "study.json").string();
+  const nlohmann::json identity = study_identity(manifest);
+  std::error_code ec;
+  fs::create_directories(root, ec);
+  if (ec)
+    throw std::runtime_error("cannot create the study directory " + dir + ": " + ec.message());
+  FileLock study_lock = FileLock::acquire((root / "study.lock").string());
+  bool fresh = !fs::exists(study_file);
+  if (!fresh) {
+    nlohmann::json stored;
+    try {
+      stored = nlohmann::json::parse(read_file(study_file));
+    } catch (const std::exception& e) {
+      throw std::runtime_error("cannot read " + study_file + ": " + e.what() +
+                               " (use --restart to start the study over)");
+    }
+    const std::vector<std::string> differences = study_differences(stored, identity);
+    if (!differences.empty() && !restart) {
+      std::vector<InputProblem> problems;
+      for (const std::string& d : differences) problems.push_back({study_file, d});
+      problems.push_back({dir,
+                          "holds a study started from another manifest: use --restart to "
+                          "discard it and start over, or --out for another directory"});
+      throw InputError(std::move(problems));
+    }
+    if (restart) {
+      if (auto held = any_held_lock(root / "trials")) {
+        throw std::runtime_error("cannot restart " + dir + ": " + holder_text(held->second) +
+                                 " is running it (" + held->first + ")");
+      }
+      fs::remove_all(root / "trials");
+      fs::remove(root / "results.h5");
+      fresh = true;
+    } else if (version_note != nullptr && stored.value("engine_version", "") != version_string()) {
+      *version_note = "note: the study was started by engine " +
+                      stored.value("engine_version", std::string("?")) + "; this run is " +
+                      version_string() + " (results mix both if they differ)";
+    }
+  }
+  if (fresh) {
+    write_file_atomically(study_file, identity.dump(2) + "\n");
+    write_file_atomically((root / "manifest.json").string(), manifest.source.dump(2) + "\n");
+  }
+  return study_lock;
+}
+
+std::vector<const Experiment*> select_experiments(const Manifest& manifest,
+                                                  const std::vector<std::string>& names,
+                                                  const std::string& where) {
+  std::vector<const Experiment*> out;
+  if (names.empty()) {
+    for (const Experiment& e : manifest.experiments) out.push_back(&e);
+    return out;
+  }
+  std::vector<InputProblem> problems;
+  for (const Experiment& e : manifest.experiments) {
+    if (std::find(names.begin(), names.end(), e.name) != names.end()) out.push_back(&e);
+  }
+  for (const std::string& name : names) {
+    const bool known = std::any_of(manifest.experiments.begin(), manifest.experiments.end(),
+                                   [&](const Experiment& e) { return e.name == name; });
+    if (!known) {
+      std::string list;
+      for (const Experiment& e : manifest.experiments) list += (list.empty() ? "" : ", ") + e.name;
+      problems.push_back({where, "study " + manifest.study + " has no experiment \"" + name +
+                                     "\" (its experiments: " + list + ")"});
+    }
+  }
+  if (!problems.empty()) throw InputError(std::move(problems));
+  return out;
+}
+
 RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   for (int t : options.trials) {
     if (t < 0 || t >= manifest.trials) {
@@ -639,9 +714,9 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       options.out_dir.empty() ? (fs::path("results") / manifest.study).string() : options.out_dir;
   summary.study_dir = dir;
   const fs::path root(dir);
-  const std::string study_file = (root / "study.json").string();
-  const nlohmann::json identity = study_identity(manifest);
 
+  const std::vector<const Experiment*> experiments =
+      select_experiments(manifest, options.experiments, "--experiments");
   std::vector<int> selection = options.trials;
   if (selection.empty()) {
     for (int t = 0; t < manifest.trials; ++t) selection.push_back(t);
@@ -651,48 +726,9 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   std::vector<FileLock> locks;
   std::string version_note;
   {
-    std::error_code ec;
-    fs::create_directories(root, ec);
-    if (ec)
-      throw std::runtime_error("cannot create the study directory " + dir + ": " + ec.message());
-    FileLock study_lock = FileLock::acquire((root / "study.lock").string());
-    bool fresh = !fs::exists(study_file);
-    if (!fresh) {
-      nlohmann::json stored;
-      try {
-        stored = nlohmann::json::parse(read_file(study_file));
-      } catch (const std::exception& e) {
-        throw std::runtime_error("cannot read " + study_file + ": " + e.what() +
-                                 " (use --restart to start the study over)");
-      }
-      const std::vector<std::string> differences = study_differences(stored, identity);
-      if (!differences.empty() && !options.restart) {
-        std::vector<InputProblem> problems;
-        for (const std::string& d : differences) problems.push_back({study_file, d});
-        problems.push_back({dir,
-                            "holds a study started from another manifest: use --restart to "
-                            "discard it and start over, or --out for another directory"});
-        throw InputError(std::move(problems));
-      }
-      if (options.restart) {
-        if (auto held = any_held_lock(root / "trials")) {
-          throw std::runtime_error("cannot restart " + dir + ": " + holder_text(held->second) +
-                                   " is running it (" + held->first + ")");
-        }
-        fs::remove_all(root / "trials");
-        fs::remove(root / "results.h5");
-        fresh = true;
-      } else if (stored.value("engine_version", "") != version_string()) {
-        version_note = "note: the study was started by engine " +
-                       stored.value("engine_version", std::string("?")) + "; this run is " +
-                       version_string() + " (results mix both if they differ)";
-      }
-    }
-    if (fresh) {
-      write_file_atomically(study_file, identity.dump(2) + "\n");
-      write_file_atomically((root / "manifest.json").string(), manifest.source.dump(2) + "\n");
-    }
-    for (const Experiment& e : manifest.experiments) {
+    FileLock study_lock = claim_study(manifest, dir, options.restart, &version_note);
+    for (const Experiment* e_ptr : experiments) {
+      const Experiment& e = *e_ptr;
       for (int t : selection) {
         LockHolder holder;
         const std::string path = trial_path(dir, e.name, t, ".lock");
@@ -721,7 +757,8 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   std::vector<WorkItem> work;
   std::vector<std::string> warnings;
   std::int64_t total = 0, done_iterations = 0;
-  for (const Experiment& e : manifest.experiments) {
+  for (const Experiment* e_ptr : experiments) {
+    const Experiment& e = *e_ptr;
     for (int t : selection) {
       ++summary.selected;
       total += e.config.iterations;

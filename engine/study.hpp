@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/files.hpp"
 #include "engine/manifest.hpp"
 
 namespace xcsfarm::engine {
@@ -78,16 +79,31 @@ struct TrialView {
 };
 std::vector<TrialView> study_status(const std::string& study_dir, const Manifest& manifest);
 
+// Creates the study directory or checks it: under the study lock, writes study.json and
+// manifest.json for a new study, or compares the stored identity with `manifest`'s (InputError
+// listing the differences unless `restart`, which discards the stored trials and results unless a
+// live process runs one of them). Returns the study lock, still held; a stored study of another
+// engine version puts a note in `version_note` (when given).
+FileLock claim_study(const Manifest& manifest, const std::string& dir, bool restart,
+                     std::string* version_note = nullptr);
+
+// The experiments of `manifest` named in `names`, in the manifest's order (all when `names` is
+// empty); an unknown name is an InputError at `where` that lists the study's experiments.
+std::vector<const Experiment*> select_experiments(const Manifest& manifest,
+                                                  const std::vector<std::string>& names,
+                                                  const std::string& where);
+
 // ---- running --------------------------------------------------------------------------------
 
 struct RunOptions {
-  std::string out_dir;                  // the study directory; default results/<study>
-  int jobs = 0;                         // worker threads; 0: the hardware's concurrency
-  std::vector<int> trials;              // trial indices to run (each experiment); empty: all
-  bool restart = false;                 // discard a stored study instead of resuming it
-  int checkpoint_every = 1;             // test points between checkpoints
-  std::int64_t stop_granularity = 500;  // iterations between checks for a stop request
-  bool quiet = false;                   // no progress or log lines on `progress`
+  std::string out_dir;                   // the study directory; default results/<study>
+  int jobs = 0;                          // worker threads; 0: the hardware's concurrency
+  std::vector<int> trials;               // trial indices to run (each experiment); empty: all
+  std::vector<std::string> experiments;  // only these experiments (by name); empty: all
+  bool restart = false;                  // discard a stored study instead of resuming it
+  int checkpoint_every = 1;              // test points between checkpoints
+  std::int64_t stop_granularity = 500;   // iterations between checks for a stop request
+  bool quiet = false;                    // no progress or log lines on `progress`
   bool live = false;                 // a live progress line (for a terminal) instead of log lines
   std::ostream* progress = nullptr;  // where progress goes (the CLI: stderr)
 };

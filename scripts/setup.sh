@@ -10,22 +10,41 @@ PACKAGES=(
   clang-format clang libclang-rt-14-dev
   python3-numpy python3-h5py python3-matplotlib python3-jsonschema
 )
+# For the Slurm integration test (tests/slurm, scripts/slurm_local.sh) only: when they cannot be
+# installed, setup goes on and that test is skipped with a message.
+OPTIONAL_PACKAGES=(munge slurmctld slurmd slurm-client)
+
+installed() {
+  dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"
+}
 
 missing=()
 for p in "${PACKAGES[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
-  fi
+  installed "$p" || missing+=("$p")
+done
+optional=()
+for p in "${OPTIONAL_PACKAGES[@]}"; do
+  installed "$p" || optional+=("$p")
 done
 
-if [ "${#missing[@]}" -eq 0 ]; then
-  echo "setup: all ${#PACKAGES[@]} packages present"
+if [ "${#missing[@]}" -eq 0 ] && [ "${#optional[@]}" -eq 0 ]; then
+  echo "setup: all $((${#PACKAGES[@]} + ${#OPTIONAL_PACKAGES[@]})) packages present"
   exit 0
 fi
 
-echo "setup: installing ${missing[*]}"
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+if [ "${#optional[@]}" -gt 0 ]; then
+  echo "setup: installing ${optional[*]} (for the Slurm test)"
+  # Their maintainer scripts try to start the daemons; without an init system that fails
+  # harmlessly (the test starts its own, scripts/slurm_local.sh).
+  if ! $SUDO apt-get install -y -qq --no-install-recommends "${optional[@]}"; then
+    echo "setup: warning: could not install ${optional[*]}; the Slurm integration test will be skipped"
+  fi
+fi

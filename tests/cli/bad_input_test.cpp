@@ -112,7 +112,8 @@ class BadInput : public ::testing::TestWithParam<Case> {
     const Case& c = GetParam();
     const std::string file = quoted(kDataDir + "/" + c.file), good = quoted(good_csv_);
     if (c.kind == "manifest") {
-      return {"run " + file + " --out " + quoted(work_ + "/out"), "validate " + file};
+      return {"run " + file + " --out " + quoted(work_ + "/out"), "validate " + file,
+              "slurm " + file + " --out " + quoted(work_ + "/out")};
     }
     if (c.kind == "arm") {
       const std::string wrapper = work_ + "/uses_arm.json";

@@ -4,7 +4,8 @@ add_executable(engine_test
   trial_test.cpp
   checkpoint_test.cpp
   manifest_test.cpp
-  results_h5_test.cpp)
+  results_h5_test.cpp
+  slurm_test.cpp)
 target_link_libraries(engine_test PRIVATE xcsfarm::engine GTest::gtest_main)
 # results_h5_test reads results.h5 back through the HDF5 C API.
 target_link_libraries(engine_test PRIVATE HDF5::HDF5)

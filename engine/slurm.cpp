@@ -1,0 +1,240 @@
+#include "engine/slurm.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/errors.hpp"
+#include "engine/files.hpp"
+#include "engine/results_h5.hpp"
+#include "engine/study.hpp"
+#include "engine/version.hpp"
+
+namespace xcsfarm::engine {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string trial_name(const std::string& experiment, int trial) {
+  char digits[16];
+  std::snprintf(digits, sizeof digits, "%03d", trial);
+  return experiment + "/trial-" + digits;
+}
+
+// Characters that #SBATCH lines or Slurm's output-file patterns (%j, %a, ...) would misread.
+std::optional<char> unsafe_path_char(const std::string& path) {
+  for (const char c : path) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f || c == ' ' || c == '%' || c == '"' || c == '\'' || c == '\\') {
+      return c;
+    }
+  }
+  return std::nullopt;
+}
+
+std::string describe(char c) {
+  if (c == ' ') return "a space";
+  if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "a control character";
+  std::string quoted(3, '\'');
+  quoted[1] = c;
+  return quoted;
+}
+
+void check_options(const SlurmOptions& o, const std::string& study_dir) {
+  std::vector<InputProblem> problems;
+  if (o.trials_per_task < 1) problems.push_back({"--trials-per-task", "must be at least 1"});
+  if (o.throttle < 0) problems.push_back({"--throttle", "must be at least 0 (0: no limit)"});
+  if (o.cpus_per_task < 1) problems.push_back({"--cpus-per-task", "must be at least 1"});
+  static const std::regex time_format(R"(([0-9]+-)?[0-9]+(:[0-9]+){0,2}|UNLIMITED|INFINITE)");
+  if (!o.time.empty() && !std::regex_match(o.time, time_format)) {
+    problems.push_back({"--time", "\"" + o.time +
+                                      "\" is not a Slurm time limit (MM, HH:MM:SS, D-HH, "
+                                      "D-HH:MM:SS, ...)"});
+  }
+  static const std::regex mem_format(R"([0-9]+[KMGT]?)");
+  if (!o.mem.empty() && !std::regex_match(o.mem, mem_format)) {
+    problems.push_back(
+        {"--mem", "\"" + o.mem + "\" is not a Slurm memory size (a number with K, M, G or T)"});
+  }
+  static const std::regex partition_format(R"([A-Za-z0-9_.-]+(,[A-Za-z0-9_.-]+)*)");
+  if (!o.partition.empty() && !std::regex_match(o.partition, partition_format)) {
+    problems.push_back({"--partition", "\"" + o.partition +
+                                           "\" is not a partition name (letters, digits, "
+                                           "'_', '.', '-'; a comma between several)"});
+  }
+  if (const auto c = unsafe_path_char(study_dir)) {
+    problems.push_back({"--out", "the study directory " + study_dir + " contains " + describe(*c) +
+                                     ", which #SBATCH lines and Slurm's log-file patterns "
+                                     "misread: choose a path without it"});
+  }
+  if (o.manifest_path.empty()) problems.push_back({"manifest", "no manifest path given"});
+  if (o.executable.empty()) problems.push_back({"executable", "no xcsf-arm path given"});
+  if (!problems.empty()) throw InputError(std::move(problems));
+}
+
+int next_generation(const fs::path& slurm_dir) {
+  int last = 0;
+  std::error_code ec;
+  if (!fs::is_directory(slurm_dir, ec)) return 1;
+  static const std::regex name(R"(array-([0-9]{1,9})\.sbatch)");
+  for (const auto& entry : fs::directory_iterator(slurm_dir, ec)) {
+    std::smatch m;
+    const std::string file = entry.path().filename().string();
+    if (std::regex_match(file, m, name)) last = std::max(last, std::stoi(m[1].str()));
+  }
+  return last + 1;
+}
+
+// #SBATCH lines common to both scripts.
+std::string resource_lines(const SlurmOptions& o) {
+  std::ostringstream s;
+  if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
+  if (!o.time.empty()) s << "#SBATCH --time=" << o.time << "\n";
+  return s.str();
+}
+
+// HDF5's own file locking (flock) fails on NFS without a lock daemon and on Lustre without the
+// flock mount option. The engine never needs it: every file has one writer (the trial's lock), is
+// written under a temporary name and renamed, and readers read only renamed, finished files.
+constexpr const char* kHdf5Locking =
+    "# The engine gives every HDF5 file one writer (its own fcntl locks) and renames finished\n"
+    "# files into place, so HDF5's flock-based file locking, which NFS and Lustre often refuse,\n"
+    "# is not needed (docs/SLURM.md).\n"
+    "export HDF5_USE_FILE_LOCKING=FALSE\n";
+
+}  // namespace
+
+std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) {
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out += c;
+  }
+  return out + "'";
+}
+
+std::string format_trial_list(const std::vector<int>& sorted_trials) {
+  std::string out;
+  for (std::size_t i = 0; i < sorted_trials.size();) {
+    std::size_t j = i;
+    while (j + 1 < sorted_trials.size() && sorted_trials[j + 1] == sorted_trials[j] + 1) ++j;
+    if (!out.empty()) out += ",";
+    out += std::to_string(sorted_trials[i]);
+    if (j > i) {
+      out += '-';
+      out += std::to_string(sorted_trials[j]);
+    }
+    i = j + 1;
+  }
+  return out;
+}
+
+SlurmPlan plan_slurm(const Manifest& manifest, const SlurmOptions& options) {
+  const std::string dir =
+      options.out_dir.empty() ? (fs::path("results") / manifest.study).string() : options.out_dir;
+  SlurmPlan plan;
+  plan.study_dir = fs::absolute(dir).lexically_normal().string();
+  if (plan.study_dir.size() > 1 && plan.study_dir.back() == '/') plan.study_dir.pop_back();
+  check_options(options, plan.study_dir);
+
+  // Created or checked as a run would (nothing of another manifest is overwritten).
+  { FileLock study_lock = claim_study(manifest, plan.study_dir, false); }
+
+  for (const Experiment& e : manifest.experiments) {
+    std::vector<int> todo;
+    for (int t = 0; t < manifest.trials; ++t) {
+      ++plan.total;
+      const std::string result = trial_path(plan.study_dir, e.name, t, ".h5");
+      if (fs::exists(result)) {
+        try {
+          read_trial_file(result, e);
+          ++plan.done;
+          continue;
+        } catch (const std::exception&) {
+          // Damaged: the array task's run sets it aside and runs the trial again.
+        }
+      } else if (FileLock::holder(trial_path(plan.study_dir, e.name, t, ".lock"))) {
+        plan.running.push_back(trial_name(e.name, t));
+        continue;
+      }
+      todo.push_back(t);
+    }
+    for (std::size_t i = 0; i < todo.size(); i += options.trials_per_task) {
+      const std::size_t end = std::min(todo.size(), i + options.trials_per_task);
+      plan.tasks.push_back({e.name, std::vector<int>(todo.begin() + i, todo.begin() + end)});
+    }
+  }
+  return plan;
+}
+
+void write_slurm_scripts(SlurmPlan& plan, const Manifest& manifest, const SlurmOptions& options) {
+  if (plan.tasks.empty()) throw std::logic_error("write_slurm_scripts: nothing to do");
+  const fs::path slurm_dir = fs::path(plan.study_dir) / "slurm";
+  plan.generation = next_generation(slurm_dir);
+  const std::string g = std::to_string(plan.generation);
+  const std::string logs = (slurm_dir / "logs").string();
+  std::error_code ec;
+  fs::create_directories(logs, ec);
+  if (ec) throw std::runtime_error("cannot create " + logs + ": " + ec.message());
+  const std::string exe = shell_quote(fs::absolute(options.executable).string());
+  const std::string manifest_path = shell_quote(fs::absolute(options.manifest_path).string());
+  const std::string study = shell_quote(plan.study_dir);
+  plan.array_script = (slurm_dir / ("array-" + g + ".sbatch")).string();
+  plan.merge_script = (slurm_dir / ("merge-" + g + ".sbatch")).string();
+
+  int trials = 0;
+  for (const SlurmTask& t : plan.tasks) trials += static_cast<int>(t.trials.size());
+  std::ostringstream a;
+  a << "#!/bin/bash\n"
+    << "# Study " << manifest.study << ", submission " << g << ": " << trials << " trial(s) in "
+    << plan.tasks.size() << " array task(s), written by xcsf-arm slurm (engine " << version_string()
+    << ").\n"
+    << "# Submit: sbatch --parsable " << plan.array_script << "\n"
+    << "#   then: sbatch --dependency=afterany:<its job id> " << plan.merge_script << "\n"
+    << "#SBATCH --job-name=xcsf-arm-" << manifest.study << "\n"
+    << "#SBATCH --array=0-" << plan.tasks.size() - 1;
+  if (options.throttle > 0) a << "%" << options.throttle;
+  a << "\n"
+    << "#SBATCH --cpus-per-task=" << options.cpus_per_task << "\n"
+    << "#SBATCH --ntasks=1\n";
+  if (!options.mem.empty()) a << "#SBATCH --mem=" << options.mem << "\n";
+  a << resource_lines(options) << "#SBATCH --output=" << logs << "/array-" << g << "_%A_%a.out\n"
+    << "set -euo pipefail\n"
+    << kHdf5Locking << "# One line per array task: the experiment and its trials.\n"
+    << "tasks=(\n";
+  for (const SlurmTask& t : plan.tasks) {
+    a << "  '" << t.experiment << " " << format_trial_list(t.trials) << "'\n";
+  }
+  a << ")\n"
+    << "read -r experiment trials <<<\"${tasks[$SLURM_ARRAY_TASK_ID]}\"\n"
+    << "# On SIGTERM (scancel, or the time limit) the run checkpoints its trials and exits 143;\n"
+    << "# running xcsf-arm slurm again submits them, and they resume from the checkpoints.\n"
+    << "exec " << exe << " run " << manifest_path << " --out " << study
+    << " --experiments \"$experiment\" --trials \"$trials\" --jobs \"$SLURM_CPUS_PER_TASK\"\n";
+  write_file_atomically(plan.array_script, a.str());
+
+  std::ostringstream m;
+  m << "#!/bin/bash\n"
+    << "# Study " << manifest.study << ", submission " << g
+    << ": writes results.h5 once the array is over (however its tasks ended).\n"
+    << "#SBATCH --job-name=xcsf-arm-merge-" << manifest.study << "\n"
+    << "#SBATCH --cpus-per-task=1\n"
+    << "#SBATCH --ntasks=1\n"
+    << resource_lines(options) << "#SBATCH --output=" << logs << "/merge-" << g << "_%j.out\n"
+    << "set -euo pipefail\n"
+    << kHdf5Locking << exe << " merge " << study << "\n"
+    << "exec " << exe << " status " << study << "\n";
+  write_file_atomically(plan.merge_script, m.str());
+  for (const std::string& path : {plan.array_script, plan.merge_script}) {
+    fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                    fs::perm_options::add, ec);
+  }
+}
+
+}  // namespace xcsfarm::engine
