@@ -40,6 +40,7 @@ struct RunFlags {
   std::optional<std::string> trials;
   std::vector<std::string> experiments;
   bool restart = false;
+  bool skip_running = false;
   bool quiet = false;
   int checkpoint_every = 1;
 };
@@ -53,7 +54,11 @@ int report(const engine::RunSummary& s) {
     return 128 + signal;
   }
   std::cout << "study " << dir << ": " << s.done << " trial(s) finished now, " << s.skipped
-            << " already done, " << s.failed.size() << " failed\n";
+            << " already done, " << s.failed.size() << " failed";
+  if (!s.left_running.empty()) {
+    std::cout << ", " << s.left_running.size() << " left to the other processes running them";
+  }
+  std::cout << "\n";
   if (s.results_written) {
     std::cout << "results: " << (fs::path(dir) / "results.h5").string() << "\n";
   } else if (!s.missing.empty()) {
@@ -78,6 +83,7 @@ engine::RunOptions run_options(const RunFlags& f) {
   if (f.trials) o.trials = engine::parse_trial_list(*f.trials, "--trials");
   o.experiments = f.experiments;
   o.restart = f.restart;
+  o.skip_running = f.skip_running;
   o.quiet = f.quiet;
   o.checkpoint_every = f.checkpoint_every;
   o.progress = &std::cerr;
@@ -205,6 +211,9 @@ void add_run_flags(CLI::App* cmd, RunFlags& f) {
   cmd->add_option("--checkpoint-every", f.checkpoint_every,
                   "Offline tests between checkpoints of a trial (default 1)")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--skip-running", f.skip_running,
+                "Leave selected trials that another live process is running to it, instead of "
+                "stopping with an error (the Slurm array scripts use it)");
   cmd->add_flag("--quiet,-q", f.quiet, "No progress on stderr (run.log still gets every line)");
 }
 

@@ -216,7 +216,8 @@ void write_slurm_scripts(SlurmPlan& plan, const Manifest& manifest, const SlurmO
     << "# On SIGTERM (scancel, or the time limit) the run checkpoints its trials and exits 143;\n"
     << "# running xcsf-arm slurm again submits them, and they resume from the checkpoints.\n"
     << "exec " << exe << " run " << manifest_path << " --out " << study
-    << " --experiments \"$experiment\" --trials \"$trials\" --jobs \"$SLURM_CPUS_PER_TASK\"\n";
+    << " --experiments \"$experiment\" --trials \"$trials\" --jobs \"$SLURM_CPUS_PER_TASK\" "
+       "--skip-running\n";
   write_file_atomically(plan.array_script, a.str());
 
   std::ostringstream m;

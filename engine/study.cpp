@@ -18,6 +18,7 @@
 #include <map>
 #include <mutex>
 #include <ostream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -724,6 +725,7 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
 
   // Claim the study: check or create its identity, then lock every selected trial.
   std::vector<FileLock> locks;
+  std::set<std::pair<const Experiment*, int>> left;  // run by another process (skip_running)
   std::string version_note;
   {
     FileLock study_lock = claim_study(manifest, dir, options.restart, &version_note);
@@ -733,6 +735,11 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
         LockHolder holder;
         const std::string path = trial_path(dir, e.name, t, ".lock");
         std::optional<FileLock> lock = FileLock::try_acquire(path, &holder);
+        if (!lock && options.skip_running) {
+          summary.left_running.push_back(trial_name(e.name, t) + " (" + holder_text(holder) + ")");
+          left.insert({&e, t});
+          continue;
+        }
         if (!lock) {
           throw std::runtime_error("study " + dir + " is being run by " + holder_text(holder) +
                                    " (trial " + trial_name(e.name, t) +
@@ -760,6 +767,7 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   for (const Experiment* e_ptr : experiments) {
     const Experiment& e = *e_ptr;
     for (int t : selection) {
+      if (left.count({&e, t}) != 0) continue;
       ++summary.selected;
       total += e.config.iterations;
       const std::string trial_file = trial_path(dir, e.name, t, ".h5");
@@ -796,6 +804,9 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       << " already done, " << jobs << " job(s)";
     progress.line(s.str());
     if (!version_note.empty()) progress.line(version_note, true);
+    for (const std::string& name : summary.left_running) {
+      progress.line("left to the process running it: " + name, true);
+    }
     for (const std::string& w : warnings) progress.line(w, true);
   }
 

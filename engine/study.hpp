@@ -10,6 +10,7 @@
 //   manifest.json                  a copy of the manifest as given
 //   run.log                        one line per test point, finished trial, failure and run
 //   study.lock                     held briefly while study.json or results.h5 are written
+//   slurm/                         xcsf-arm slurm's job scripts and their logs (engine/slurm.hpp)
 //   trials/<experiment>/trial-NNN.h5           a finished trial (its presence marks completion)
 //                       trial-NNN.ckpt         the trial's last checkpoint (removed once done)
 //                       trial-NNN.ckpt.prev    the one before it, the fallback (removed once done)
@@ -101,9 +102,13 @@ struct RunOptions {
   std::vector<int> trials;               // trial indices to run (each experiment); empty: all
   std::vector<std::string> experiments;  // only these experiments (by name); empty: all
   bool restart = false;                  // discard a stored study instead of resuming it
-  int checkpoint_every = 1;              // test points between checkpoints
-  std::int64_t stop_granularity = 500;   // iterations between checks for a stop request
-  bool quiet = false;                    // no progress or log lines on `progress`
+  // A selected trial that another live process is running: false, the run stops with an error
+  // before starting anything; true, the trial is left to that process (Slurm array tasks of two
+  // submissions that overlap).
+  bool skip_running = false;
+  int checkpoint_every = 1;             // test points between checkpoints
+  std::int64_t stop_granularity = 500;  // iterations between checks for a stop request
+  bool quiet = false;                   // no progress or log lines on `progress`
   bool live = false;                 // a live progress line (for a terminal) instead of log lines
   std::ostream* progress = nullptr;  // where progress goes (the CLI: stderr)
 };
@@ -114,6 +119,7 @@ struct RunSummary {
   int skipped = 0;   // already done before this run
   int done = 0;      // finished by this run
   int interrupted = 0;
+  std::vector<std::string> left_running;  // selected but run by another process (skip_running)
   std::vector<std::pair<std::string, std::string>> failed;  // "experiment/trial-NNN", message
   bool results_written = false;                             // results.h5 (the study is complete)
   std::vector<std::string> missing;  // trials of the study not done (when results.h5 is not)

@@ -121,6 +121,31 @@ TEST(SlurmPlan, LeavesRunningTrialsAloneAndRerunsDamagedOnes) {
             (std::vector<std::string>{"task_space-cartesian 1", "task_space-egocentric 1"}));
 }
 
+TEST(SlurmArrayTask, SkipRunningLeavesALockedTrialToItsProcess) {
+  const std::string dir = scratch("skip");
+  const Manifest m = tiny(2);
+  plan_slurm(m, options(dir));  // claims the study
+  std::optional<FileLock> held =
+      FileLock::try_acquire(trial_path(dir, "task_space-cartesian", 1, ".lock"));
+  ASSERT_TRUE(held);
+  RunOptions o;
+  o.out_dir = dir;
+  o.jobs = 1;
+  o.quiet = true;
+  o.experiments = {"task_space-cartesian"};
+  EXPECT_THROW(run_study(m, o), std::runtime_error) << "without skip_running a locked trial stops";
+  EXPECT_FALSE(fs::exists(trial_path(dir, "task_space-cartesian", 0, ".h5")));
+  o.skip_running = true;
+  const RunSummary s = run_study(m, o);
+  EXPECT_EQ(s.done, 1);
+  EXPECT_EQ(s.selected, 1);
+  ASSERT_EQ(s.left_running.size(), 1u);
+  EXPECT_EQ(s.left_running[0].rfind("task_space-cartesian/trial-001 (", 0), 0u)
+      << s.left_running[0];
+  EXPECT_TRUE(fs::exists(trial_path(dir, "task_space-cartesian", 0, ".h5")));
+  EXPECT_FALSE(fs::exists(trial_path(dir, "task_space-cartesian", 1, ".h5")));
+}
+
 TEST(SlurmPlan, RefusesAStudyDirectoryOfAnotherManifest) {
   const std::string dir = scratch("other");
   plan_slurm(tiny(2), options(dir));
@@ -205,7 +230,7 @@ TEST(SlurmScripts, NumberEachSubmissionAndCarryTheResources) {
            "exec '/opt/xcsf arm/bin/xcsf-arm' run '/somewhere/manifest.json' --out '" +
                plan.study_dir +
                "' --experiments \"$experiment\" --trials \"$trials\" --jobs "
-               "\"$SLURM_CPUS_PER_TASK\"\n"}) {
+               "\"$SLURM_CPUS_PER_TASK\" --skip-running\n"}) {
     EXPECT_NE(array.find(line), std::string::npos) << line << "\nnot in:\n" << array;
   }
   for (const std::string& line : std::vector<std::string>{
