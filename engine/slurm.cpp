@@ -1,10 +1,10 @@
 #include "engine/slurm.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -44,24 +44,69 @@ std::string describe(char c) {
   return quoted;
 }
 
+// (std::regex would do, but GCC 12's <regex> trips -Wmaybe-uninitialized under the sanitizers.)
+bool all_digits(const std::string& s) {
+  return !s.empty() && s.size() <= 9 && s.find_first_not_of("0123456789") == std::string::npos;
+}
+
+// Slurm's time formats: M, M:S, H:M:S, D-H, D-H:M, D-H:M:S; or UNLIMITED / INFINITE.
+bool slurm_time(const std::string& t) {
+  if (t == "UNLIMITED" || t == "INFINITE") return true;
+  std::string rest = t;
+  if (const auto dash = rest.find('-'); dash != std::string::npos) {
+    if (!all_digits(rest.substr(0, dash))) return false;
+    rest = rest.substr(dash + 1);
+  }
+  int parts = 0;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t colon = rest.find(':', start);
+    if (!all_digits(rest.substr(start, colon == std::string::npos ? colon : colon - start))) {
+      return false;
+    }
+    ++parts;
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  return parts <= 3;
+}
+
+bool slurm_memory(const std::string& m) {
+  const bool unit = !m.empty() && std::string("KMGT").find(m.back()) != std::string::npos;
+  return all_digits(unit ? m.substr(0, m.size() - 1) : m);
+}
+
+bool partition_list(const std::string& p) {
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = p.find(',', start);
+    const std::string name = p.substr(start, comma == std::string::npos ? comma : comma - start);
+    if (name.empty()) return false;
+    for (const char c : name) {
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '.' && c != '-') {
+        return false;
+      }
+    }
+    if (comma == std::string::npos) return true;
+    start = comma + 1;
+  }
+}
+
 void check_options(const SlurmOptions& o, const std::string& study_dir) {
   std::vector<InputProblem> problems;
   if (o.trials_per_task < 1) problems.push_back({"--trials-per-task", "must be at least 1"});
   if (o.throttle < 0) problems.push_back({"--throttle", "must be at least 0 (0: no limit)"});
   if (o.cpus_per_task < 1) problems.push_back({"--cpus-per-task", "must be at least 1"});
-  static const std::regex time_format(R"(([0-9]+-)?[0-9]+(:[0-9]+){0,2}|UNLIMITED|INFINITE)");
-  if (!o.time.empty() && !std::regex_match(o.time, time_format)) {
+  if (!o.time.empty() && !slurm_time(o.time)) {
     problems.push_back({"--time", "\"" + o.time +
                                       "\" is not a Slurm time limit (MM, HH:MM:SS, D-HH, "
                                       "D-HH:MM:SS, ...)"});
   }
-  static const std::regex mem_format(R"([0-9]+[KMGT]?)");
-  if (!o.mem.empty() && !std::regex_match(o.mem, mem_format)) {
+  if (!o.mem.empty() && !slurm_memory(o.mem)) {
     problems.push_back(
         {"--mem", "\"" + o.mem + "\" is not a Slurm memory size (a number with K, M, G or T)"});
   }
-  static const std::regex partition_format(R"([A-Za-z0-9_.-]+(,[A-Za-z0-9_.-]+)*)");
-  if (!o.partition.empty() && !std::regex_match(o.partition, partition_format)) {
+  if (!o.partition.empty() && !partition_list(o.partition)) {
     problems.push_back({"--partition", "\"" + o.partition +
                                            "\" is not a partition name (letters, digits, "
                                            "'_', '.', '-'; a comma between several)"});
@@ -80,11 +125,16 @@ int next_generation(const fs::path& slurm_dir) {
   int last = 0;
   std::error_code ec;
   if (!fs::is_directory(slurm_dir, ec)) return 1;
-  static const std::regex name(R"(array-([0-9]{1,9})\.sbatch)");
+  const std::string prefix = "array-", suffix = ".sbatch";
   for (const auto& entry : fs::directory_iterator(slurm_dir, ec)) {
-    std::smatch m;
     const std::string file = entry.path().filename().string();
-    if (std::regex_match(file, m, name)) last = std::max(last, std::stoi(m[1].str()));
+    if (file.size() <= prefix.size() + suffix.size() || file.rfind(prefix, 0) != 0 ||
+        file.compare(file.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      continue;
+    }
+    const std::string number =
+        file.substr(prefix.size(), file.size() - prefix.size() - suffix.size());
+    if (all_digits(number)) last = std::max(last, std::stoi(number));
   }
   return last + 1;
 }

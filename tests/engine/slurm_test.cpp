@@ -178,17 +178,17 @@ TEST(SlurmPlan, BadOptionsNameTheFlagAndCreateNothing) {
   o = options(dir);
   o.cpus_per_task = 0;
   rejects(o, "--cpus-per-task");
-  for (const char* time : {"soon", "1:", "-5", "1:2:3:4", "10 "}) {
+  for (const char* time : {"soon", "1:", "-5", "1:2:3:4", "10 ", "1-", "a-1", "1::2", "1-2-3"}) {
     o = options(dir);
     o.time = time;
     rejects(o, "--time");
   }
-  for (const char* mem : {"1 G", "lots", "1.5G", "-1"}) {
+  for (const char* mem : {"1 G", "lots", "1.5G", "-1", "G", "1GB"}) {
     o = options(dir);
     o.mem = mem;
     rejects(o, "--mem");
   }
-  for (const char* partition : {"a b", "a;b", "a\nb", ","}) {
+  for (const char* partition : {"a b", "a;b", "a\nb", ",", "a,", ",a", "a,,b"}) {
     o = options(dir);
     o.partition = partition;
     rejects(o, "--partition");
@@ -203,8 +203,10 @@ TEST(SlurmPlan, BadOptionsNameTheFlagAndCreateNothing) {
   o.mem = "512M";
   o.partition = "short,long";
   EXPECT_NO_THROW(plan_slurm(tiny(2), o));
-  o.time = "90";
-  EXPECT_NO_THROW(plan_slurm(tiny(2), o));
+  for (const char* time : {"90", "5:30", "1-12", "1-12:30", "UNLIMITED"}) {
+    o.time = time;
+    EXPECT_NO_THROW(plan_slurm(tiny(2), o)) << time;
+  }
 }
 
 TEST(SlurmScripts, NumberEachSubmissionAndCarryTheResources) {
