@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -18,7 +19,9 @@
 #include "cli/common.hpp"
 #include "core/errors.hpp"
 #include "engine/manifest.hpp"
+#include "engine/results_h5.hpp"
 #include "engine/slurm.hpp"
+#include "engine/study.hpp"
 
 extern char** environ;
 
@@ -91,6 +94,43 @@ std::string job_id(const ProgramResult& r, const std::string& script) {
   return id;
 }
 
+bool complete_results(const std::string& study_dir) {
+  const std::string path = study_dir + "/results.h5";
+  try {
+    return fs::exists(path) && engine::results_complete(path);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// After --wait: the study's state from its own files. Exit 0 only when every trial is done and
+// results.h5 holds them all.
+int report_after_wait(const engine::Manifest& manifest, const std::string& study_dir) {
+  std::vector<std::string> not_done;
+  for (const engine::TrialView& v : engine::study_status(study_dir, manifest)) {
+    if (v.status.state == engine::TrialState::kDone) continue;
+    char name[32];
+    std::snprintf(name, sizeof name, "/trial-%03d ", v.trial);
+    std::string line = v.experiment + name + engine::trial_state_name(v.status.state);
+    if (!v.status.message.empty()) line += ": " + v.status.message;
+    not_done.push_back(line);
+  }
+  if (!not_done.empty()) {
+    std::cerr << "xcsf-arm: " << not_done.size()
+              << " trial(s) are not done (run this command again to resubmit them):\n";
+    for (const std::string& line : not_done) std::cerr << "  " << line << "\n";
+    return kExitFailure;
+  }
+  if (!complete_results(study_dir)) {
+    std::cerr << "xcsf-arm: every trial is done but results.h5 is not complete (see the merge "
+                 "job's log; xcsf-arm merge "
+              << engine::shell_quote(study_dir) << " writes it)\n";
+    return kExitFailure;
+  }
+  std::cout << "every trial is done; results.h5 is complete\n";
+  return kExitOk;
+}
+
 int run_slurm(SlurmFlags& f) {
   if (f.wait && !f.submit) throw InputError("--wait", "needs --submit");
   const engine::Manifest manifest = engine::load_manifest(f.manifest);
@@ -100,6 +140,7 @@ int run_slurm(SlurmFlags& f) {
   if (ec) throw std::runtime_error("cannot find this program's path: " + ec.message());
 
   engine::SlurmPlan plan = engine::plan_slurm(manifest, f.options);
+  for (const std::string& w : plan.warnings) std::cerr << w << "\n";
   int to_run = 0;
   for (const auto& t : plan.tasks) to_run += static_cast<int>(t.trials.size());
   std::cout << "study " << manifest.study << " in " << plan.study_dir << ": " << plan.total
@@ -114,9 +155,10 @@ int run_slurm(SlurmFlags& f) {
     std::cout << "nothing to submit";
     if (plan.done == plan.total) {
       std::cout << ": every trial is done; "
-                << (fs::exists(plan.study_dir + "/results.h5")
-                        ? "results.h5 is there"
-                        : "xcsf-arm merge " + plan.study_dir + " writes results.h5");
+                << (complete_results(plan.study_dir)
+                        ? "results.h5 is complete"
+                        : "xcsf-arm merge " + engine::shell_quote(plan.study_dir) +
+                              " writes results.h5");
     }
     std::cout << "\n";
     return kExitOk;
@@ -131,8 +173,10 @@ int run_slurm(SlurmFlags& f) {
                  "show config'); --trials-per-task makes fewer\n";
   }
   if (!f.submit) {
-    std::cout << "submit with:\n  job=$(sbatch --parsable " << plan.array_script
-              << ") && sbatch --dependency=afterany:${job%%;*} " << plan.merge_script
+    std::cout << "submit with:\n  job=$(sbatch --parsable "
+              << engine::shell_quote(plan.array_script)
+              << ") && sbatch --dependency=afterany:${job%%;*} "
+              << engine::shell_quote(plan.merge_script)
               << "\n(or run this command again with --submit)\n";
     return kExitOk;
   }
@@ -155,10 +199,13 @@ int run_slurm(SlurmFlags& f) {
   }
   const std::string merge_job = job_id(merge, plan.merge_script);
   std::cout << "submitted merge job " << merge_job << " (after " << array_job << ")";
-  if (f.wait) std::cout << "; both are over";
-  std::cout << "\nfollow with: xcsf-arm status " << plan.study_dir << "   (squeue -j " << array_job
-            << "," << merge_job << ")\n";
-  return kExitOk;
+  if (!f.wait) {
+    std::cout << "\nfollow with: xcsf-arm status " << engine::shell_quote(plan.study_dir)
+              << "   (squeue -j " << array_job << "," << merge_job << ")\n";
+    return kExitOk;
+  }
+  std::cout << "; both are over\n";
+  return report_after_wait(manifest, plan.study_dir);
 }
 
 }  // namespace

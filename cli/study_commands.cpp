@@ -110,7 +110,19 @@ int run_status(const std::string& dir, bool json) {
   const std::vector<engine::TrialView> views = engine::study_status(dir, manifest);
   std::map<engine::TrialState, int> counts;
   for (const auto& v : views) ++counts[v.status.state];
-  const bool results = fs::exists(fs::path(dir) / "results.h5");
+  const std::string results_path = (fs::path(dir) / "results.h5").string();
+  const bool results = fs::exists(results_path);
+  // results.h5 appears only by rename, whole, so reading its root attribute is safe during a run.
+  std::optional<bool> complete;
+  std::string results_text = "not written";
+  if (results) {
+    try {
+      complete = engine::results_complete(results_path);
+      results_text = *complete ? "written" : "partial (merged before every trial was done)";
+    } catch (const std::exception& e) {
+      results_text = std::string("unreadable: ") + e.what();
+    }
+  }
   if (json) {
     nlohmann::json trials = nlohmann::json::array();
     for (const auto& v : views) {
@@ -130,7 +142,9 @@ int run_status(const std::string& dir, bool json) {
                                 {"dir", dir},
                                 {"trials", trials},
                                 {"totals", totals},
-                                {"results", results}}
+                                {"results", results},
+                                {"results_complete",
+                                 complete ? nlohmann::json(*complete) : nlohmann::json()}}
                      .dump(2)
               << "\n";
     return kExitOk;
@@ -164,8 +178,8 @@ int run_status(const std::string& dir, bool json) {
             << counts[engine::TrialState::kRunning] << " running, "
             << counts[engine::TrialState::kPending] << " pending, "
             << counts[engine::TrialState::kInterrupted] << " interrupted, "
-            << counts[engine::TrialState::kFailed] << " failed; results.h5 "
-            << (results ? "written" : "not written") << "\n";
+            << counts[engine::TrialState::kFailed] << " failed; results.h5 " << results_text
+            << "\n";
   return kExitOk;
 }
 

@@ -494,7 +494,11 @@ std::string read_string_attribute(const Object& o, const std::string& name) {
 Handle file_access(const Context& ctx, bool writing) {
   Handle fapl =
       checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, ctx, "", "cannot create a property list");
-  if (H5Pset_file_locking(fapl.get(), true, true) < 0 ||
+  // No HDF5 file locking (flock): the engine's own fcntl locks give every file one writer, files
+  // are written under a temporary name and renamed into place, and readers open only finished
+  // files; HDF5's flock fails on NFS without a lock manager and on Lustre without -o flock
+  // (docs/SLURM.md).
+  if (H5Pset_file_locking(fapl.get(), false, true) < 0 ||
       (writing && (H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST) < 0 ||
                    H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI) < 0))) {
     ctx.fail("", "cannot set the file access properties");
@@ -1059,6 +1063,14 @@ MergeReport write_results(const std::string& study_dir, const Manifest& manifest
     write_attribute(o, "complete", std::int32_t{report.missing.empty() ? 1 : 0});
   });
   return report;
+}
+
+bool results_complete(const std::string& results_path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const Context ctx{results_path, true};
+  const Handle file = open_for_reading(ctx, kResultsFormat);
+  const Group root = Group::root(file.get(), ctx);
+  return read_attribute<std::int32_t>(root.object(), "complete") != 0;
 }
 
 void export_csv(const std::string& results_path, const std::string& out_dir) {

@@ -62,6 +62,11 @@ struct MergeReport {
 MergeReport write_results(const std::string& study_dir, const Manifest& manifest,
                           const std::string& out_path);
 
+// Whether results.h5 at `results_path` holds every trial of its study (its root attribute
+// `complete`; merge writes partial files). Throws InputError naming the file when it is not a
+// readable xcsf-arm results file.
+bool results_complete(const std::string& results_path);
+
 // Writes, for every experiment of results.h5 at `results_path`, into `out_dir` (created):
 //   <name>_reach.csv, <name>_path_efficiency.csv: iteration,min,q1,median,q3,max per test point;
 //   <name>_curve.csv: trial,iteration,macro,micro,mean_error,learning_share per present trial

@@ -25,11 +25,13 @@ std::string trial_name(const std::string& experiment, int trial) {
   return experiment + "/trial-" + digits;
 }
 
-// Characters that #SBATCH lines or Slurm's output-file patterns (%j, %a, ...) would misread.
+// Characters that #SBATCH lines (where '#' starts a comment) or Slurm's output-file patterns (%j,
+// %a, ...) would misread.
 std::optional<char> unsafe_path_char(const std::string& path) {
   for (const char c : path) {
     const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f || c == ' ' || c == '%' || c == '"' || c == '\'' || c == '\\') {
+    if (u < 0x20 || u == 0x7f || c == ' ' || c == '%' || c == '#' || c == '"' || c == '\'' ||
+        c == '\\') {
       return c;
     }
   }
@@ -147,15 +149,6 @@ std::string resource_lines(const SlurmOptions& o) {
   return s.str();
 }
 
-// HDF5's own file locking (flock) fails on NFS without a lock daemon and on Lustre without the
-// flock mount option. The engine never needs it: every file has one writer (the trial's lock), is
-// written under a temporary name and renamed, and readers read only renamed, finished files.
-constexpr const char* kHdf5Locking =
-    "# The engine gives every HDF5 file one writer (its own fcntl locks) and renames finished\n"
-    "# files into place, so HDF5's flock-based file locking, which NFS and Lustre often refuse,\n"
-    "# is not needed (docs/SLURM.md).\n"
-    "export HDF5_USE_FILE_LOCKING=FALSE\n";
-
 }  // namespace
 
 std::string shell_quote(const std::string& text) {
@@ -206,8 +199,10 @@ SlurmPlan plan_slurm(const Manifest& manifest, const SlurmOptions& options) {
           read_trial_file(result, e);
           ++plan.done;
           continue;
-        } catch (const std::exception&) {
-          // Damaged: the array task's run sets it aside and runs the trial again.
+        } catch (const std::exception& error) {
+          // The array task's run sets it aside and runs the trial again.
+          plan.warnings.push_back("warning: " + trial_name(e.name, t) + ": " + error.what() +
+                                  "; the trial runs again");
         }
       } else if (FileLock::holder(trial_path(plan.study_dir, e.name, t, ".lock"))) {
         plan.running.push_back(trial_name(e.name, t));
@@ -256,7 +251,7 @@ void write_slurm_scripts(SlurmPlan& plan, const Manifest& manifest, const SlurmO
   if (!options.mem.empty()) a << "#SBATCH --mem=" << options.mem << "\n";
   a << resource_lines(options) << "#SBATCH --output=" << logs << "/array-" << g << "_%A_%a.out\n"
     << "set -euo pipefail\n"
-    << kHdf5Locking << "# One line per array task: the experiment and its trials.\n"
+    << "# One line per array task: the experiment and its trials.\n"
     << "tasks=(\n";
   for (const SlurmTask& t : plan.tasks) {
     a << "  '" << t.experiment << " " << format_trial_list(t.trials) << "'\n";
@@ -279,7 +274,7 @@ void write_slurm_scripts(SlurmPlan& plan, const Manifest& manifest, const SlurmO
     << "#SBATCH --ntasks=1\n"
     << resource_lines(options) << "#SBATCH --output=" << logs << "/merge-" << g << "_%j.out\n"
     << "set -euo pipefail\n"
-    << kHdf5Locking << exe << " merge " << study << "\n"
+    << exe << " merge " << study << "\n"
     << "exec " << exe << " status " << study << "\n";
   write_file_atomically(plan.merge_script, m.str());
   for (const std::string& path : {plan.array_script, plan.merge_script}) {

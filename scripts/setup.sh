@@ -27,24 +27,35 @@ for p in "${OPTIONAL_PACKAGES[@]}"; do
   installed "$p" || optional+=("$p")
 done
 
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+# The optional packages are tried only where installing needs no password (root, or sudo -n), and
+# their failure never fails the setup.
+can_install() {
+  [ -z "$SUDO" ] || sudo -n true 2>/dev/null
+}
+if [ "${#optional[@]}" -gt 0 ] && ! can_install; then
+  echo "setup: note: ${optional[*]} missing (the Slurm integration test will be skipped)"
+  optional=()
+fi
+
 if [ "${#missing[@]}" -eq 0 ] && [ "${#optional[@]}" -eq 0 ]; then
-  echo "setup: all $((${#PACKAGES[@]} + ${#OPTIONAL_PACKAGES[@]})) packages present"
+  echo "setup: the ${#PACKAGES[@]} required packages are present"
   exit 0
 fi
 
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
 if [ "${#missing[@]}" -gt 0 ]; then
   echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 if [ "${#optional[@]}" -gt 0 ]; then
-  echo "setup: installing ${optional[*]} (for the Slurm test)"
+  echo "setup: installing ${optional[*]} (for the Slurm integration test)"
   # Their maintainer scripts try to start the daemons; without an init system that fails
   # harmlessly (the test starts its own, scripts/slurm_local.sh).
-  if ! $SUDO apt-get install -y -qq --no-install-recommends "${optional[@]}"; then
+  if ! { [ "${#missing[@]}" -gt 0 ] || $SUDO apt-get update -qq; } ||
+    ! $SUDO apt-get install -y -qq --no-install-recommends "${optional[@]}"; then
     echo "setup: warning: could not install ${optional[*]}; the Slurm integration test will be skipped"
   fi
 fi

@@ -19,9 +19,34 @@ usage() {
 [ $# -eq 2 ] || usage
 action=$1
 dir=$2
+if [ -d "$dir" ]; then dir=$(cd "$dir" && pwd); fi
+
+# Processes of this instance's jobs (they carry its SLURM_CONF, and a job id or the step daemon's
+# name); after slurmd is gone they would run on as orphans.
+job_processes() {
+  local p env
+  for p in /proc/[0-9]*; do
+    env=$(tr '\0' '\n' 2>/dev/null <"$p/environ") || continue
+    grep -qx "SLURM_CONF=$dir/slurm.conf" <<<"$env" || continue
+    if [ "$(cat 2>/dev/null "$p/comm")" = slurmstepd ] || grep -q '^SLURM_JOB_ID=' <<<"$env"; then
+      echo "${p#/proc/}"
+    fi
+  done
+}
 
 stop_all() {
   local name pid
+  # Cancel every job first, so its processes get SIGTERM and end while slurmd still tracks them.
+  if [ -f "$dir/slurm.conf" ] && [ -f "$dir/run/slurmctld.pid" ]; then
+    local jobs
+    jobs=$(SLURM_CONF="$dir/slurm.conf" squeue -h -o %A 2>/dev/null || true)
+    # shellcheck disable=SC2086 # one job id per word
+    [ -z "$jobs" ] || SLURM_CONF="$dir/slurm.conf" scancel --full --quiet $jobs 2>/dev/null || true
+    for _ in $(seq 100); do
+      [ -z "$(SLURM_CONF="$dir/slurm.conf" squeue -h 2>/dev/null)" ] && break
+      sleep 0.1
+    done
+  fi
   for name in slurmd slurmctld munged; do
     local file="$dir/run/$name.pid"
     [ -f "$file" ] || continue
@@ -36,14 +61,27 @@ stop_all() {
     fi
     rm -f "$file"
   done
+  for pid in $(job_processes); do kill -KILL "$pid" 2>/dev/null || true; done
+}
+
+# The TCP ports something listens on (state 0A in /proc/net/tcp and tcp6), one per line.
+listening_ports() {
+  local file local_address state
+  for file in /proc/net/tcp /proc/net/tcp6; do
+    [ -r "$file" ] || continue
+    while read -r _ local_address _ state _; do
+      [ "$state" = 0A ] && echo $((16#${local_address##*:}))
+    done < <(tail -n +2 "$file")
+  done
 }
 
 free_port() {
-  # A port nobody listens on, from a range the kernel does not hand out for outgoing connections.
-  local port
+  # A port nobody listens on, below the range Linux hands out for outgoing connections.
+  local port used
+  used=$(listening_ports)
   for _ in $(seq 100); do
     port=$((20000 + RANDOM % 10000))
-    if ! (ss -Hltn 2>/dev/null | awk '{print $4}' | grep -q ":$port\$"); then
+    if ! grep -qx "$port" <<<"$used"; then
       echo "$port"
       return
     fi
@@ -61,7 +99,7 @@ case "$action" in
   *) usage ;;
 esac
 
-for tool in munged slurmctld slurmd sbatch slurmd; do
+for tool in munged slurmctld slurmd sbatch sinfo squeue scancel runuser; do
   command -v "$tool" >/dev/null || {
     echo "$0: $tool not found (apt-get install munge slurmctld slurmd slurm-client)" >&2
     exit 3
@@ -74,19 +112,21 @@ fi
 
 mkdir -p "$dir"
 dir=$(cd "$dir" && pwd)
+# Whatever fails from here on, nothing is left running.
+trap 'stop_all' EXIT
 # The daemons refuse some group- or world-writable paths; keep ours private.
 chmod 0755 "$dir"
 mkdir -p "$dir/run" "$dir/state" "$dir/spool" "$dir/log" "$dir/munge"
-if ! runuser -u munge -- test -x "$dir/munge"; then
-  echo "$0: user munge cannot reach $dir: make its parent directories traversable (chmod o+x)" >&2
-  exit 1
-fi
 
 # munge: its own key and socket, its directories owned by user munge, which munged runs as.
 dd if=/dev/urandom of="$dir/munge/munge.key" bs=1024 count=1 status=none
 chmod 0755 "$dir/munge"
 chmod 0400 "$dir/munge/munge.key"
 chown -R munge:munge "$dir/munge"
+if ! runuser -u munge -- test -x "$dir/munge"; then
+  echo "$0: user munge cannot reach $dir/munge: make its parent directories traversable (chmod o+x)" >&2
+  exit 1
+fi
 touch "$dir/run/munged.pid"
 chown munge:munge "$dir/run/munged.pid"
 socket="$dir/munge/munge.socket"
@@ -151,6 +191,7 @@ slurmd -f "$SLURM_CONF" -N "$host"
 for _ in $(seq 150); do
   state=$(sinfo -h -N -o '%t' 2>/dev/null | head -n 1 || true)
   if [ "$state" = "idle" ]; then
+    trap - EXIT
     echo "export SLURM_CONF=$SLURM_CONF"
     exit 0
   fi
@@ -158,5 +199,4 @@ for _ in $(seq 150); do
 done
 echo "$0: the node did not become idle (state '${state:-?}'); logs in $dir/log" >&2
 tail -n 20 "$dir/log/slurmctld.log" "$dir/log/slurmd.log" >&2 || true
-stop_all
 exit 1

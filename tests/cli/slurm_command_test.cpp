@@ -31,8 +31,11 @@ constexpr const char* kManifest = R"({
            "test": {"interval": 1000, "tasks": 10}, "xcsf": {"max_population": 80}},
   "experiments": [{"name": "cart"}, {"name": "ego", "config": {"task_space": "egocentric"}}]})";
 
+// `s` single-quoted for /bin/sh.
 std::string q(const std::string& s) {
-  return "'" + s + "'";
+  std::string out = "'";
+  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
 }
 
 CliResult shell(const std::string& command, const std::string& dir) {
@@ -42,7 +45,9 @@ CliResult shell(const std::string& command, const std::string& dir) {
 
 TEST(SlurmCommand, ItsScriptsRunAsArrayTasksGiveTheResultsOfOneRun) {
   const std::string dir = scratch("scripts");
-  const std::string m = dir + "/m.json";
+  // The scripts quote the manifest's path (the study directory's may not hold such characters).
+  fs::create_directories(dir + "/my 'configs'");
+  const std::string m = dir + "/my 'configs'/m $HOME.json";
   std::ofstream(m) << kManifest;
   ASSERT_EQ(run_cli("run " + q(m) + " --out " + q(dir + "/local") + " --jobs 2 --quiet").exit_code,
             0);
@@ -75,7 +80,7 @@ TEST(SlurmCommand, ItsScriptsRunAsArrayTasksGiveTheResultsOfOneRun) {
 
   r = run_cli("slurm " + q(m) + " --out " + q(dir + "/study"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("nothing to submit: every trial is done; results.h5 is there"),
+  EXPECT_NE(r.out.find("nothing to submit: every trial is done; results.h5 is complete"),
             std::string::npos)
       << r.out;
   EXPECT_FALSE(fs::exists(slurm + "/array-2.sbatch"));
@@ -88,33 +93,73 @@ TEST(SlurmCommand, ItsScriptsRunAsArrayTasksGiveTheResultsOfOneRun) {
   EXPECT_NE(read_file(slurm + "/array-2.sbatch").find("tasks=(\n  'cart 2'\n)"), std::string::npos);
 }
 
-// A stand-in for sbatch: appends its arguments to a log, prints the job id --parsable prints.
+// A stand-in for sbatch: appends its arguments to a log, then runs `body` (sh; "$last" is the
+// script), which prints the job id as --parsable does.
 std::string fake_sbatch(const std::string& dir, const std::string& body) {
   const std::string bin = dir + "/bin";
   fs::create_directories(bin);
-  std::ofstream(bin + "/sbatch") << "#!/bin/sh\necho \"$@\" >>" << q(dir + "/sbatch.log") << "\n"
+  std::ofstream(bin + "/sbatch") << "#!/bin/sh\necho \"$@\" >>" << q(dir + "/sbatch.log")
+                                 << "\nfor last; do :; done\n"
                                  << body;
   ::chmod((bin + "/sbatch").c_str(), 0755);
   return "PATH=" + q(bin) + ":\"$PATH\"";
 }
 
+// A sbatch that runs the job at once: every array task in turn (as Slurm would, with
+// SLURM_ARRAY_TASK_ID), or the merge script.
+constexpr const char* kRunningSbatch =
+    "case \"$*\" in\n"
+    "  *afterany*) bash \"$last\" >/dev/null 2>&1; echo '42;cluster';;\n"
+    "  *) n=$(sed -n 's/^#SBATCH --array=0-\\([0-9]*\\).*/\\1/p' \"$last\"); i=0\n"
+    "     while [ $i -le $n ]; do\n"
+    "       SLURM_ARRAY_TASK_ID=$i SLURM_CPUS_PER_TASK=1 bash \"$last\" >/dev/null 2>&1\n"
+    "       i=$((i+1))\n"
+    "     done; echo 41;;\n"
+    "esac\n";
+
 TEST(SlurmCommand, SubmitChainsTheMergeJobAfterTheArray) {
   const std::string dir = scratch("submit");
   const std::string m = dir + "/m.json";
   std::ofstream(m) << kManifest;
-  const std::string env =
-      fake_sbatch(dir, "case \"$*\" in *afterany*) echo '42;cluster';; *) echo 41;; esac\n");
+  const std::string env = fake_sbatch(dir, kRunningSbatch);
   CliResult r = run_cli("slurm " + q(m) + " --out " + q(dir + "/study") + " --submit --wait", env);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("submitted array job 41 (6 task(s))"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("submitted merge job 42 (after 41); both are over"), std::string::npos)
       << r.out;
+  EXPECT_NE(r.out.find("every trial is done; results.h5 is complete"), std::string::npos) << r.out;
   const std::string log = read_file(dir + "/sbatch.log");
   const std::string study = fs::absolute(dir + "/study").lexically_normal().string();
   EXPECT_EQ(log, "--parsable " + study +
                      "/slurm/array-1.sbatch\n--parsable --dependency=afterany:41 "
                      "--wait " +
                      study + "/slurm/merge-1.sbatch\n");
+}
+
+TEST(SlurmCommand, WaitExitsOneNamingTheTrialsThatAreNotDone) {
+  const std::string dir = scratch("notdone");
+  const std::string m = dir + "/m.json";
+  std::ofstream(m) << kManifest;
+  // The array runs, but trial cart/1 throws part-way (the engine's test hook); the merge runs.
+  const std::string env = fake_sbatch(dir, kRunningSbatch) + " XCSFARM_FAIL_AT=cart/1@1000";
+  const CliResult r =
+      run_cli("slurm " + q(m) + " --out " + q(dir + "/study") + " --submit --wait", env);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("1 trial(s) are not done (run this command again to resubmit them)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("  cart/trial-001 failed: "), std::string::npos) << r.err;
+  const CliResult status = run_cli("status " + q(dir + "/study"));
+  EXPECT_NE(status.out.find("results.h5 partial"), std::string::npos) << status.out;
+  // Resubmitted without the failure: only that trial, and then everything is complete.
+  const CliResult again =
+      run_cli("slurm " + q(m) + " --out " + q(dir + "/study") + " --submit --wait",
+              fake_sbatch(dir, kRunningSbatch));
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.out.find("6 trial(s), 5 done, 0 running, 1 to run"), std::string::npos)
+      << again.out;
+  EXPECT_NE(again.out.find("every trial is done; results.h5 is complete"), std::string::npos)
+      << again.out;
 }
 
 TEST(SlurmCommand, AFailedSubmissionNamesTheScript) {
@@ -161,11 +206,14 @@ TEST(SlurmCommand, BadFlagsExitTwoNamingTheFlagAndCreateNothing) {
     EXPECT_EQ(r.out, "") << flags;
     EXPECT_FALSE(fs::exists(dir + "/study")) << flags;
   }
-  const CliResult spaced = run_cli("slurm " + q(m) + " --out " + q(dir + "/my study"));
-  EXPECT_EQ(spaced.exit_code, 2);
-  EXPECT_NE(spaced.err.find("--out: the study directory"), std::string::npos) << spaced.err;
-  EXPECT_NE(spaced.err.find("contains a space"), std::string::npos) << spaced.err;
-  EXPECT_FALSE(fs::exists(dir + "/my study"));
+  for (const auto& [name, what] : std::vector<std::pair<std::string, std::string>>{
+           {"my study", "contains a space"}, {"h#sh", "contains '#'"}, {"50%", "contains '%'"}}) {
+    const CliResult bad = run_cli("slurm " + q(m) + " --out " + q(dir + "/" + name));
+    EXPECT_EQ(bad.exit_code, 2) << name;
+    EXPECT_NE(bad.err.find("--out: the study directory"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find(what), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(dir + "/" + name)) << name;
+  }
 }
 
 TEST(RunCommand, ExperimentsSelectsByNameAndNamesAnUnknownOne) {

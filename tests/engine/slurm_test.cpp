@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -74,6 +75,15 @@ TEST(SlurmTrialList, FormatsRangesAndIsTheInverseOfParsing) {
 TEST(SlurmShellQuote, SurvivesTheShell) {
   EXPECT_EQ(shell_quote("plain"), "'plain'");
   EXPECT_EQ(shell_quote("it's $HOME"), "'it'\\''s $HOME'");
+  for (const std::string text : {"it's $HOME", "a `b` \"c\" \\d; e && f", "'", "''x'"}) {
+    FILE* pipe = popen(("printf %s " + shell_quote(text)).c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    std::string out;
+    char buffer[256];
+    for (std::size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+    EXPECT_EQ(pclose(pipe), 0);
+    EXPECT_EQ(out, text);
+  }
 }
 
 TEST(SlurmPlan, SlicesTheTrialsNotDonePerExperiment) {
@@ -228,7 +238,6 @@ TEST(SlurmScripts, NumberEachSubmissionAndCarryTheResources) {
            "#SBATCH --time=01:00:00\n", "#SBATCH --mem=1G\n",
            "#SBATCH --output=" + plan.study_dir + "/slurm/logs/array-1_%A_%a.out\n",
            "  'task_space-cartesian 0-1'\n", "  'task_space-egocentric 2'\n",
-           "export HDF5_USE_FILE_LOCKING=FALSE\n",
            "exec '/opt/xcsf arm/bin/xcsf-arm' run '/somewhere/manifest.json' --out '" +
                plan.study_dir +
                "' --experiments \"$experiment\" --trials \"$trials\" --jobs "

@@ -7,7 +7,8 @@
 #      checkpoint, and the merged results.h5 equals, dataset by dataset (h5diff, /timing aside),
 #      the one of a local `xcsf-arm run` of the same manifest; a third call submits nothing;
 #   3. an array task that hits its time limit (--time 1, one minute) checkpoints on Slurm's
-#      SIGTERM, and its trial resumes from the checkpoint on resubmission.
+#      SIGTERM, and its trial resumes from the checkpoint on resubmission (then it is cancelled:
+#      the trial is far too long to finish).
 #   slurm_test.sh XCSF_ARM_BINARY SOURCE_DIR
 # Exit 77 (skipped) only where Slurm's packages are not installed or we are not root.
 set -euo pipefail
@@ -26,11 +27,14 @@ fi
 
 WORK=$(mktemp -d /tmp/xcsfarm_slurm.XXXXXX)
 chmod 0755 "$WORK" # munged runs as user munge and must reach its directory inside
+submit_pid=""
 cleanup() {
+  [ -z "$submit_pid" ] || kill "$submit_pid" 2>/dev/null || true
   bash "$SRC/scripts/slurm_local.sh" stop "$WORK/slurm" || true
   rm -rf "$WORK"
 }
 trap cleanup EXIT
+trap 'exit 130' INT TERM
 fail() {
   echo "FAIL: $*" >&2
   for f in "$WORK"/study/slurm/logs/* "$WORK"/limit/slurm/logs/*; do
@@ -40,8 +44,10 @@ fail() {
 }
 started=$(date +%s)
 
-eval "$(bash "$SRC/scripts/slurm_local.sh" start "$WORK/slurm")"
-[ -n "${SLURM_CONF:-}" ] || fail "the local Slurm did not start"
+unset SLURM_CONF
+started_slurm=$(bash "$SRC/scripts/slurm_local.sh" start "$WORK/slurm") || fail "the local Slurm did not start"
+eval "$started_slurm"
+[ "${SLURM_CONF:-}" = "$WORK/slurm/slurm.conf" ] || fail "the local Slurm printed no SLURM_CONF"
 cd "$WORK"
 
 json_field() { # FILE PYTHON-EXPRESSION-ON-d
@@ -69,12 +75,12 @@ cat >m.json <<'JSON'
  "experiments": [{"name": "cart", "config": {"task_space": "cartesian"}},
                  {"name": "ego", "config": {"task_space": "egocentric"}}]}
 JSON
-# One trial long enough to outlive a one-minute time limit, which Slurm enforces within about 30 s
-# after it passes (about 2 minutes alone in Release: 5 us per iteration at N = 200).
+# One trial far longer than a one-minute time limit, which Slurm enforces within about 30 s after
+# it passes (500 million iterations: about 40 minutes in Release at 5 us per iteration).
 cat >limit.json <<'JSON'
 {"study": "slurmlimit", "seed": 3, "trials": 1,
- "base": {"iterations": 24000000, "record_interval": 100000,
-          "test": {"interval": 1000000, "tasks": 10}, "xcsf": {"max_population": 200}}}
+ "base": {"iterations": 500000000, "record_interval": 1000000,
+          "test": {"interval": 10000000, "tasks": 10}, "xcsf": {"max_population": 200}}}
 JSON
 
 # ---- 3 (started first, it waits for its time limit in the background) ------------------------
@@ -93,9 +99,14 @@ trial_checkpointed() {
   "$BIN" status study --json >status.json &&
     [ "$(json_field status.json "[t for t in d['trials'] if t['experiment'] == 'cart' and t['trial'] == 2][0]['iteration']")" -gt 0 ]
 }
-wait_for 120 "cart/trial-002 (array task 1) to checkpoint" trial_checkpointed
+wait_for 300 "cart/trial-002 (array task 1) to checkpoint" trial_checkpointed
 scancel "${array_job}_1"
-wait "$submit_pid" || fail "slurm --submit --wait: $(cat submit1.out)"
+# --wait returns 1: the cancelled task's trials are not done.
+rc=0
+wait "$submit_pid" || rc=$?
+submit_pid=""
+[ "$rc" = 1 ] || fail "slurm --submit --wait exited $rc, not 1: $(cat submit1.out)"
+grep -q "2 trial(s) are not done" submit1.out || fail "--wait does not name the trials not done: $(cat submit1.out)"
 merge_job=$(job_line submit1.out merge)
 state=$(scontrol show job "${array_job}_1" | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p')
 [ "$state" = "CANCELLED" ] || fail "array task 1 ended $state, not CANCELLED"
@@ -120,6 +131,7 @@ grep -q "cart/trial-002: resumed from its checkpoint at iteration [1-9]" study/s
   fail "cart/trial-002 did not resume from its checkpoint"
 h5diff --exclude-path /timing local/results.h5 study/results.h5 >h5diff.out ||
   fail "results.h5 differs from the local run's: $(head -n 20 h5diff.out)"
+grep -q "every trial is done; results.h5 is complete" submit2.out || fail "resubmission: $(cat submit2.out)"
 "$BIN" status study | grep -q "totals: 8 done, 0 running, 0 pending, 0 interrupted, 0 failed; results.h5 written" ||
   fail "status after the resubmission"
 "$BIN" slurm m.json --out study --submit >submit3.out
@@ -140,9 +152,10 @@ grep -q "interrupted by SIGTERM" limit/slurm/logs/array-1_*_0.out || fail "the t
 [ "$(json_field status.json "d['trials'][0]['state']")" = interrupted ] || fail "the timed-out trial is not interrupted"
 at=$(json_field status.json "d['trials'][0]['iteration']")
 [ "$at" -gt 0 ] || fail "the timed-out trial left no checkpoint"
-"$BIN" slurm limit.json --out limit --submit --wait >limit2.out 2>&1 || fail "limit resubmission: $(cat limit2.out)"
-grep -q "base/trial-000: resumed from its checkpoint at iteration $at" limit/slurm/logs/array-2_*_0.out ||
-  fail "the timed-out trial did not resume from its checkpoint at iteration $at"
-"$BIN" status limit | grep -q "totals: 1 done" || fail "the timed-out trial did not finish on resubmission"
+"$BIN" slurm limit.json --out limit --submit >limit2.out 2>&1 || fail "limit resubmission: $(cat limit2.out)"
+grep -q "0 done, 0 running, 1 to run" limit2.out || fail "limit resubmission plan: $(cat limit2.out)"
+resumed() { grep -q "base/trial-000: resumed from its checkpoint at iteration $at" limit/slurm/logs/array-2_*_0.out 2>/dev/null; }
+wait_for 120 "the timed-out trial to resume from its checkpoint at iteration $at" resumed
+scancel "$(job_line limit2.out array)" "$(job_line limit2.out merge)"
 
 echo "slurm integration test passed in $(($(date +%s) - started)) s (time-limited trial checkpointed at iteration $at)"
