@@ -39,16 +39,6 @@ find_package(HDF5 REQUIRED COMPONENTS C CXX HL)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# The git commit the binary was built from, for results' provenance.
-execute_process(
-  COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  OUTPUT_VARIABLE XCSFARM_GIT_COMMIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT XCSFARM_GIT_COMMIT)
-  set(XCSFARM_GIT_COMMIT "unknown")
-endif()
-
 add_subdirectory(core)
 add_subdirectory(arm)
 add_subdirectory(learners)

@@ -12,8 +12,17 @@ add_library(xcsfarm_engine
   slurm.cpp)
 add_library(xcsfarm::engine ALIAS xcsfarm_engine)
 target_include_directories(xcsfarm_engine PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(xcsfarm_engine PRIVATE
-  XCSFARM_VERSION="${PROJECT_VERSION}" XCSFARM_GIT_COMMIT="${XCSFARM_GIT_COMMIT}")
+target_compile_definitions(xcsfarm_engine PRIVATE XCSFARM_VERSION="${PROJECT_VERSION}")
+# The git commit the binary is built from, for results' provenance (engine/version.cpp), written at
+# every build so that it never lags behind the source.
+set(XCSFARM_GIT_HEADER ${PROJECT_BINARY_DIR}/generated/engine/git_commit.hpp)
+add_custom_target(xcsfarm_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${XCSFARM_GIT_HEADER}
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${XCSFARM_GIT_HEADER}
+  COMMENT "Checking the git commit")
+add_dependencies(xcsfarm_engine xcsfarm_git_commit)
+target_include_directories(xcsfarm_engine PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(xcsfarm_engine
   PUBLIC xcsfarm::arm xcsfarm::learners
   PUBLIC nlohmann_json::nlohmann_json

@@ -1,5 +1,7 @@
 #include "engine/version.hpp"
 
+#include "engine/git_commit.hpp"  // generated at build time (cmake/git_commit.cmake)
+
 namespace xcsfarm::engine {
 
 std::string git_commit() {
