@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -109,9 +108,8 @@ int report_after_wait(const engine::Manifest& manifest, const std::string& study
   std::vector<std::string> not_done;
   for (const engine::TrialView& v : engine::study_status(study_dir, manifest)) {
     if (v.status.state == engine::TrialState::kDone) continue;
-    char name[32];
-    std::snprintf(name, sizeof name, "/trial-%03d ", v.trial);
-    std::string line = v.experiment + name + engine::trial_state_name(v.status.state);
+    std::string line =
+        engine::trial_name(v.experiment, v.trial) + " " + engine::trial_state_name(v.status.state);
     if (!v.status.message.empty()) line += ": " + v.status.message;
     not_done.push_back(line);
   }

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <sstream>
@@ -18,12 +17,6 @@ namespace xcsfarm::engine {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string trial_name(const std::string& experiment, int trial) {
-  char digits[16];
-  std::snprintf(digits, sizeof digits, "%03d", trial);
-  return experiment + "/trial-" + digits;
-}
 
 // Characters that #SBATCH lines (where '#' starts a comment) or Slurm's output-file patterns (%j,
 // %a, ...) would misread.

@@ -40,12 +40,6 @@ constexpr int kStudySchema = 1;
 std::atomic<int> g_stop_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free, "the stop flag must be signal-safe");
 
-std::string trial_name(const std::string& experiment, int trial) {
-  char digits[16];
-  std::snprintf(digits, sizeof digits, "%03d", trial);
-  return experiment + "/trial-" + digits;
-}
-
 std::string utc_now() {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -451,6 +445,12 @@ std::string holder_text(const LockHolder& h) {
 }
 
 }  // namespace
+
+std::string trial_name(const std::string& experiment, int trial) {
+  char digits[16];
+  std::snprintf(digits, sizeof digits, "%03d", trial);
+  return experiment + "/trial-" + digits;
+}
 
 std::string trial_path(const std::string& study_dir, const std::string& experiment, int trial,
                        const std::string& suffix) {

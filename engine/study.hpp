@@ -34,6 +34,9 @@ namespace xcsfarm::engine {
 
 // ---- the study directory ----------------------------------------------------------------------
 
+// "<experiment>/trial-NNN" (NNN zero-padded to at least 3 digits), as messages name a trial.
+std::string trial_name(const std::string& experiment, int trial);
+
 // `<study_dir>/trials/<experiment>/trial-NNN<suffix>` (NNN zero-padded to at least 3 digits).
 std::string trial_path(const std::string& study_dir, const std::string& experiment, int trial,
                        const std::string& suffix);
