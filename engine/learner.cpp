@@ -52,6 +52,25 @@ void XcsfLearner::local_models(const arm::JointVector& q, LocalModelSet& out) co
   xcsf_.local_models(model_.normalise(q), out, row_scale_.data(), column_scale_.data());
 }
 
+namespace {
+struct XcsfPathCache : KinematicsLearner::PathCache {
+  learners::MatchTracker tracker;
+};
+}  // namespace
+
+std::unique_ptr<KinematicsLearner::PathCache> XcsfLearner::make_path_cache() const {
+  return std::make_unique<XcsfPathCache>();
+}
+
+void XcsfLearner::local_models_along_path(const arm::JointVector& q, LocalModelSet& out,
+                                          PathCache* cache) const {
+  auto* path = dynamic_cast<XcsfPathCache*>(cache);
+  if (path == nullptr) return local_models(q, out);
+  out.reset(3, model_.dof());
+  xcsf_.local_models(model_.normalise(q), out, row_scale_.data(), column_scale_.data(),
+                     path->tracker);
+}
+
 Eigen::Vector3d XcsfLearner::predict(const arm::JointVector& q,
                                      const arm::JointVector& q_dot) const {
   Eigen::Vector3d out;

@@ -30,6 +30,19 @@ class KinematicsLearner {
   // The local models active at posture `q` (rad, dof entries): Jacobians 3 x dof, task units per
   // rad. Replaces the contents of `out`. Never changes the learner.
   virtual void local_models(const arm::JointVector& q, LocalModelSet& out) const = 0;
+  // The same models (bit for bit) for a caller that moves along a path of nearby postures, such
+  // as the offline test's movements: `cache` comes from make_path_cache() and belongs to the
+  // caller (one per thread); a learner may keep work in it from one posture to the next (XCSF
+  // matches incrementally). A null cache means none.
+  class PathCache {
+   public:
+    virtual ~PathCache() = default;
+  };
+  virtual std::unique_ptr<PathCache> make_path_cache() const { return nullptr; }
+  virtual void local_models_along_path(const arm::JointVector& q, LocalModelSet& out,
+                                       PathCache* /*cache*/) const {
+    local_models(q, out);
+  }
   // The predicted task-space motion (3 entries, task units per step) of joint motion `q_dot` at
   // `q`.
   virtual Eigen::Vector3d predict(const arm::JointVector& q,
@@ -91,6 +104,9 @@ class XcsfLearner : public KinematicsLearner {
   XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf, const Eigen::Vector3d& output_scale);
 
   void local_models(const arm::JointVector& q, LocalModelSet& out) const override;
+  std::unique_ptr<PathCache> make_path_cache() const override;
+  void local_models_along_path(const arm::JointVector& q, LocalModelSet& out,
+                               PathCache* cache) const override;
   Eigen::Vector3d predict(const arm::JointVector& q, const arm::JointVector& q_dot) const override;
   bool learn(const arm::JointVector& q, const arm::JointVector& q_dot,
              const Eigen::Vector3d& xi_dot, Rng& rng) override;

@@ -37,7 +37,7 @@ struct TaskOutcome {
 
 TaskOutcome run_task(const TestContext& c, const KinematicsLearner& learner,
                      const ReachingTask& task, Rng& rng, arm::MotorNoise& noise,
-                     LocalModelSet& models) {
+                     LocalModelSet& models, KinematicsLearner::PathCache* path) {
   const double tolerance = c.options.success_distance * c.model.length();
   const Eigen::Vector3d goal = arm::to_task(c.model, c.space, task.goal_cartesian);
   arm::JointVector q = task.start;
@@ -52,7 +52,7 @@ TaskOutcome run_task(const TestContext& c, const KinematicsLearner& learner,
       return {true, t, efficiency};
     }
     if (t == c.options.max_steps) break;
-    learner.local_models(q, models);
+    learner.local_models_along_path(q, models, path);
     const arm::JointVector command =
         c.controller.command(models, arm::task_difference(c.space, goal, xi), q, c.secondary);
     arm::execute(c.model, q, command, c.options.noise ? &noise : nullptr, &rng, step);
@@ -72,12 +72,16 @@ TestResult run_offline_test(const TestContext& context, const KinematicsLearner&
   result.tasks = static_cast<int>(tasks.size());
   arm::MotorNoise noise(context.model, context.noise);
   LocalModelSet models(3, context.model.dof());
+  // The tasks' postures form paths of small steps: the learner may match incrementally along
+  // them (issue 6; the models are the same bit for bit).
+  const std::unique_ptr<KinematicsLearner::PathCache> path = learner.make_path_cache();
   double efficiency_sum = 0.0, steps_sum = 0.0;
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     std::seed_seq seq{seed, std::uint64_t{3}, static_cast<std::uint64_t>(i)};
     Rng rng(seq);
     noise = arm::MotorNoise(context.model, context.noise);  // no cached normal draw carries over
-    const TaskOutcome outcome = run_task(context, learner, tasks[i], rng, noise, models);
+    const TaskOutcome outcome =
+        run_task(context, learner, tasks[i], rng, noise, models, path.get());
     if (!outcome.reached) continue;
     ++result.reached;
     efficiency_sum += outcome.efficiency;

@@ -136,6 +136,7 @@ MovementTrace Trial::movement() {
   trace.egocentric.resize(m.steps, 3);
   trace.distance.resize(static_cast<std::size_t>(m.steps));
   LocalModelSet models(3, n);
+  const std::unique_ptr<KinematicsLearner::PathCache> path = learner_->make_path_cache();
   arm::MotorStep step;
   for (int t = 0; t < m.steps; ++t) {
     Eigen::Vector3d xi, cartesian;
@@ -147,7 +148,7 @@ MovementTrace Trial::movement() {
     const double distance = (cartesian - m.goal).norm();
     trace.distance[static_cast<std::size_t>(t)] = distance;
     if (trace.reached_at < 0 && distance < tolerance) trace.reached_at = t;
-    learner_->local_models(q, models);
+    learner_->local_models_along_path(q, models, path.get());
     const arm::JointVector command =
         controller_.command(models, arm::task_difference(config_.task_space, goal, xi), q,
                             t < m.switch_at ? centre_ : preferred);

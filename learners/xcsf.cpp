@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/check.hpp"
+#include "core/target_clones.hpp"
 #include "learners/ellipsoid.hpp"
 #include "learners/rls.hpp"
 
@@ -25,6 +28,12 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kCoverFitness = 0.01;     // DESIGN.md section 4
 constexpr double kOffspringFitness = 0.1;  // offspring fitness = 0.1 * parent fitness per micro
 constexpr double kMaxAngleStep = std::numbers::pi / 4.0;
+
+// A geometry version no learner has used before (MatchTracker's staleness check).
+std::uint64_t next_geometry_version() {
+  static std::atomic<std::uint64_t> counter{0};
+  return counter.fetch_add(1, std::memory_order_relaxed) + 1;
+}
 
 double wrap_angle(double a) {
   a = std::fmod(a, kTwoPi);
@@ -71,6 +80,7 @@ Xcsf::Xcsf(const XcsfDims& dims, const XcsfOptions& options, std::int64_t total_
   // Covering adds one field and the GA two before deletion restores the bound.
   capacity_ = static_cast<std::int64_t>(options.max_population) + 4;
   reserve_storage();
+  geometry_version_ = next_geometry_version();
   window_error_.assign(static_cast<std::size_t>(options_.stats_window), 0.0);
   window_learned_.assign(static_cast<std::size_t>(options_.stats_window), 0);
   system_.assign(m_, 0.0);
@@ -110,6 +120,7 @@ void Xcsf::reserve_storage() {
   box_centre_.assign(cap * n_ + 8, 0.0);
   box_half_.assign(cap * n_, 0.0);
   box_radius2_.assign(cap, 0.0);
+  box_lipschitz_.assign(cap, 0.0);
   box_shape_.assign(cap * n_ * n_ + 8, 0.0);
 }
 
@@ -151,17 +162,7 @@ namespace {
 // row-major, at shape[e * stride + t]). Vectorised across fields, they are built for AVX-512, AVX2
 // and the x86-64 baseline and chosen at load time by the CPU (target_clones). None may contract
 // a * b + c into a fused multiply-add (the build passes -ffp-contract=off), so every variant
-// computes the same bits.
-
-// Under the sanitizers the kernels are plain functions (their x86-64 baseline code): the ifunc
-// resolvers that pick a variant may run while the dynamic loader relocates the program, before the
-// sanitizer runtimes are set up. The sanitized builds thus check the baseline variant, which the
-// bit-identity of all variants makes representative.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define XCSFARM_CLONES
-#else
-#define XCSFARM_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
+// computes the same bits (core/target_clones.hpp).
 
 // Bounding box: worst[t] = max_j |x_j - c_tj| - h_tj; with kSphere also radial[t] = |x - c_t|^2.
 // N = 0: any number of dimensions, n_dynamic.
@@ -359,6 +360,99 @@ void Xcsf::for_each_match(const double* x, F&& f) const {
   }
 }
 
+// Binds `t` to this learner's current fields (every field to be examined) unless it is bound
+// already, and advances its path to x.
+void Xcsf::bind_tracker(const double* x, MatchTracker& t) const {
+  const auto cap = static_cast<std::size_t>(capacity_);
+  if (t.owner_ == this && t.version_ == geometry_version_ && t.clear_.size() == cap) {
+    double step2 = 0.0;
+    for (int j = 0; j < n_; ++j) {
+      const double d = x[j] - t.x_[static_cast<std::size_t>(j)];
+      step2 += d * d;
+    }
+    const double path = t.path_ + std::sqrt(step2);
+    if (std::isfinite(path)) {
+      t.path_ = path;
+      std::copy(x, x + n_, t.x_.begin());
+      return;
+    }
+  }
+  // Unbound, stale, or a non-finite input or path: start afresh.
+  t.owner_ = this;
+  t.version_ = geometry_version_;
+  t.path_ = 0.0;
+  t.x_.assign(x, x + n_);
+  t.clear_.assign(cap, -HUGE_VAL);
+  t.candidates_.resize(cap);
+}
+
+// for_each_match() through a tracker. The fields whose clearance the path has used up are
+// examined in full (box, bounding sphere, d^2 in bounded_distance()'s order) and called with
+// match_fixed()'s predicate; each field that does not match gets a new clearance: how far x can
+// move before the field could match, the larger of the distance to its bounding box and
+// (d - 1) / ||A||_2, shrunk by margins far above rounding. A matching field is examined again at
+// the next pass.
+template <int N, typename F>
+void Xcsf::match_tracked_fixed(const double* x, MatchTracker& t, F&& f) const {
+  constexpr bool kSphere = N == 0 || N >= 4;
+  const int n = N > 0 ? N : n_;
+  bind_tracker(x, t);
+  const double path = t.path_;
+  const double* clear = t.clear_.data();
+  int* candidates = t.candidates_.data();
+  const int fields = macro_size();
+  int count = 0;
+  for (int i = 0; i < fields; ++i) {
+    candidates[count] = i;
+    count += clear[i] <= path ? 1 : 0;
+  }
+  t.examined_ = count;
+  const double slack = 1e-12 * (1.0 + path);
+  for (int c = 0; c < count; ++c) {
+    const int i = candidates[c];
+    const double* ce = centre(i);
+    const double* h = half_widths(i);
+    double worst = -HUGE_VAL, radial = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double d = x[j] - ce[j];
+      worst = std::max(worst, std::abs(d) - h[j]);
+      radial += d * d;
+    }
+    const double d2 = squared_distance(n, ce, shape(i), x);
+    const bool inside_sphere = !kSphere || radial <= box_radius2_[static_cast<std::size_t>(i)];
+    if (worst <= 0.0 && inside_sphere && d2 < 1.0) {
+      t.clear_[static_cast<std::size_t>(i)] = path;
+      f(i, d2);
+      continue;
+    }
+    double room = std::max(worst, (std::sqrt(d2) - 1.0) / box_lipschitz_[i]);
+    room = room * (1.0 - 1e-9) - slack;
+    t.clear_[static_cast<std::size_t>(i)] = room > 0.0 ? path + room : path;
+  }
+}
+
+template <typename F>
+void Xcsf::for_each_match_tracked(const double* x, MatchTracker& t, F&& f) const {
+  switch (n_) {
+    case 1:
+      return match_tracked_fixed<1>(x, t, f);
+    case 2:
+      return match_tracked_fixed<2>(x, t, f);
+    case 3:
+      return match_tracked_fixed<3>(x, t, f);
+    case 4:
+      return match_tracked_fixed<4>(x, t, f);
+    case 5:
+      return match_tracked_fixed<5>(x, t, f);
+    case 6:
+      return match_tracked_fixed<6>(x, t, f);
+    case 7:
+      return match_tracked_fixed<7>(x, t, f);
+    default:
+      return match_tracked_fixed<0>(x, t, f);
+  }
+}
+
 // Keeps the structure-of-arrays bounding-box copies of field i in step with its geometry.
 void Xcsf::sync_box(int i) {
   const auto cap = static_cast<std::size_t>(capacity_);
@@ -371,6 +465,14 @@ void Xcsf::sync_box(int i) {
   // rejecting a point the exact test accepts.
   const double longest = *std::max_element(stretches(i), stretches(i) + n_);
   box_radius2_[i] = longest * longest * (1.0 + 1e-9);
+  const double shortest = *std::min_element(stretches(i), stretches(i) + n_);
+  box_lipschitz_[i] = (1.0 + 1e-9) / shortest;
+  geometry_version_ = next_geometry_version();
+  // begin_step()'s tracker follows every change: field i is examined afresh at the next step.
+  if (step_tracker_.owner_ == this) {
+    step_tracker_.version_ = geometry_version_;
+    step_tracker_.clear_[static_cast<std::size_t>(i)] = -HUGE_VAL;
+  }
 }
 
 void Xcsf::rebuild_boxes() {
@@ -496,11 +598,27 @@ void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSe
 void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out,
                         const double* row_scale, const double* column_scale) const {
   XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
+  local_models_with(x.data(), out, row_scale, column_scale,
+                    [&](auto&& f) { for_each_match(x.data(), f); });
+}
+
+void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out,
+                        const double* row_scale, const double* column_scale,
+                        MatchTracker& tracker) const {
+  XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
+  local_models_with(x.data(), out, row_scale, column_scale,
+                    [&](auto&& f) { for_each_match_tracked(x.data(), tracker, f); });
+}
+
+// local_models() with `match(f)` calling f(i, d2) for every matching field in index order.
+template <typename Match>
+void Xcsf::local_models_with(const double* x, LocalModelSet& out, const double* row_scale,
+                             const double* column_scale, Match&& match) const {
   XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
   const std::int64_t experienced = control_experience();
   const auto before = out.size();
   const auto copy = [&](int i, double d) { copy_model(i, d, out, row_scale, column_scale); };
-  for_each_match(x.data(), [&](int i, double d) {
+  match([&](int i, double d) {
     if (stats_[i].experience >= experienced) copy(i, d);
   });
   if (out.size() > before) return;
@@ -509,11 +627,11 @@ void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSe
     // predict() use the closest-classifier set; the controller falls back to the same set, so no
     // posture is left without a model.
     std::array<int, kMaxCondensationClosest> set;
-    const int count = closest_set(x.data(), set.data());
+    const int count = closest_set(x, set.data());
     for (int a = 0; a < count; ++a) {
       const int i = set[a];
       if (stats_[i].experience < experienced) continue;
-      copy(i, squared_distance(n_, centre(i), shape(i), x.data()));
+      copy(i, squared_distance(n_, centre(i), shape(i), x));
     }
   }
 }
@@ -548,7 +666,7 @@ void Xcsf::begin_step(const Eigen::Ref<const Eigen::VectorXd>& x) {
   match_.clear();
   step_d2_.clear();
   if (!step_shares_matching()) return;
-  for_each_match(step_x_.data(), [&](int i, double d) {
+  for_each_match_tracked(step_x_.data(), step_tracker_, [&](int i, double d) {
     match_.push_back(i);
     step_d2_.push_back(d);
   });
@@ -1125,6 +1243,8 @@ void Xcsf::make_room(int count, Rng& rng) {
 // Moves the last field into slot i and fixes the match set's indices.
 void Xcsf::remove_field(int i) {
   const int last = macro_size() - 1;
+  geometry_version_ = next_geometry_version();
+  if (step_tracker_.owner_ == this) step_tracker_.version_ = geometry_version_;
   if (i != last) {
     std::copy_n(geometry_.begin() + last * geo_stride_, geo_stride_,
                 geometry_.begin() + i * geo_stride_);

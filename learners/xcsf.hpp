@@ -89,6 +89,36 @@ struct PopulationExport {
   std::vector<double> fitness, error, set_size;
 };
 
+class Xcsf;
+
+// Incremental matching along a path of nearby inputs (issue 6), such as the postures of one
+// movement: for each field the tracker remembers how far (Euclidean, in the condition space) x
+// may travel from where the field was last examined before it could match. A later pass examines
+// only the fields whose distance the path has used up; every other field is proven not to match,
+// by the bounding box (the box lies around the ellipsoid) and by |A (x' - c)| >= |A (x - c)| -
+// ||A||_2 |x' - x| with ||A||_2 = 1 / (shortest semi-axis). The matching fields, their d^2 and
+// their order are exactly those of a full pass, with margins far above rounding. A tracker is the
+// caller's (per thread); it rebinds itself to a learner whose fields changed since its last use,
+// so it is never stale, only slower for the one pass that rebinds. Inputs that jump far on every
+// call (a data set in random order) gain nothing: use the untracked calls there.
+class MatchTracker {
+ public:
+  // Forgets everything: the next pass examines every field.
+  void reset() { owner_ = nullptr; }
+  // Fields the last pass examined (the others were proven not to match).
+  int examined() const { return examined_; }
+
+ private:
+  friend class Xcsf;
+  const Xcsf* owner_ = nullptr;
+  std::uint64_t version_ = 0;  // the owner's geometry version this tracker is valid for
+  double path_ = 0.0;          // path length so far (sum of the steps between passes)
+  std::vector<double> x_;      // the input of the last pass
+  std::vector<double> clear_;  // field i cannot match while path_ < clear_[i]
+  std::vector<int> candidates_;
+  int examined_ = 0;
+};
+
 class Xcsf {
  public:
   // `total_iterations` (the learn() calls the run will make) places condensation at
@@ -123,6 +153,10 @@ class Xcsf {
   // p entries), e.g. into the arm's units, in the one pass that copies the models out.
   void local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out,
                     const double* row_scale, const double* column_scale) const;
+  // The same (bit for bit) through `tracker`, for a sequence of nearby inputs: see MatchTracker.
+  void local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out,
+                    const double* row_scale, const double* column_scale,
+                    MatchTracker& tracker) const;
   int control_experience() const { return 2 * n_; }
 
   // One goal-babbling iteration at x with a single matching pass. begin_step(x) forms the match
@@ -131,6 +165,8 @@ class Xcsf {
   // nothing else changing the learner in between; learn_step() ends the step. (The separate calls
   // would match three times: issue 6 measured matching as most of a learning iteration.) During
   // condensation with closest-classifier matching the calls go their own way, as the separate ones.
+  // Successive steps are matched incrementally (MatchTracker): goal babbling moves x a little per
+  // iteration.
   void begin_step(const Eigen::Ref<const Eigen::VectorXd>& x);
   void step_local_models(LocalModelSet& out, const double* row_scale = nullptr,
                          const double* column_scale = nullptr) const;
@@ -194,6 +230,15 @@ class Xcsf {
   void match_fixed(const double* x, F&& f) const;
   template <typename F>
   void for_each_match(const double* x, F&& f) const;
+  template <int N, typename F>
+  void match_tracked_fixed(const double* x, MatchTracker& tracker, F&& f) const;
+  // for_each_match() through `tracker`: the same fields, d^2 and order.
+  template <typename F>
+  void for_each_match_tracked(const double* x, MatchTracker& tracker, F&& f) const;
+  void bind_tracker(const double* x, MatchTracker& tracker) const;
+  template <typename Match>
+  void local_models_with(const double* x, LocalModelSet& out, const double* row_scale,
+                         const double* column_scale, Match&& match) const;
   void sync_box(int i);
   void rebuild_boxes();
   int closest(const double* x) const;
@@ -264,6 +309,11 @@ class Xcsf {
   // box_radius2_[i]: the squared longest semi-axis of field i (bounding sphere, with a margin).
   // box_shape_[e * capacity_ + i]: entry e of field i's A (row-major), for the dense exact test.
   std::vector<double> box_centre_, box_half_, box_radius2_, box_shape_;
+  // box_lipschitz_[i]: an upper bound of ||A_i||_2 (1 / the shortest semi-axis, with a margin):
+  // how fast d grows with the distance x moves (MatchTracker).
+  std::vector<double> box_lipschitz_;
+  // Changes (to a value never used before, by any learner) whenever a field's geometry does.
+  std::uint64_t geometry_version_ = 0;
   std::int64_t micro_ = 0;
   std::int64_t iteration_ = 0;
   std::int64_t learning_iterations_ = 0;
@@ -279,6 +329,7 @@ class Xcsf {
   Eigen::VectorXd step_x_;
   std::vector<double> step_d2_;
   bool step_open_ = false;
+  MatchTracker step_tracker_;              // begin_step()'s, kept in step with every field change
   std::vector<double> match_predictions_;  // |M| x m
   std::vector<double> scratch_;            // per-field accuracy or deletion votes
   std::vector<double> block_sums_;         // deletion roulette: vote sums of blocks of fields

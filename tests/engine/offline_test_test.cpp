@@ -44,5 +44,61 @@ TEST(OfflineTest, OracleReachesNearlyEveryTask) {
   }
 }
 
+// A learner's local models without its path cache (make_path_cache() stays null).
+class WithoutPathCache : public KinematicsLearner {
+ public:
+  explicit WithoutPathCache(const KinematicsLearner& inner) : inner_(inner) {}
+  void local_models(const arm::JointVector& q, LocalModelSet& out) const override {
+    inner_.local_models(q, out);
+  }
+  Eigen::Vector3d predict(const arm::JointVector& q, const arm::JointVector& q_dot) const override {
+    return inner_.predict(q, q_dot);
+  }
+  bool learn(const arm::JointVector&, const arm::JointVector&, const Eigen::Vector3d&,
+             Rng&) override {
+    return false;
+  }
+  LearnerStatistics statistics() const override { return inner_.statistics(); }
+
+ private:
+  const KinematicsLearner& inner_;
+};
+
+// XCSF matches incrementally along the test's movements (issue 6): the test gives the same
+// result as with a full matching pass at every step, in both spaces, before and during
+// condensation (where the controller may fall back to the closest set).
+TEST(OfflineTest, IncrementalMatchingChangesNothing) {
+  for (const arm::TaskSpace space : {arm::TaskSpace::kCartesian, arm::TaskSpace::kEgocentric}) {
+    TrialConfig config;
+    config.task_space = space;
+    config.xcsf.max_population = 500;
+    config.iterations = 12'000;
+    config.xcsf.condensation_start = 0.5;
+    config.test.interval = 6'000;
+    config.test.tasks = 60;
+    Trial trial(config);
+    for (int phase = 0; phase < 2; ++phase) {
+      trial.learn(6'000);
+      ASSERT_EQ(trial.learner().xcsf()->condensing(), phase == 1);
+      const arm::Controller controller(trial.model(), config.controller);
+      const arm::SecondaryTask centre =
+          arm::SecondaryTask::centre(trial.model(), config.null_space_gain);
+      const TestContext context{trial.model(), space,        controller,
+                                centre,        config.noise, config.test};
+      Rng task_rng(4);
+      const std::vector<ReachingTask> tasks = make_test_tasks(trial.model(), config.test, task_rng);
+      const TestResult a = run_offline_test(context, trial.learner(), tasks, config.seed);
+      const TestResult b =
+          run_offline_test(context, WithoutPathCache(trial.learner()), tasks, config.seed);
+      EXPECT_EQ(a.reached, b.reached);
+      EXPECT_EQ(a.path_efficiency, b.path_efficiency);
+      EXPECT_EQ(a.path_efficiency_all, b.path_efficiency_all);
+      EXPECT_EQ(a.mean_steps, b.mean_steps);
+      EXPECT_GT(a.reached, 0);
+      EXPECT_LT(a.reached, a.tasks) << "a learner that fails some tasks tests more steps";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace xcsfarm::engine

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "learners/checksum.hpp"
 #include "tests/learners/test_problems.hpp"
@@ -474,8 +476,115 @@ namespace {
 // learner at the end. 7-D velocity kinematics with N = 400 through covering, the GA, deletion and
 // condensation (from 2,700 of 3,000 iterations), once with closest-classifier matching during
 // condensation and once with threshold matching.
+// Two model sets hold the same models, bit for bit and in the same order.
+void expect_same_models(const LocalModelSet& a, const LocalModelSet& b, int step) {
+  ASSERT_EQ(a.size(), b.size()) << "step " << step;
+  for (int k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(a.activity(k), b.activity(k)) << "step " << step;
+    ASSERT_EQ(a.jacobian(k), b.jacobian(k)) << "step " << step;
+  }
+}
+
+// A learner of n-D inputs with fields of every size and orientation (random data).
+Xcsf varied_population(int n, int samples, std::uint64_t seed) {
+  XcsfOptions o;
+  o.max_population = 300;
+  o.eps0 = 1e-4;
+  o.theta_ga = 20;
+  Xcsf learner({n, n, 3}, o);
+  Rng rng(seed);
+  for (int t = 0; t < samples; ++t) {
+    const Eigen::VectorXd x = random_vector(n, rng);
+    const Eigen::VectorXd phi = random_vector(n, rng, -1.0, 1.0);
+    const Eigen::Vector3d y(phi.sum() * x[0], phi[1] * x[n - 1], std::cos(3 * x[0]) * phi[0]);
+    learner.learn(x, phi, y, rng);
+  }
+  return learner;
+}
+
+// The next input of a walk: mostly small steps in a random direction (the test's movements are
+// about 0.01 per step), sometimes none, sometimes a jump anywhere, sometimes out of [0, 1]^n.
+Eigen::VectorXd walk_step(const Eigen::VectorXd& x, Rng& rng) {
+  const double r = uniform01(rng);
+  if (r < 0.02) return random_vector(static_cast<int>(x.size()), rng, -0.2, 1.2);
+  if (r < 0.05) return x;
+  Eigen::VectorXd u = random_vector(static_cast<int>(x.size()), rng, -1.0, 1.0);
+  const double length = r < 0.5 ? 0.001 + 0.01 * uniform01(rng) : 0.05 * uniform01(rng);
+  return x + length * u.normalized();
+}
+
+// Incremental matching along a walk gives the full pass's models bit for bit, in 2-D and 3-D
+// (bounding box only), 7-D (box and sphere) and 9-D (the dynamic-size kernel), and skips most
+// fields on small steps.
+TEST(Xcsf, TrackedLocalModelsEqualTheFullPassAlongAWalk) {
+  for (const int n : {2, 3, 7, 9}) {
+    const Xcsf learner = varied_population(n, 4000, 40 + n);
+    ASSERT_GT(learner.macro_size(), 100) << n;
+    const double rows[3] = {0.5, 2.0, 1.0};
+    std::vector<double> columns(static_cast<std::size_t>(n), 1.5);
+    LocalModelSet full(3, n), tracked(3, n);
+    MatchTracker tracker;
+    Rng rng(5);
+    Eigen::VectorXd x = random_vector(n, rng);
+    double examined = 0.0;
+    int matched = 0;
+    const int steps = 4000;
+    for (int t = 0; t < steps; ++t) {
+      x = walk_step(x, rng);
+      full.clear();
+      tracked.clear();
+      learner.local_models(x, full, rows, columns.data());
+      learner.local_models(x, tracked, rows, columns.data(), tracker);
+      expect_same_models(full, tracked, t);
+      if (HasFatalFailure()) return;
+      examined += tracker.examined();
+      matched += full.size() > 0 ? 1 : 0;
+    }
+    EXPECT_GT(matched, steps / 4) << "the walk must meet fields, n = " << n;
+    EXPECT_LT(examined / steps, 0.5 * learner.macro_size()) << "n = " << n;
+  }
+}
+
+// A tracker stays exact when its learner changes between passes (it rebinds), when it moves to
+// another learner or a copy, and through non-finite inputs.
+TEST(Xcsf, TrackerFollowsChangesOfItsLearner) {
+  Xcsf learner = varied_population(7, 2000, 3);
+  MatchTracker tracker;
+  LocalModelSet full(3, 7), tracked(3, 7);
+  Rng rng(8), data(9);
+  Eigen::VectorXd x = random_vector(7, rng);
+  const auto compare = [&](const Xcsf& l, int t) {
+    full.clear();
+    tracked.clear();
+    l.local_models(x, full, nullptr, nullptr);
+    l.local_models(x, tracked, nullptr, nullptr, tracker);
+    expect_same_models(full, tracked, t);
+  };
+  for (int t = 0; t < 3000; ++t) {
+    x = walk_step(x, rng);
+    compare(learner, t);
+    if (HasFatalFailure()) return;
+    if (t % 7 == 0) {
+      // Learning near the walk: covering, offspring and deletions change the fields.
+      const Eigen::VectorXd phi = random_vector(7, data, -1.0, 1.0);
+      learner.learn(x, phi, Eigen::Vector3d(phi[0], -phi[1], x[2] * phi[3]), data);
+    }
+  }
+  const Xcsf copy = learner;
+  compare(copy, -1);
+  compare(learner, -2);
+  x.setConstant(std::nan(""));
+  compare(learner, -3);
+  x = random_vector(7, rng);
+  compare(learner, -4);
+  tracker.reset();
+  compare(learner, -5);
+  EXPECT_EQ(tracker.examined(), learner.macro_size());
+}
+
 TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
-  for (const int closest : {20, 0}) {
+  // Random inputs, and a walk of small steps (begin_step() matches incrementally).
+  for (const auto& [closest, walk] : {std::pair{20, false}, {0, false}, {20, true}, {0, true}}) {
     XcsfOptions o;
     o.max_population = 400;
     o.eps0 = 1e-4;
@@ -487,8 +596,9 @@ TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
     const double columns[7] = {1.0, 0.5, 2.0, 1.0, 1.5, 1.0, 0.25};
     LocalModelSet a(3, 7), b(3, 7);
     Eigen::Vector3d pa, pb;
+    Eigen::VectorXd x = random_vector(7, data);
     for (int t = 0; t < 3000; ++t) {
-      const Eigen::VectorXd x = random_vector(7, data);
+      x = walk ? walk_step(x, data) : random_vector(7, data);
       const Eigen::VectorXd phi = random_vector(7, data, -1.0, 1.0);
       const Eigen::Vector3d y(phi.sum() * x[0], phi[1] - phi[2] * x[3], std::cos(x[6]) * phi[6]);
       a.clear();
