@@ -3,8 +3,10 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/check.hpp"
+#include "core/target_clones.hpp"
 
 namespace xcsfarm::arm {
 
@@ -95,6 +97,88 @@ void apply_pseudoinverse(const double* j, int n_dynamic, const Eigen::Vector3d& 
   Eigen::Map<Eigen::VectorXd>(out, n) = pseudoinverse(copy, options) * v;
 }
 
+// ---- eight models at a time (the 7-joint arm) ---------------------------------------------------
+
+constexpr int kLanes = 8;
+// Eight doubles, one per model, and a lane mask (GCC vector extensions: every operation acts on
+// each lane as the scalar operation would, so each lane computes the scalar code's bits).
+using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
+using LaneMask = long __attribute__((vector_size(kLanes * sizeof(long))));
+
+// What the lanes of pinv_lanes7() ended with.
+enum LaneState : int { kClosedForm = 0, kAllCut = 1, kEigenPath = 2 };
+
+// For eight models at once, the residual r = xi_dot - J q0 of solve_fixed() and J^+ r as
+// apply_pseudoinverse<7>() computes it: the same operations in the same order in each lane, so the
+// same bits. jt[e * kLanes + u] is entry e (column-major, e = 3 k + o) of lane u's Jacobian. Out:
+// residual[o * kLanes + u], qi[k * kLanes + u] = J^+ r where the closed form applies, the sum of
+// the squared entries of J (trace of J J^T) in sum_of_squares[u], and state[u] (LaneState):
+// kAllCut means J^+ r = 0, kEigenPath that the caller must take the eigen path.
+XCSFARM_CLONES void pinv_lanes7(const double* jt, const double* xi, const double* q0, double abs2,
+                                double rel2, double mu2, bool damped, double* residual, double* qi,
+                                double* sum_of_squares, int* state) {
+  constexpr int n = 7;
+  // (No Lanes crosses a function boundary by value: GCC's ABI for them differs between clones.)
+  Lanes j[3 * n];
+  std::memcpy(j, jt, sizeof j);
+  Lanes r0, r1, r2, minus_one, absolute;
+  for (int u = 0; u < kLanes; ++u) {
+    r0[u] = xi[0];
+    r1[u] = xi[1];
+    r2[u] = xi[2];
+    minus_one[u] = -1.0;
+    absolute[u] = abs2;
+  }
+  for (int k = 0; k < n; ++k) {
+    r0 -= j[3 * k] * q0[k];
+    r1 -= j[3 * k + 1] * q0[k];
+    r2 -= j[3 * k + 2] * q0[k];
+  }
+  Lanes a00 = {}, a01 = {}, a02 = {}, a11 = {}, a12 = {}, a22 = {};
+  for (int k = 0; k < n; ++k) {
+    const Lanes j0 = j[3 * k], j1 = j[3 * k + 1], j2 = j[3 * k + 2];
+    a00 += j0 * j0;
+    a01 += j0 * j1;
+    a02 += j0 * j2;
+    a11 += j1 * j1;
+    a12 += j1 * j2;
+    a22 += j2 * j2;
+  }
+  const Lanes trace_jjt = a00 + a11 + a22;
+  const LaneMask cut = trace_jjt < 0.5 * abs2;
+  Lanes threshold;
+  if (damped) {
+    a00 += mu2;
+    a11 += mu2;
+    a22 += mu2;
+    const Lanes scaled = 1e-6 * (trace_jjt + 3 * mu2);
+    threshold = trace_jjt >= 6.0 * abs2 ? scaled : minus_one;
+  } else {
+    const Lanes relative = rel2 * trace_jjt;
+    threshold = abs2 < relative ? relative : absolute;  // std::max(abs2, relative)
+  }
+  const Lanes c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22, c02 = a01 * a12 - a02 * a11,
+              c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
+  const Lanes det = a00 * c00 + a01 * c01 + a02 * c02;
+  const Lanes adj_f2 = c00 * c00 + c11 * c11 + c22 * c22 + 2 * (c01 * c01 + c02 * c02 + c12 * c12);
+  const LaneMask fast =
+      (threshold >= 0) & (det > 0) & (det * det > 4 * threshold * threshold * adj_f2);
+  const Lanes inv = 1.0 / det;
+  const Lanes z0 = (c00 * r0 + c01 * r1 + c02 * r2) * inv;
+  const Lanes z1 = (c01 * r0 + c11 * r1 + c12 * r2) * inv;
+  const Lanes z2 = (c02 * r0 + c12 * r1 + c22 * r2) * inv;
+  Lanes out[n];
+  for (int k = 0; k < n; ++k) out[k] = j[3 * k] * z0 + j[3 * k + 1] * z1 + j[3 * k + 2] * z2;
+  std::memcpy(qi, out, sizeof out);
+  std::memcpy(residual, &r0, sizeof r0);
+  std::memcpy(residual + kLanes, &r1, sizeof r1);
+  std::memcpy(residual + 2 * kLanes, &r2, sizeof r2);
+  std::memcpy(sum_of_squares, &trace_jjt, sizeof trace_jjt);
+  for (int u = 0; u < kLanes; ++u) {
+    state[u] = cut[u] != 0 ? kAllCut : fast[u] != 0 ? kClosedForm : kEigenPath;
+  }
+}
+
 }  // namespace
 
 JointVector apply_pseudoinverse(const Jacobian& jacobian, const Eigen::Vector3d& v,
@@ -150,9 +234,13 @@ JointVector Controller::solve_fixed(const LocalModelSet& models, const Eigen::Ve
 
   const JointVector free_q0 = q0.cwiseProduct(JointVector::Ones(n) - frozen);
   JointVector out = JointVector::Zero(n);
+  const auto weight_of = [&](int i) {
+    return weights_ok ? models.activity(i) / total : 1.0 / models.size();
+  };
   Jacobian copy(3, n);
   double qi[kMaxJoints];
-  for (int i = 0; i < models.size(); ++i) {
+  // Adds model i's weighted command to out.
+  const auto add_model = [&](int i) {
     const double* j = models.jacobian(i).data();  // 3 x n, column-major
     if (any_frozen || !models.jacobian(i).allFinite()) {
       // Rare paths: a copy with the frozen joints' columns (or everything non-finite) zeroed.
@@ -171,10 +259,68 @@ JointVector Controller::solve_fixed(const LocalModelSet& models, const Eigen::Ve
       residual[2] -= j[3 * k + 2] * free_q0[k];
     }
     apply_pseudoinverse<N>(j, n, residual, options_.inverse, qi);
-    const double weight = weights_ok ? models.activity(i) / total : 1.0 / models.size();
+    const double weight = weight_of(i);
     for (int k = 0; k < n; ++k) out[k] += weight * (free_q0[k] + qi[k]);
+  };
+  int first = 0;  // the models before it are summed into out
+  if constexpr (N == 7) {
+    if (!any_frozen) first = solve_lanes7(models, xi_dot, free_q0, weight_of, add_model, out);
   }
+  for (int i = first; i < models.size(); ++i) add_model(i);
   return out;
+}
+
+// The loop of solve_fixed<7>() over whole groups of eight finite models, through pinv_lanes7():
+// the same sums in the same order (bit for bit). Returns the index of the first model it left to
+// the caller: the rest after the last whole group, or from the first group holding a non-finite
+// Jacobian on.
+template <typename WeightOf, typename AddModel>
+int Controller::solve_lanes7(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
+                             const JointVector& free_q0, WeightOf&& weight_of, AddModel&& add_model,
+                             JointVector& out) const {
+  constexpr int n = 7;
+  constexpr int kEntries = 3 * n;
+  const PseudoinverseOptions& o = options_.inverse;
+  const double abs2 = o.absolute_cutoff * o.absolute_cutoff;
+  const double rel2 = o.relative_cutoff * o.relative_cutoff;
+  const double mu2 = o.damping * o.damping;
+  alignas(64) double jt[kEntries * kLanes];
+  alignas(64) double residual[3 * kLanes];
+  alignas(64) double qi[n * kLanes];
+  alignas(64) double sum_of_squares[kLanes];
+  int state[kLanes];
+  int i0 = 0;
+  for (; i0 + kLanes <= models.size(); i0 += kLanes) {
+    for (int u = 0; u < kLanes; ++u) {
+      const double* j = models.jacobian_data(i0 + u);
+      for (int e = 0; e < kEntries; ++e) jt[e * kLanes + u] = j[e];
+    }
+    pinv_lanes7(jt, xi_dot.data(), free_q0.data(), abs2, rel2, mu2, o.damping > 0, residual, qi,
+                sum_of_squares, state);
+    // An infinite or NaN entry makes the sum of squares non-finite (so may an overflow): such a
+    // group takes the scalar path, which zeroes non-finite models.
+    bool finite = true;
+    for (int u = 0; u < kLanes; ++u) finite = finite && std::isfinite(sum_of_squares[u]);
+    if (!finite) {
+      for (int u = 0; u < kLanes; ++u) add_model(i0 + u);
+      continue;
+    }
+    for (int u = 0; u < kLanes; ++u) {
+      double q[n];
+      if (state[u] == kClosedForm) {
+        for (int k = 0; k < n; ++k) q[k] = qi[k * kLanes + u];
+      } else if (state[u] == kAllCut) {
+        for (int k = 0; k < n; ++k) q[k] = 0.0;
+      } else {
+        const Eigen::Vector3d r(residual[u], residual[kLanes + u], residual[2 * kLanes + u]);
+        const Jacobian jacobian = models.jacobian(i0 + u);
+        Eigen::Map<Eigen::VectorXd>(q, n) = pseudoinverse(jacobian, o) * r;
+      }
+      const double weight = weight_of(i0 + u);
+      for (int k = 0; k < n; ++k) out[k] += weight * (free_q0[k] + q[k]);
+    }
+  }
+  return i0;
 }
 
 JointVector Controller::command(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,

@@ -94,6 +94,10 @@ class Controller {
   template <int N>  // N joints fixed at compile time (0: any)
   JointVector solve_fixed(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
                           const JointVector& q0, const JointVector& frozen) const;
+  template <typename WeightOf, typename AddModel>
+  int solve_lanes7(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
+                   const JointVector& free_q0, WeightOf&& weight_of, AddModel&& add_model,
+                   JointVector& out) const;
 
   const ArmModel& model_;
   ControllerOptions options_;

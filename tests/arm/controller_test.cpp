@@ -181,6 +181,91 @@ TEST_F(ControllerTest, ActivityWeightedAverage) {
   EXPECT_LT((controller.command(bad, xi_dot, q, task) - equal).norm(), 1e-12);
 }
 
+// The command model by model, in solve()'s order of operations, through the public closed form
+// (apply_pseudoinverse()): what the 7-joint controller's eight-lane path must give bit for bit.
+JointVector reference_command(const ArmModel& model, const PseudoinverseOptions& inverse,
+                              const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
+                              const JointVector& q, const SecondaryTask& task) {
+  const int n = model.dof();
+  const JointVector q0 = task.velocity(model.clamp(q));
+  double total = 0.0;
+  bool weights_ok = true;
+  for (int i = 0; i < models.size(); ++i) {
+    weights_ok = weights_ok && std::isfinite(models.activity(i)) && models.activity(i) > 0;
+    total += models.activity(i);
+  }
+  weights_ok = weights_ok && std::isfinite(total) && total > 0;
+  JointVector out = JointVector::Zero(n);
+  for (int i = 0; i < models.size(); ++i) {
+    Jacobian j = models.jacobian(i);
+    if (!j.allFinite()) j.setZero();
+    Eigen::Vector3d residual = xi_dot;
+    for (int k = 0; k < n; ++k) {
+      for (int o = 0; o < 3; ++o) residual[o] -= j(o, k) * q0[k];
+    }
+    const JointVector qi = apply_pseudoinverse(j, residual, inverse);
+    const double weight = weights_ok ? models.activity(i) / total : 1.0 / models.size();
+    for (int k = 0; k < n; ++k) out[k] += weight * (q0[k] + qi[k]);
+  }
+  return out;
+}
+
+// The 7-joint controller solves eight models at a time; it must give the model-by-model bits for
+// sets of every size (whole groups and a rest) mixing generic, near-singular (the eigen path),
+// rank-deficient, tiny (all cut), near the absolute cutoff and non-finite Jacobians, truncated
+// and damped.
+TEST_F(ControllerTest, EightLanePathEqualsTheModelByModelSum) {
+  Rng rng(9);
+  std::uniform_real_distribution<double> activity(0.05, 1.0);
+  std::uniform_int_distribution<int> kind(0, 9);
+  int eigen_cases = 0;
+  for (const PseudoinverseOptions inverse :
+       {PseudoinverseOptions{}, PseudoinverseOptions{1e-3, 1e-9, 0.01}}) {
+    ControllerOptions options;
+    options.inverse = inverse;
+    const Controller lanes(model, options);
+    for (const int size : {1, 7, 8, 9, 16, 23, 40, 64, 259}) {
+      for (int repeat = 0; repeat < 4; ++repeat) {
+        LocalModelSet models(3, 7);
+        for (int i = 0; i < size; ++i) {
+          Jacobian j = random_jacobian(7, rng);
+          switch (kind(rng)) {
+            case 0:
+              j.row(2) = j.row(0) + 1.2e-3 * j.row(2);  // near the relative cut: eigen path
+              ++eigen_cases;
+              break;
+            case 1:
+              j.row(2) = j.row(0);  // rank 2
+              break;
+            case 2:
+              j *= 1e-12;  // below the absolute cutoff
+              break;
+            case 3:
+              if (repeat == 3) j(1, 4) = std::nan("");  // the scalar path zeroes it
+              break;
+            case 4:
+              j *= 1e-9 * (0.5 + activity(rng));  // near the absolute cutoff
+              break;
+            default:
+              j *= 0.1 + activity(rng);
+          }
+          models.add(repeat == 2 && i == 0 ? 0.0 : activity(rng), j);  // 0: equal weights
+        }
+        const JointVector q = random_posture(model, rng);
+        const Eigen::Vector3d xi_dot = random_vector(3, rng).head<3>();
+        const SecondaryTask task = SecondaryTask::centre(model, 0.3);
+        const JointVector got = lanes.command(models, xi_dot, q, task);
+        const JointVector expected = reference_command(model, inverse, models, xi_dot, q, task);
+        for (int k = 0; k < 7; ++k) {
+          ASSERT_EQ(got[k], expected[k]) << "size " << size << " repeat " << repeat << " joint "
+                                         << k << " damping " << inverse.damping;
+        }
+      }
+    }
+  }
+  EXPECT_GT(eigen_cases, 50);
+}
+
 TEST_F(ControllerTest, EmptySetCommandsNothing) {
   const LocalModelSet none(3, 7);
   EXPECT_EQ(controller.command(none, {0.1, 0, 0}, model.centre(), SecondaryTask::centre(model)),
