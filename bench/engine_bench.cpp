@@ -107,18 +107,25 @@ void BM_LearningIteration(benchmark::State& state) {
   add_population_counters(state, trial);
 }
 
-// One offline test of the paper's 1,000 tasks on the cached trial's learner.
+// One offline test of the paper's 1,000 tasks on the cached trial's learner. `step_us`: the time
+// of one control step along the tasks' movements (local models, controller, arm), over every step
+// the test takes, unreached tasks' full budgets included.
 void BM_OfflineTest(benchmark::State& state) {
   const Trial& trial = state_trial(state);
-  double reach = 0, steps = 0;
+  double reach = 0, steps = 0, total_steps = 0;
   for (auto _ : state) {
     const TestPoint point = trial.test();
-    reach = point.result.reach_share;
-    steps = point.result.mean_steps;
+    const TestResult& r = point.result;
+    reach = r.reach_share;
+    steps = r.mean_steps;
+    total_steps += r.reached * r.mean_steps +
+                   (r.tasks - r.reached) * static_cast<double>(trial.config().test.max_steps);
   }
   add_population_counters(state, trial);
   state.counters["reach"] = reach;
   state.counters["mean_steps"] = steps;
+  state.counters["step_us"] = benchmark::Counter(
+      total_steps * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // A whole trial of 20,000 iterations from scratch, with its two offline tests.

@@ -383,7 +383,6 @@ void Xcsf::bind_tracker(const double* x, MatchTracker& t) const {
   t.path_ = 0.0;
   t.x_.assign(x, x + n_);
   t.clear_.assign(cap, -HUGE_VAL);
-  t.candidates_.resize(cap);
 }
 
 // for_each_match() through a tracker. The fields whose clearance the path has used up are
@@ -399,36 +398,61 @@ void Xcsf::match_tracked_fixed(const double* x, MatchTracker& t, F&& f) const {
   bind_tracker(x, t);
   const double path = t.path_;
   const double* clear = t.clear_.data();
-  int* candidates = t.candidates_.data();
-  const int fields = macro_size();
-  int count = 0;
-  for (int i = 0; i < fields; ++i) {
-    candidates[count] = i;
-    count += clear[i] <= path ? 1 : 0;
-  }
-  t.examined_ = count;
   const double slack = 1e-12 * (1.0 + path);
-  for (int c = 0; c < count; ++c) {
-    const int i = candidates[c];
-    const double* ce = centre(i);
-    const double* h = half_widths(i);
-    double worst = -HUGE_VAL, radial = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const double d = x[j] - ce[j];
-      worst = std::max(worst, std::abs(d) - h[j]);
-      radial += d * d;
-    }
-    const double d2 = squared_distance(n, ce, shape(i), x);
+  const int fields = macro_size();
+  const auto cap = static_cast<std::size_t>(capacity_);
+  // Field i's verdict from its box excess, radial distance and d^2 (as computed by
+  // match_fixed()'s kernels or its scalar code, which agree bit for bit).
+  const auto settle = [&](int i, double worst, double radial, double d2) {
     const bool inside_sphere = !kSphere || radial <= box_radius2_[static_cast<std::size_t>(i)];
     if (worst <= 0.0 && inside_sphere && d2 < 1.0) {
       t.clear_[static_cast<std::size_t>(i)] = path;
       f(i, d2);
-      continue;
+      return;
     }
     double room = std::max(worst, (std::sqrt(d2) - 1.0) / box_lipschitz_[i]);
     room = room * (1.0 - 1e-9) - slack;
     t.clear_[static_cast<std::size_t>(i)] = room > 0.0 ? path + room : path;
+  };
+  constexpr int kBlock = 256;
+  int examined = 0;
+  for (int b = 0; b < fields; b += kBlock) {
+    const int len = std::min(kBlock, fields - b);
+    int candidates[kBlock];
+    int count = 0;
+    for (int u = 0; u < len; ++u) {
+      candidates[count] = u;
+      count += clear[b + u] <= path ? 1 : 0;
+    }
+    examined += count;
+    if constexpr (N > 0) {
+      if (4 * count > len) {
+        // Many fields to examine (overgeneral populations): the block's kernels, vectorised
+        // across fields, as in match_fixed().
+        alignas(64) double worst[kBlock], radial[kBlock], sum[kBlock];
+        box_test<N>(x, box_centre_.data() + b, box_half_.data() + b, cap, len, worst, radial);
+        dense_distances<N>(x, box_centre_.data() + b, box_shape_.data() + b, cap, len, sum);
+        for (int c = 0; c < count; ++c) {
+          const int u = candidates[c];
+          settle(b + u, worst[u], kSphere ? radial[u] : 0.0, sum[u]);
+        }
+        continue;
+      }
+    }
+    for (int c = 0; c < count; ++c) {
+      const int i = b + candidates[c];
+      const double* ce = centre(i);
+      const double* h = half_widths(i);
+      double worst = -HUGE_VAL, radial = 0.0;
+      for (int j = 0; j < n; ++j) {
+        const double d = x[j] - ce[j];
+        worst = std::max(worst, std::abs(d) - h[j]);
+        radial += d * d;
+      }
+      settle(i, worst, radial, squared_distance(n, ce, shape(i), x));
+    }
   }
+  t.examined_ = examined;
 }
 
 template <typename F>
@@ -644,6 +668,19 @@ void Xcsf::copy_model(int i, double d2, LocalModelSet& out, const double* row_sc
   double* j = out.append_uninitialised(std::exp(-d2));
   if (row_scale == nullptr) {
     std::copy(w, w + m_ * p_, j);
+    return;
+  }
+  if (m_ == 3) {
+    // The arm's case (3 task-space outputs), the same products with the row scales in registers.
+    const double r0 = row_scale[0], r1 = row_scale[1], r2 = row_scale[2];
+    for (int k = 0; k < p_; ++k) {
+      const double c = column_scale[k];
+      const double* wk = w + 3 * k;
+      double* jk = j + 3 * k;
+      jk[0] = r0 * wk[0] * c;
+      jk[1] = r1 * wk[1] * c;
+      jk[2] = r2 * wk[2] * c;
+    }
     return;
   }
   for (int k = 0; k < p_; ++k) {

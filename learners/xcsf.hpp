@@ -115,7 +115,6 @@ class MatchTracker {
   double path_ = 0.0;          // path length so far (sum of the steps between passes)
   std::vector<double> x_;      // the input of the last pass
   std::vector<double> clear_;  // field i cannot match while path_ < clear_[i]
-  std::vector<int> candidates_;
   int examined_ = 0;
 };
 
