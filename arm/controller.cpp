@@ -43,10 +43,54 @@ namespace {
 // rounding. Everything else (near-singular or rank-deficient J, the zero Jacobian of an untrained
 // model) goes through the eigen-decomposition. N > 0: the number of joints, fixed at compile time;
 // 0: any n.
+// J^+ v for two joints (J 3 x 2): J J^T is singular, so the closed form goes through the 2 x 2
+// B = J^T J (+ mu^2 I): J^+ = B^-1 J^T when neither singular value is cut, and the damped J^T
+// (J J^T + mu^2 I)^-1 = (J^T J + mu^2 I)^-1 J^T. Truncated, the same bounds as the 3 x 3 case
+// decide (smallest eigenvalue >= det / ||adj(B)||_F, largest <= trace, a factor 2 to spare);
+// returns false where they do not (the caller takes the eigen path).
+bool apply_pseudoinverse_2(const double* j, const Eigen::Vector3d& v,
+                           const PseudoinverseOptions& options, double* out) {
+  const double* c0 = j;
+  const double* c1 = j + 3;
+  double b00 = c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2];
+  double b11 = c1[0] * c1[0] + c1[1] * c1[1] + c1[2] * c1[2];
+  const double b01 = c0[0] * c1[0] + c0[1] * c1[1] + c0[2] * c1[2];
+  const double trace_jtj = b00 + b11;  // = trace(J J^T) >= lambda_max >= trace / 2
+  const double abs2 = options.absolute_cutoff * options.absolute_cutoff;
+  if (trace_jtj < 0.5 * abs2) {
+    out[0] = out[1] = 0.0;  // every singular value is cut, as in apply_pseudoinverse()
+    return true;
+  }
+  double threshold = 0.0;
+  if (options.damping > 0) {
+    // B >= mu^2 I is positive definite: its adjugate solve is as accurate as its conditioning
+    // allows (the eigen path is not: it gives J J^T's zero eigenvalue the weight 1 / mu^2), so
+    // only sigma_max > absolute_cutoff must be certain (lambda_max >= trace / 2).
+    const double mu2 = options.damping * options.damping;
+    b00 += mu2;
+    b11 += mu2;
+    threshold = trace_jtj >= 6.0 * abs2 ? 0.0 : -1.0;
+  } else {
+    const double rel2 = options.relative_cutoff * options.relative_cutoff;
+    threshold = std::max(abs2, rel2 * trace_jtj);
+  }
+  const double det = b00 * b11 - b01 * b01;
+  const double adj_f2 = b00 * b00 + b11 * b11 + 2 * b01 * b01;
+  if (!(threshold >= 0 && det > 0 && det * det > 4 * threshold * threshold * adj_f2)) return false;
+  // (With threshold 0, det > 0 alone decides: B is positive definite.)
+  const double u0 = c0[0] * v[0] + c0[1] * v[1] + c0[2] * v[2];  // J^T v
+  const double u1 = c1[0] * v[0] + c1[1] * v[1] + c1[2] * v[2];
+  const double inv = 1.0 / det;
+  out[0] = (b11 * u0 - b01 * u1) * inv;
+  out[1] = (b00 * u1 - b01 * u0) * inv;
+  return true;
+}
+
 template <int N>
 void apply_pseudoinverse(const double* j, int n_dynamic, const Eigen::Vector3d& v,
                          const PseudoinverseOptions& options, double* out) {
   const int n = N > 0 ? N : n_dynamic;
+  if ((N == 0 || N == 2) && n == 2 && apply_pseudoinverse_2(j, v, options, out)) return;
   double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
   for (int k = 0; k < n; ++k) {
     const double j0 = j[3 * k], j1 = j[3 * k + 1], j2 = j[3 * k + 2];
@@ -84,8 +128,14 @@ void apply_pseudoinverse(const double* j, int n_dynamic, const Eigen::Vector3d& 
                c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
   const double det = a00 * c00 + a01 * c01 + a02 * c02;
   const double adj_f2 = c00 * c00 + c11 * c11 + c22 * c22 + 2 * (c01 * c01 + c02 * c02 + c12 * c12);
-  // det / ||adj||_F > 2 threshold, without dividing (det > 0 is implied).
-  if (threshold >= 0 && det > 0 && det * det > 4 * threshold * threshold * adj_f2) {
+  // det / ||adj||_F > 2 threshold, without dividing (det > 0 is implied). The bound needs an
+  // adjugate above rounding: for J J^T of rank <= 1 the computed adj and det are both noise and
+  // their ratio means nothing. Every matrix that truly passes has ||adj||_F >= lambda_1 lambda_2 >
+  // 2 threshold lambda_1, far above 1e-10 trace^2 for the default cutoffs, so this guard changes
+  // no such case.
+  const double trace2 = trace_jjt * trace_jjt;
+  if (threshold >= 0 && det > 0 && det * det > 4 * threshold * threshold * adj_f2 &&
+      adj_f2 > 1e-20 * trace2 * trace2) {
     const double inv = 1.0 / det;
     const double z0 = (c00 * v[0] + c01 * v[1] + c02 * v[2]) * inv;
     const double z1 = (c01 * v[0] + c11 * v[1] + c12 * v[2]) * inv;
@@ -161,8 +211,10 @@ XCSFARM_CLONES void pinv_lanes7(const double* jt, const double* xi, const double
               c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
   const Lanes det = a00 * c00 + a01 * c01 + a02 * c02;
   const Lanes adj_f2 = c00 * c00 + c11 * c11 + c22 * c22 + 2 * (c01 * c01 + c02 * c02 + c12 * c12);
-  const LaneMask fast =
-      (threshold >= 0) & (det > 0) & (det * det > 4 * threshold * threshold * adj_f2);
+  const Lanes trace2 = trace_jjt * trace_jjt;
+  const LaneMask fast = (threshold >= 0) & (det > 0) &
+                        (det * det > 4 * threshold * threshold * adj_f2) &
+                        (adj_f2 > 1e-20 * trace2 * trace2);
   const Lanes inv = 1.0 / det;
   const Lanes z0 = (c00 * r0 + c01 * r1 + c02 * r2) * inv;
   const Lanes z1 = (c01 * r0 + c11 * r1 + c12 * r2) * inv;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <random>
@@ -30,6 +31,24 @@ JointVector random_vector(int n, Rng& rng) {
   JointVector v(n);
   for (int i = 0; i < n; ++i) v[i] = g(rng);
   return v;
+}
+
+// J^T (J J^T + mu^2 I)^-1 v, solved in long double.
+// J^T (J J^T + mu^2 I)^-1 v, solved in long double, and the condition number of J J^T + mu^2 I
+// restricted to J's column space (of J^T J + mu^2 I).
+JointVector damped_reference(const Jacobian& j, const Eigen::Vector3d& v, double damping,
+                             double* condition) {
+  using Matrix = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  const Matrix jl = j.cast<long double>();
+  const long double mu2 = static_cast<long double>(damping) * damping;
+  Matrix b = jl * jl.transpose();
+  for (int k = 0; k < 3; ++k) b(k, k) += mu2;
+  const Eigen::Matrix<long double, Eigen::Dynamic, 1> z = b.ldlt().solve(v.cast<long double>());
+  Matrix c = jl.transpose() * jl;
+  for (int k = 0; k < c.rows(); ++k) c(k, k) += mu2;
+  const auto lambda = Eigen::SelfAdjointEigenSolver<Matrix>(c).eigenvalues();
+  *condition = static_cast<double>(lambda.maxCoeff() / lambda.minCoeff());
+  return (jl.transpose() * z).cast<double>();
 }
 
 // J (I - J^+ J) v = 0: null-space motion leaves the end effector where it is (paper eq. 4).
@@ -114,14 +133,29 @@ TEST(Pseudoinverse, AppliedEqualsTheMatrixTimesTheVector) {
     for (const double tiny : {1.0, 1e-2, 1e-3, 1.5e-3, 5e-4, 1e-5, 1e-9, 0.0}) {
       for (const double scale : {1e-6, 1e-3, 1.0, 1e3}) {
         Jacobian j = random_jacobian(n, rng);
-        j.row(2) = j.row(0) + tiny * j.row(2);  // tiny = 1: generic; 0: rank 2
+        // tiny = 1: generic; 0: rank 2 (rank 1 for two joints, whose columns are made close)
+        if (n == 2) {
+          j.col(1) = j.col(0) + tiny * j.col(1);
+        } else {
+          j.row(2) = j.row(0) + tiny * j.row(2);
+        }
         j *= scale;
         const Eigen::Vector3d v = random_vector(3, rng).head<3>();
         for (const auto& options : {truncated, damped, coarse}) {
-          const JointVector expected = pseudoinverse(j, options) * v;
+          // Two joints, damped: J J^T is singular and the eigen path gives its zero eigenvalue
+          // the weight 1 / mu^2, which amplifies rounding in J^T u (u its null vector) to about
+          // 1e-5 of the result. There the reference is the definition J^T (J J^T + mu^2 I)^-1 v
+          // in long double, met to what double precision allows for a system of that
+          // conditioning (rounding J^T J alone moves the solution by about eps * condition).
+          double condition = 1.0;
+          const bool exact_reference = n == 2 && options.damping > 0;
+          const JointVector expected = exact_reference
+                                           ? damped_reference(j, v, options.damping, &condition)
+                                           : JointVector(pseudoinverse(j, options) * v);
+          const double relative = 1e-9 + (exact_reference ? 1e-14 * condition : 0.0);
           const JointVector got = apply_pseudoinverse(j, v, options);
           ASSERT_EQ(got.size(), n);
-          EXPECT_LE((got - expected).norm(), 1e-9 * expected.norm() + 1e-300)
+          EXPECT_LE((got - expected).norm(), relative * expected.norm() + 1e-300)
               << "n " << n << " tiny " << tiny << " scale " << scale << " damping "
               << options.damping << " cutoff " << options.relative_cutoff;
           ++cases;
