@@ -259,7 +259,8 @@ int run_fit(const FitFlags& f) {
       {"train_seconds", std::chrono::duration<double>(trained - start).count()},
       {"iterations", st.iterations},
       {"learning_share", st.learning_share},
-      {"recent_mae", st.recent_mae}};
+      {"recent_mae", st.recent_mae},
+      {"evolution", evolution_json(st)}};
   std::cout << result.dump() << "\n";
   return kExitOk;
 }

@@ -129,6 +129,9 @@ int run_trial(const TrialFlags& f) {
       {"micro", s.micro},
       {"seconds", records.seconds},
       {"tests", tests}};
+  if (const learners::Xcsf* xcsf = trial.learner().xcsf()) {
+    out["evolution"] = evolution_json(xcsf->statistics());
+  }
   if (records.movement.q.rows() > 0) {
     const auto& m = records.movement;
     out["movement"] = {

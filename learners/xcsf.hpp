@@ -72,6 +72,17 @@ struct XcsfStatistics {
   double recent_mae = 0.0;
   double recent_learning_share = 0.0;
   bool condensing = false;
+  // Event counts since the start (kept in checkpoints), the evolutionary dynamics in numbers:
+  // covering events, GA events (two offspring each) and what became of the offspring: subsumed
+  // by an accurate, more general field, merged into an identical field (its numerosity grows),
+  // or inserted as a new field. offspring_subsumed + offspring_merged + offspring_inserted =
+  // 2 ga_events. match_set_sum / iterations is the mean match-set size (fields).
+  std::int64_t covering_events = 0;
+  std::int64_t ga_events = 0;
+  std::int64_t offspring_subsumed = 0;
+  std::int64_t offspring_merged = 0;
+  std::int64_t offspring_inserted = 0;
+  std::int64_t match_set_sum = 0;
 };
 
 // The population for analysis, one row per receptive field (HDF5-friendly plain arrays).
@@ -316,6 +327,8 @@ class Xcsf {
   std::int64_t micro_ = 0;
   std::int64_t iteration_ = 0;
   std::int64_t learning_iterations_ = 0;
+  std::int64_t covering_events_ = 0, ga_events_ = 0, offspring_subsumed_ = 0;
+  std::int64_t offspring_merged_ = 0, offspring_inserted_ = 0, match_set_sum_ = 0;
   std::int64_t condensation_iteration_ = -1;  // learn() index after which condensation starts
   bool condensing_ = false;
   std::vector<double> window_error_;

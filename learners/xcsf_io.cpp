@@ -4,7 +4,8 @@
 //   u32      format version (kFormatVersion)
 //   i32 x 4  n, p, m, prediction input
 //   options  every XcsfOptions field in declaration order (f64, i32 and u8 for the bool)
-//   counters i64 iteration, learning iterations, condensation iteration, micro; u8 condensing
+//   counters i64 iteration, learning iterations, the six event counts of XcsfStatistics
+//            (covering ... match_set_sum), condensation iteration, micro; u8 condensing
 //   window   i64 next, count; f64 x stats_window errors; u8 x stats_window learned flags
 //   fields   i64 K; f64 geometry (K x geo), genome, weights, gains; per field 3 f64 + 3 i64
 //   u64      FNV-1a 64 of every byte before it
@@ -23,7 +24,7 @@ namespace xcsfarm::learners {
 namespace {
 
 constexpr char kMagic[8] = {'X', 'C', 'S', 'F', 'L', 'R', 'N', '\0'};
-constexpr std::uint32_t kFormatVersion = 3;
+constexpr std::uint32_t kFormatVersion = 4;
 
 class Writer {
  public:
@@ -124,6 +125,10 @@ class Xcsf::Io {
     write_options(w, x.options_);
     w.put(x.iteration_);
     w.put(x.learning_iterations_);
+    for (const std::int64_t c : {x.covering_events_, x.ga_events_, x.offspring_subsumed_,
+                                 x.offspring_merged_, x.offspring_inserted_, x.match_set_sum_}) {
+      w.put(c);
+    }
     w.put(x.condensation_iteration_);
     w.put(x.micro_);
     w.put<std::uint8_t>(x.condensing_ ? 1 : 0);
@@ -178,6 +183,11 @@ class Xcsf::Io {
     Xcsf x(dims, options);
     x.iteration_ = r.get<std::int64_t>();
     x.learning_iterations_ = r.get<std::int64_t>();
+    for (std::int64_t* c : {&x.covering_events_, &x.ga_events_, &x.offspring_subsumed_,
+                            &x.offspring_merged_, &x.offspring_inserted_, &x.match_set_sum_}) {
+      *c = r.get<std::int64_t>();
+      if (*c < 0) r.fail("has a negative event count");
+    }
     x.condensation_iteration_ = r.get<std::int64_t>();
     x.micro_ = r.get<std::int64_t>();
     x.condensing_ = r.get<std::uint8_t>() != 0;

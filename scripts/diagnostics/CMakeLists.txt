@@ -8,7 +8,7 @@ set(XCSFARM_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 set(XCSFARM_BUILD ${XCSFARM_ROOT}/build/release CACHE PATH "the project's release build")
 find_package(Eigen3 REQUIRED)
 find_package(nlohmann_json REQUIRED)
-foreach(tool fields_vs_truth noise_floor)
+foreach(tool fields_vs_truth noise_floor iid_learning test_failures)
   add_executable(${tool} ${tool}.cpp)
   target_include_directories(${tool} PRIVATE ${XCSFARM_ROOT})
   target_link_libraries(${tool} PRIVATE ${XCSFARM_BUILD}/engine/libxcsfarm_engine.a

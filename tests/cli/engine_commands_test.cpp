@@ -25,6 +25,7 @@ TEST(TrialCommand, OracleTrialPrintsItsTestPoints) {
   ASSERT_EQ(j["tests"].size(), 2u);
   EXPECT_EQ(j["tests"][1]["iteration"], 2000);
   EXPECT_EQ(j["learner"], "oracle");
+  EXPECT_FALSE(j.contains("evolution"));  // no GA behind the oracle
 }
 
 TEST(TrialCommand, XcsfTrialWritesRecords) {
@@ -35,6 +36,12 @@ TEST(TrialCommand, XcsfTrialWritesRecords) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json out = nlohmann::json::parse(r.out);
   EXPECT_LE(out["micro"].get<int>(), 100);
+  const nlohmann::json& evo = out["evolution"];
+  EXPECT_GE(evo["covering_events"].get<int>(), 1);
+  EXPECT_EQ(evo["offspring_subsumed"].get<int>() + evo["offspring_merged"].get<int>() +
+                evo["offspring_inserted"].get<int>(),
+            2 * evo["ga_events"].get<int>());
+  EXPECT_GE(evo["mean_match_set"].get<double>(), 1.0);
   const nlohmann::json rec = nlohmann::json::parse(read_file(records));
   EXPECT_EQ(rec["curve"].size(), 1u);  // one point per 1,000 iterations
   EXPECT_EQ(rec["config"]["xcsf"]["max_population"], 100);
@@ -90,6 +97,7 @@ TEST(FitCommand, LearnsALinearFunction) {
   EXPECT_LT(j["test_mae"].get<double>(), 0.01);
   EXPECT_GE(j["macro"].get<int>(), 1);
   EXPECT_TRUE(j.contains("seconds"));
+  EXPECT_GE(j["evolution"]["ga_events"].get<int>(), 1);
 }
 
 // Spreadsheets save "CSV UTF-8" with a byte order mark: it is no part of the first column's name

@@ -285,6 +285,50 @@ TEST(Xcsf, StatisticsCountIterationsAndLearning) {
   EXPECT_LE(s.recent_learning_share, 1.0);
 }
 
+// The evolutionary event counts add up: every GA event places two offspring (subsumed, merged
+// or inserted), every covering event and offspring adds one micro-classifier, every learn() has a
+// non-empty match set, and a checkpoint keeps the counts. On an exactly linear function accurate
+// fields subsume offspring; on the crossed ridge with eps0 below what the fields reach none can.
+TEST(Xcsf, EvolutionEventCountsAddUp) {
+  const auto check = [](const XcsfStatistics& s, std::int64_t micro) {
+    EXPECT_EQ(s.offspring_subsumed + s.offspring_merged + s.offspring_inserted, 2 * s.ga_events);
+    EXPECT_GE(s.covering_events, 1);
+    EXPECT_GE(s.covering_events + 2 * s.ga_events, micro);
+    EXPECT_GE(s.match_set_sum, s.iterations);
+  };
+  XcsfOptions o = crossed_ridge_options(300);
+  o.learn_only_from_failures = false;
+  Xcsf linear(crossed_ridge_dims(), o);
+  Rng rng(31);
+  Eigen::VectorXd x(2), y(1), none(0);
+  for (int t = 0; t < 6000; ++t) {
+    x << uniform01(rng), uniform01(rng);
+    y[0] = 0.3 + 2.0 * x[0] - x[1];
+    linear.learn(x, none, y, rng);
+  }
+  const XcsfStatistics s = linear.statistics();
+  check(s, linear.micro_size());
+  EXPECT_GT(s.ga_events, 100);
+  EXPECT_GT(s.offspring_subsumed, s.ga_events / 2) << "accurate general fields subsume";
+
+  XcsfOptions strict = crossed_ridge_options(300);
+  strict.eps0 = 1e-9;
+  Xcsf ridge(crossed_ridge_dims(), strict);
+  train_crossed_ridge(ridge, 4000, rng);
+  const XcsfStatistics r = ridge.statistics();
+  check(r, ridge.micro_size());
+  EXPECT_EQ(r.offspring_subsumed, 0);
+  EXPECT_GT(r.offspring_inserted, 0);
+
+  std::istringstream in(ridge.save_to_string());
+  const XcsfStatistics restored = Xcsf::restore(in).statistics();
+  EXPECT_EQ(restored.covering_events, r.covering_events);
+  EXPECT_EQ(restored.ga_events, r.ga_events);
+  EXPECT_EQ(restored.offspring_merged, r.offspring_merged);
+  EXPECT_EQ(restored.offspring_inserted, r.offspring_inserted);
+  EXPECT_EQ(restored.match_set_sum, r.match_set_sum);
+}
+
 TEST(Xcsf, InvalidDimensionsAndOptionsThrowInputError) {
   XcsfOptions bad;
   bad.beta = 0;
