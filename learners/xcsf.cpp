@@ -1322,6 +1322,7 @@ void Xcsf::remove_field(int i) {
 void Xcsf::start_condensation() {
   if (condensing_) return;
   condensing_ = true;
+  if (!options_.condensation_gain_boost) return;
   for (int i = 0; i < macro_size(); ++i) {
     double* v = gain(i);
     for (int k = 0; k < q_; ++k) v[k * q_ + k] += options_.rls_init;

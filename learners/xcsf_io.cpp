@@ -93,6 +93,7 @@ class Xcsf::Io {
     w.put<std::int32_t>(o.condensation_closest);
     w.put<std::uint8_t>(o.a_priori_error ? 1 : 0);
     w.put<std::uint8_t>(o.offspring_gain_reset ? 1 : 0);
+    w.put<std::uint8_t>(o.condensation_gain_boost ? 1 : 0);
   }
 
   static XcsfOptions read_options(Reader& r) {
@@ -111,6 +112,7 @@ class Xcsf::Io {
     o.condensation_closest = r.get<std::int32_t>();
     o.a_priori_error = r.get<std::uint8_t>() != 0;
     o.offspring_gain_reset = r.get<std::uint8_t>() != 0;
+    o.condensation_gain_boost = r.get<std::uint8_t>() != 0;
     return o;
   }
 

@@ -64,6 +64,7 @@ XcsfOptions xcsf_options_from_json(const nlohmann::json& j, const std::string& p
     r.integer("stats_window", o.stats_window, at_least(1));
     r.boolean("a_priori_error", o.a_priori_error);
     r.boolean("offspring_gain_reset", o.offspring_gain_reset);
+    r.boolean("condensation_gain_boost", o.condensation_gain_boost);
     r.finish();
   }
   if (problems.empty()) problems = validate(o, pointer);
@@ -94,7 +95,8 @@ nlohmann::json to_json(const XcsfOptions& o) {
           {"condensation_closest", o.condensation_closest},
           {"stats_window", o.stats_window},
           {"a_priori_error", o.a_priori_error},
-          {"offspring_gain_reset", o.offspring_gain_reset}};
+          {"offspring_gain_reset", o.offspring_gain_reset},
+          {"condensation_gain_boost", o.condensation_gain_boost}};
 }
 
 }  // namespace xcsfarm::learners

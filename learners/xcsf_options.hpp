@@ -51,7 +51,7 @@ struct XcsfOptions {
   // 1 never starts it automatically.
   double condensation_start = 0.9;
   // V0 = rls_init * I: initial RLS gain matrix; also added to the diagonal when condensation
-  // starts.
+  // starts (unless condensation_gain_boost is false).
   double rls_init = 1000.0;
   // lambda: RLS forgetting factor in (0, 1]; 1 forgets nothing.
   double rls_lambda = 1.0;
@@ -82,6 +82,10 @@ struct XcsfOptions {
   // issue 3 read it) or is copied from its parent (false), so that a young field is as stiff as
   // the parent whose weights it carries.
   bool offspring_gain_reset = true;
+  // Whether condensation's start adds V0 to every field's gain matrix (true, as issue 3 read the
+  // authors' Java XCSF: the models become adaptive again) or leaves the gains alone (false). With
+  // the a-priori error the boost inflates every error estimate at once (issue 4).
+  bool condensation_gain_boost = true;
 };
 
 // Every violated rule of `options`, each named by its JSON pointer below `pointer`.

@@ -40,8 +40,12 @@ TEST(XcsfOptions, JsonRoundTripsAndReadsThePapersNames) {
   o.eps0 = 0.01;
   o.theta_ga = 50;
   o.offset = true;
+  o.a_priori_error = true;
+  o.offspring_gain_reset = false;
+  o.condensation_gain_boost = false;
   const XcsfOptions back = xcsf_options_from_json(to_json(o));
   EXPECT_EQ(to_json(back), to_json(o));
+  EXPECT_FALSE(back.condensation_gain_boost);
   const XcsfOptions read = xcsf_options_from_json(
       nlohmann::json::parse(R"({"max_population": 6400, "eps0": 0.01, "theta_ga": 50,
                                 "condensation_start": 0.5})"));

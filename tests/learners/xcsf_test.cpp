@@ -329,6 +329,31 @@ TEST(Xcsf, EvolutionEventCountsAddUp) {
   EXPECT_EQ(restored.match_set_sum, r.match_set_sum);
 }
 
+// condensation_gain_boost: with it (the default) condensation's start adds V0 to every gain, so
+// the first samples after it move the weights far more than without it. Until condensation the
+// two learners are the same, bit for bit; the option survives a checkpoint.
+TEST(Xcsf, CondensationGainBoostOnlyActsWhenCondensationStarts) {
+  const auto learner = [](bool boost) {
+    XcsfOptions o = crossed_ridge_options(300);
+    o.condensation_gain_boost = boost;
+    return Xcsf(crossed_ridge_dims(), o, 4000);  // condensation after 3,600 learn() calls
+  };
+  Xcsf with = learner(true), without = learner(false);
+  Rng rng_with(41), rng_without(41);
+  train_crossed_ridge(with, 3600, rng_with);
+  train_crossed_ridge(without, 3600, rng_without);
+  ASSERT_FALSE(with.condensing());
+  const PopulationExport before = with.export_population();
+  EXPECT_EQ(before.jacobians, without.export_population().jacobians);
+  EXPECT_EQ(before.offsets, without.export_population().offsets);
+  train_crossed_ridge(with, 50, rng_with);
+  train_crossed_ridge(without, 50, rng_without);
+  ASSERT_TRUE(with.condensing());
+  EXPECT_NE(with.export_population().offsets, without.export_population().offsets);
+  std::istringstream in(without.save_to_string());
+  EXPECT_FALSE(Xcsf::restore(in).options().condensation_gain_boost);
+}
+
 TEST(Xcsf, InvalidDimensionsAndOptionsThrowInputError) {
   XcsfOptions bad;
   bad.beta = 0;
