@@ -781,7 +781,7 @@ bool Xcsf::learn_at(const double* px, const double* pphi, const double* y, Rng& 
     if (match_.empty() && condensing_ && macro_size() > 0) match_.push_back(closest(px));
   }
   if (match_.empty()) cover(px, y, rng);
-  match_set_sum_ += static_cast<std::int64_t>(match_.size());
+  events_.match_set_sum += static_cast<std::int64_t>(match_.size());
 
   system_prediction(px, pphi, system_.data());
   double error = 0.0;
@@ -840,7 +840,7 @@ void Xcsf::form_closest_set(const double* x) {
 // offset term, the offset set to the observed y (as the authors' Java XCSF initialises its RLS
 // prediction), so that a new field starts by predicting the sample it was made for.
 void Xcsf::cover(const double* x, const double* y, Rng& rng) {
-  ++covering_events_;
+  ++events_.covering_events;
   Child& c = children_[0];
   double* stretch = c.genome.data();
   double* angle = stretch + n_;
@@ -983,7 +983,7 @@ void Xcsf::run_ga(const double* x, Rng& rng) {
   }
   if (static_cast<double>(iteration_) - stamp_sum / numerosity_sum <= options_.theta_ga) return;
   for (const int i : match_) stats_[i].time_stamp = iteration_;
-  ++ga_events_;
+  ++events_.ga_events;
 
   init_child(children_[0], select_parent(rng));
   init_child(children_[1], select_parent(rng));
@@ -1166,17 +1166,17 @@ void Xcsf::place_child(const Child& child, const double* x, Rng& rng) {
     }
   }
   if (host >= 0) {
-    ++offspring_subsumed_;
+    ++events_.offspring_subsumed;
   } else {
     host = find_identical(child, matches);
-    if (host >= 0) ++offspring_merged_;
+    if (host >= 0) ++events_.offspring_merged;
   }
   if (host >= 0) {
     ++stats_[host].numerosity;
     ++micro_;
     return;
   }
-  ++offspring_inserted_;
+  ++events_.offspring_inserted;
   append_field(child.geometry.data(), child.genome.data(), child.weights.data(), child.gain.data(),
                child.stats);
 }
@@ -1344,12 +1344,7 @@ XcsfStatistics Xcsf::statistics() const {
   s.micro = micro_;
   s.iterations = iteration_;
   s.learning_iterations = learning_iterations_;
-  s.covering_events = covering_events_;
-  s.ga_events = ga_events_;
-  s.offspring_subsumed = offspring_subsumed_;
-  s.offspring_merged = offspring_merged_;
-  s.offspring_inserted = offspring_inserted_;
-  s.match_set_sum = match_set_sum_;
+  static_cast<XcsfEventCounts&>(s) = events_;
   s.learning_share =
       iteration_ > 0 ? static_cast<double>(learning_iterations_) / static_cast<double>(iteration_)
                      : 0.0;

@@ -61,7 +61,21 @@ struct XcsfDims {
   PredictionInput prediction_input = PredictionInput::kSeparate;
 };
 
-struct XcsfStatistics {
+// Event counts since the start (kept in checkpoints), the evolutionary dynamics in numbers:
+// covering events, GA events (two offspring each) and what became of the offspring: subsumed by an
+// accurate, more general field, merged into an identical field (its numerosity grows), or
+// inserted as a new field. offspring_subsumed + offspring_merged + offspring_inserted =
+// 2 ga_events. match_set_sum / iterations is the mean match-set size (fields).
+struct XcsfEventCounts {
+  std::int64_t covering_events = 0;
+  std::int64_t ga_events = 0;
+  std::int64_t offspring_subsumed = 0;
+  std::int64_t offspring_merged = 0;
+  std::int64_t offspring_inserted = 0;
+  std::int64_t match_set_sum = 0;
+};
+
+struct XcsfStatistics : XcsfEventCounts {
   int macro = 0;                         // receptive fields (macro-classifiers)
   std::int64_t micro = 0;                // numerosity sum, at most N
   std::int64_t iterations = 0;           // learn() calls so far
@@ -72,17 +86,6 @@ struct XcsfStatistics {
   double recent_mae = 0.0;
   double recent_learning_share = 0.0;
   bool condensing = false;
-  // Event counts since the start (kept in checkpoints), the evolutionary dynamics in numbers:
-  // covering events, GA events (two offspring each) and what became of the offspring: subsumed
-  // by an accurate, more general field, merged into an identical field (its numerosity grows),
-  // or inserted as a new field. offspring_subsumed + offspring_merged + offspring_inserted =
-  // 2 ga_events. match_set_sum / iterations is the mean match-set size (fields).
-  std::int64_t covering_events = 0;
-  std::int64_t ga_events = 0;
-  std::int64_t offspring_subsumed = 0;
-  std::int64_t offspring_merged = 0;
-  std::int64_t offspring_inserted = 0;
-  std::int64_t match_set_sum = 0;
 };
 
 // The population for analysis, one row per receptive field (HDF5-friendly plain arrays).
@@ -327,8 +330,7 @@ class Xcsf {
   std::int64_t micro_ = 0;
   std::int64_t iteration_ = 0;
   std::int64_t learning_iterations_ = 0;
-  std::int64_t covering_events_ = 0, ga_events_ = 0, offspring_subsumed_ = 0;
-  std::int64_t offspring_merged_ = 0, offspring_inserted_ = 0, match_set_sum_ = 0;
+  XcsfEventCounts events_;
   std::int64_t condensation_iteration_ = -1;  // learn() index after which condensation starts
   bool condensing_ = false;
   std::vector<double> window_error_;

@@ -4,7 +4,7 @@
 //   u32      format version (kFormatVersion)
 //   i32 x 4  n, p, m, prediction input
 //   options  every XcsfOptions field in declaration order (f64, i32 and u8 for the bool)
-//   counters i64 iteration, learning iterations, the six event counts of XcsfStatistics
+//   counters i64 iteration, learning iterations, the six XcsfEventCounts
 //            (covering ... match_set_sum), condensation iteration, micro; u8 condensing
 //   window   i64 next, count; f64 x stats_window errors; u8 x stats_window learned flags
 //   fields   i64 K; f64 geometry (K x geo), genome, weights, gains; per field 3 f64 + 3 i64
@@ -25,6 +25,12 @@ namespace {
 
 constexpr char kMagic[8] = {'X', 'C', 'S', 'F', 'L', 'R', 'N', '\0'};
 constexpr std::uint32_t kFormatVersion = 4;
+
+// The event counts in checkpoint order.
+constexpr std::int64_t XcsfEventCounts::*kEventCounts[] = {
+    &XcsfEventCounts::covering_events,    &XcsfEventCounts::ga_events,
+    &XcsfEventCounts::offspring_subsumed, &XcsfEventCounts::offspring_merged,
+    &XcsfEventCounts::offspring_inserted, &XcsfEventCounts::match_set_sum};
 
 class Writer {
  public:
@@ -127,10 +133,7 @@ class Xcsf::Io {
     write_options(w, x.options_);
     w.put(x.iteration_);
     w.put(x.learning_iterations_);
-    for (const std::int64_t c : {x.covering_events_, x.ga_events_, x.offspring_subsumed_,
-                                 x.offspring_merged_, x.offspring_inserted_, x.match_set_sum_}) {
-      w.put(c);
-    }
+    for (const auto count : kEventCounts) w.put(x.events_.*count);
     w.put(x.condensation_iteration_);
     w.put(x.micro_);
     w.put<std::uint8_t>(x.condensing_ ? 1 : 0);
@@ -185,10 +188,9 @@ class Xcsf::Io {
     Xcsf x(dims, options);
     x.iteration_ = r.get<std::int64_t>();
     x.learning_iterations_ = r.get<std::int64_t>();
-    for (std::int64_t* c : {&x.covering_events_, &x.ga_events_, &x.offspring_subsumed_,
-                            &x.offspring_merged_, &x.offspring_inserted_, &x.match_set_sum_}) {
-      *c = r.get<std::int64_t>();
-      if (*c < 0) r.fail("has a negative event count");
+    for (const auto count : kEventCounts) {
+      x.events_.*count = r.get<std::int64_t>();
+      if (x.events_.*count < 0) r.fail("has a negative event count");
     }
     x.condensation_iteration_ = r.get<std::int64_t>();
     x.micro_ = r.get<std::int64_t>();
