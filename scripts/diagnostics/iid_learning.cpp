@@ -171,4 +171,10 @@ int main(int argc, char** argv) {
   }
   std::cout << "  corr(log volume, log error estimate), experience >= 50: "
             << sab / std::sqrt(saa * sbb) << " over " << lv.size() << " fields\n";
+  // The elasticity d log(error) / d log(volume): inside the space a linear model's error grows
+  // about as the field's diameter, volume^(1/n), so about 1/7 here; near 0 the error no longer
+  // depends on the size and nothing opposes the niche GA's pressure toward general fields (finding
+  // 5).
+  std::cout << "  slope of log error estimate on log volume, experience >= 50: " << sab / saa
+            << "\n";
 }
