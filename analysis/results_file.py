@@ -1,4 +1,4 @@
-"""Reading a study's results.h5 (layout: docs/RESULTS.md) for plot.py and summary.py.
+"""Reading a study's results.h5 (layout: docs/RESULTS.md) for plot.py, summary.py and compare.py.
 
 Run the scripts under /usr/bin/python3: the `python3` first on PATH may be a separate interpreter
 without Debian's python3-h5py and python3-numpy.

@@ -28,6 +28,7 @@ try:
     import numpy as np
 
     from results_file import EXIT_BAD_INPUT, InputError, load
+    from tables import markdown, plain
 except ImportError as missing:
     sys.exit(f"summary.py: {missing}; run it with /usr/bin/python3 (apt-get install "
              "python3-numpy python3-h5py)")
@@ -92,21 +93,6 @@ def movement_row(exp):
     if reached.size:
         when = f"{np.median(reached):g} [{reached.min()}, {reached.max()}]"
     return [exp.label, str(len(trials)), when, str(int((steps < 0).sum()))]
-
-
-def markdown(header, rows):
-    lines = ["| " + " | ".join(header) + " |",
-             "| " + " | ".join("---" for _ in header) + " |"]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
-
-
-def plain(header, rows):
-    widths = [max(len(r[k]) for r in [header] + rows) for k in range(len(header))]
-    fmt = "  ".join("{:<%d}" % w for w in widths)
-    lines = [fmt.format(*header), fmt.format(*("-" * w for w in widths))]
-    lines += [fmt.format(*r) for r in rows]
-    return "\n".join(line.rstrip() for line in lines)
 
 
 def main(argv=None):

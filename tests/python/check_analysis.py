@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""ctest checks of analysis/plot.py and analysis/summary.py (issue 7).
+"""ctest checks of analysis/plot.py, analysis/summary.py and analysis/compare.py (issue 7).
 
     /usr/bin/python3 tests/python/check_analysis.py study --engine XCSF_ARM --source REPO
     /usr/bin/python3 tests/python/check_analysis.py bad-input --source REPO
@@ -11,7 +11,10 @@ single movement, a 2-DoF Cartesian and a 3-DoF egocentric one, 3 trials each), a
 summary.py on their results.h5: every expected figure is written (PNG, and PDF with --pdf),
 non-empty and of its format, nothing else is, what has no data is skipped with a message, and
 every number of the summary tables equals the one recomputed here from the per-trial datasets
-with h5py (not from the stored quantiles the scripts read).
+with h5py (not from the stored quantiles the scripts read). compare.py: its rank tests against
+hand-computed answers (with and without ties), a study against itself (every pair equal), against
+a variant with the same seed and experiment names (every printed number recomputed from the
+per-trial datasets, pairs by seed), two experiments of one file, and its refusals (exit 2).
 bad-input: a missing path, a directory, a text file, an HDF5 file of another kind, a trial file
 and an output directory that cannot be created: exit code 2 and a message naming the path.
 
@@ -77,6 +80,14 @@ def tiny_manifests(source):
                "experiments": [{"name": "cart7", "config": {"task_space": "cartesian"}}]}
     other = dict(partial, study="analysis_other", seed=5, trials=1)
     return full, partial, other
+
+
+def variant_manifest(full):
+    """The full study's 7-DoF experiments with a smaller null-space gain: same seed and names,
+    so trial k has the seed of the full study's trial k."""
+    exps = [{"name": e["name"], "config": dict(e["config"], null_space_gain=0.01)}
+            for e in full["experiments"] if e["name"] in ("cart7", "ego7")]
+    return dict(full, study="analysis_variant", experiments=exps)
 
 
 def run_engine(engine, work, manifest, trials=None):
@@ -226,6 +237,135 @@ def check_summary(c, path, fmt):
             c.expect(got == want, f"{where}: {name} reached at {got}, expected {want}")
 
 
+# -- compare.py -------------------------------------------------------------------------------
+
+def load_compare(source):
+    sys.path.insert(0, os.path.join(source, "analysis"))
+    return importlib.import_module("compare")
+
+
+def check_rank_tests(c, cmp):
+    """Known answers worked out by hand (normal approximation, tie-corrected variances)."""
+    cases = [
+        # d = 1, 2, -3, 4 (0 dropped): W+ = 1 + 2 + 4 = 7, mean 5, variance 4 * 5 * 9 / 24 = 7.5
+        ("wilcoxon", cmp.wilcoxon_z([1, 2, -3, 4, 0]), 2 / 7.5 ** 0.5),
+        # |d| = 1, 1, 2, 2: ranks 1.5, 1.5, 3.5, 3.5, W+ = 8.5; variance 7.5 - (6 + 6) / 48
+        ("wilcoxon ties", cmp.wilcoxon_z([1, -1, 2, 2, 0]), 3.5 / 7.25 ** 0.5),
+        # U of (4, 5, 6) against (1, 2, 3) = 15 - 6 = 9, mean 4.5, variance 9 / 12 * 7
+        ("mann-whitney", cmp.mann_whitney_z([1, 2, 3], [4, 5, 6]), 4.5 / 5.25 ** 0.5),
+        ("mann-whitney reversed", cmp.mann_whitney_z([4, 5, 6], [1, 2, 3]), -4.5 / 5.25 ** 0.5),
+        # ranks 1, 3, 3, 3, 5.5, 5.5: U = 14 - 6 = 8; ties 3 and 2: (24 + 6) / 30 = 1, var 4.5
+        ("mann-whitney ties", cmp.mann_whitney_z([1, 2, 2], [2, 3, 3]), 3.5 / 4.5 ** 0.5),
+    ]
+    for what, got, want in cases:
+        c.expect(got is not None and abs(got - want) < 1e-12, f"{what}: z {got}, expected {want}")
+    c.expect(cmp.wilcoxon_z([0, 0, 0]) is None, "wilcoxon of all-zero differences is not n/a")
+    c.expect(cmp.mann_whitney_z([2, 2], [2, 2]) is None, "mann-whitney of equal values not n/a")
+    c.expect(cmp.mann_whitney_z([], [1]) is None, "mann-whitney of an empty side is not n/a")
+    c.expect(abs(cmp.two_sided_p(1.959963984540054) - 0.05) < 1e-9, "two-sided p of z 1.96")
+
+
+def compare_sections(stdout):
+    """{section title: (intro line, table rows)} of compare.py's markdown output."""
+    out = {}
+    lines = stdout.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith("### "):
+            rows = parse_rows("\n".join(lines[i:]), "markdown", "quantity |")
+            out[line[4:]] = (lines[i + 2], {r[0]: r for r in rows})
+    return out
+
+
+def side_values(f, name, column):
+    """Per present trial (seed -> reach %, path efficiency, fields) at test column `column`."""
+    e = f["experiments"][name]
+    present = e["present"][()].astype(bool)
+    at = e["test_iterations"][column]
+    curve = int(np.flatnonzero(e["curve_iterations"][()] == at)[0])
+    seeds = e["trial_seeds"][()][present]
+    return {int(s): (100.0 * r, p, float(m)) for s, r, p, m in
+            zip(seeds, e["reach"][()][present][:, column],
+                e["path_efficiency"][()][present][:, column], e["macro"][()][present][:, curve])}
+
+
+def check_compare_numbers(c, cmp, where, row, base, variant, k, decimals):
+    """One quantity's row against the values recomputed from the two files."""
+    a = np.array([v[k] for v in base.values()])
+    b = np.array([v[k] for v in variant.values()])
+    for cells, values in ((row[1:3], a), (row[3:5], b)):
+        printed = re.findall(FLOAT, " ".join(cells))
+        q1, median, q3 = np.quantile(values, [0.25, 0.5, 0.75])
+        want = [median, q1, q3, values.min(), values.max()]
+        if c.expect(len(printed) == 5, f"{where}: cells {cells}"):
+            for text, value in zip(printed, want):
+                close(text, value, f"{where}: {row[0]}", c)
+    pairs = [s for s in variant if s in base]
+    d = np.array([variant[s][k] - base[s][k] for s in pairs])
+    close(row[5], float(np.median(d)), f"{where}: {row[0]} change median", c)
+    counts = f"{(d > 0).sum()} / {(d < 0).sum()} / {(d == 0).sum()}"
+    c.expect(row[6] == counts, f"{where}: {row[0]} counts {row[6]!r}, expected {counts!r}")
+    for cell, z in ((row[7], cmp.wilcoxon_z(d)), (row[8], cmp.mann_whitney_z(a, b))):
+        if z is None:
+            c.expect(cell == "n/a", f"{where}: {row[0]} test {cell!r}, expected n/a")
+        else:
+            got = re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?", cell)
+            if c.expect(len(got) == 2, f"{where}: {row[0]} test cell {cell!r}"):
+                close(got[0], z, f"{where}: {row[0]} z", c)
+
+
+def check_compare(c, full_h5, variant_h5, other_h5):
+    cmp = load_compare(c.source)
+    check_rank_tests(c, cmp)
+    # A study against itself: every pair is equal, no signed-rank test.
+    rc, stdout, stderr = c.script("compare.py", full_h5, full_h5)
+    where = "compare.py FULL FULL"
+    if c.expect(rc == 0, f"{where}: exit {rc}\n{stderr}"):
+        sections = compare_sections(stdout)
+        c.expect(sorted(sections) == ["cart2", "cart7", "ego3", "ego7"],
+                 f"{where}: sections {sorted(sections)}")
+        for name, (intro, rows) in sections.items():
+            c.expect("3 paired by seed" in intro, f"{where}: {name}: {intro!r}")
+            for q in ("reach %", "path efficiency", "fields"):
+                r = rows.get(q, [])
+                c.expect(len(r) == 9 and r[6] == "0 / 0 / 3" and r[7] == "n/a",
+                         f"{where}: {name} {q} row {r}")
+    # Against the variant: the experiments both have, every number recomputed.
+    with h5py.File(full_h5, "r") as fb, h5py.File(variant_h5, "r") as fv:
+        for at, column in ((None, -1), (500, 0)):
+            args = [full_h5, variant_h5] + ([] if at is None else ["--at", str(at)])
+            rc, stdout, stderr = c.script("compare.py", *args)
+            where = f"compare.py {' '.join(args)}"
+            if not c.expect(rc == 0, f"{where}: exit {rc}\n{stderr}"):
+                continue
+            sections = compare_sections(stdout)
+            c.expect(sorted(sections) == ["cart7", "ego7"], f"{where}: {sorted(sections)}")
+            for name, (intro, rows) in sections.items():
+                c.expect("3 paired by seed" in intro, f"{where}: {name}: {intro!r}")
+                base = side_values(fb, name, column)
+                variant = side_values(fv, name, column)
+                c.expect(sorted(base) == sorted(variant), f"{where}: {name}: seeds differ")
+                for k, (q, decimals) in enumerate((("reach %", 2), ("path efficiency", 3),
+                                                   ("fields", 0))):
+                    if c.expect(len(rows.get(q, [])) == 9, f"{where}: {name} {q} row"):
+                        check_compare_numbers(c, cmp, f"{where}: {name}", rows[q], base,
+                                              variant, k, decimals)
+    # Two experiments of one file (different seeds: unpaired only), in plain format.
+    rc, stdout, stderr = c.script("compare.py", full_h5, full_h5, "--experiment", "cart7=ego7",
+                                  "--format", "plain")
+    where = "compare.py FULL FULL --experiment cart7=ego7"
+    if c.expect(rc == 0, f"{where}: exit {rc}\n{stderr}"):
+        c.expect("cart7 (base) against ego7 (variant)" in stdout and "0 paired by seed" in stdout
+                 and "only the unpaired test" in stdout, f"{where}:\n{stdout}")
+    refusals = [([full_h5, variant_h5, "--experiment", "cart2"], "has no experiment 'cart2'"),
+                ([full_h5, variant_h5, "--at", "750"], "--at 750: not a test point"),
+                ([full_h5, other_h5, "--experiment", "cart7=nope"], "has no experiment 'nope'"),
+                ([full_h5, other_h5, "--experiment", "ego7"], "has no experiment 'ego7'")]
+    for args, why in refusals:
+        rc, stdout, stderr = c.script("compare.py", *args)
+        c.expect(rc == 2 and why in stderr and not stdout.strip(),
+                 f"compare.py {' '.join(args)}: exit {rc}, {stderr!r}, printed {stdout!r}")
+
+
 def check_study(c, engine, work):
     full, partial, other = tiny_manifests(c.source)
     full_h5 = run_engine(engine, work, full)
@@ -252,6 +392,7 @@ def check_study(c, engine, work):
     for path in (full_h5, partial_h5, other_h5):
         for fmt in ("markdown", "plain"):
             check_summary(c, path, fmt)
+    check_compare(c, full_h5, run_engine(engine, work, variant_manifest(full)), other_h5)
 
 
 # -- bad input --------------------------------------------------------------------------------
@@ -269,9 +410,10 @@ def check_bad_input(c, work):
     cases = [(os.path.join(work, "missing", "results.h5"), "no such file"),
              (work, "is a directory"), (text, "not an HDF5 file"),
              (foreign, "not an xcsf-arm results file"), (trial, "single trial")]
-    for script in ("plot.py", "summary.py"):
+    for script in ("plot.py", "summary.py", "compare.py"):
         for path, why in cases:
-            extra = ["--out", os.path.join(work, "plots")] if script == "plot.py" else []
+            extra = {"plot.py": ["--out", os.path.join(work, "plots")],
+                     "compare.py": [path]}.get(script, [])
             rc, stdout, stderr = c.script(script, path, *extra)
             c.expect(rc == 2 and path in stderr and why in stderr,
                      f"{script} {path}: exit {rc}, stderr {stderr!r} (expected exit 2 naming "
@@ -282,6 +424,10 @@ def check_bad_input(c, work):
     with h5py.File(results, "w") as f:
         f.attrs.update({"format": "xcsf-arm results", "schema_version": 1, "study": "x",
                         "trials": 1, "experiments": "[]", "complete": 1})
+    # A results file without experiments has nothing to compare with anything.
+    rc, stdout, stderr = c.script("compare.py", results, results)
+    c.expect(rc == 2 and "no experiment name is in both files" in stderr and not stdout.strip(),
+             f"compare.py of a file without experiments: exit {rc}, {stderr!r}")
     blocked = os.path.join(text, "plots")  # below a regular file
     rc, _, stderr = c.script("plot.py", results, "--out", blocked)
     c.expect(rc == 2 and blocked in stderr, f"plot.py --out {blocked}: exit {rc}, {stderr!r}")

@@ -1,0 +1,289 @@
+#!/usr/bin/python3
+"""Compares two studies' results.h5 experiment by experiment, trial by trial where seeds match.
+
+    /usr/bin/python3 analysis/compare.py BASE.h5 VARIANT.h5 [--experiment NAME | BASE_NAME=NAME]
+                                         [--at ITERATION] [--format markdown|plain]
+
+For a variant of a study (configs/variants/ keeps the study seed and experiment names, so trial k
+of both has the same seed) it prints, per experiment and at one offline test point (default the
+final one): the reach (%), the path efficiency and the receptive fields (macro-classifiers) of
+each side as median [q1, q3] and min, max over the present trials; then the paired change
+(variant - base, over the trials whose seeds occur on both sides): its median and in how many
+pairs the variant is higher, lower or equal, with the Wilcoxon signed-rank test; and the
+Mann-Whitney U test over all present trials of each side (it needs no pairing). Both tests use
+the normal approximation with tie correction (zero differences dropped, as Wilcoxon did) and give
+z (positive: the variant is higher) and the two-sided p; with fewer than about 10 trials a side p
+is rough. Fields are also given as mean ± sample SD, the paper's format.
+
+Experiments are matched by name (those both files have, in the base file's order), or named with
+--experiment (repeatable): NAME for the same name on both sides, BASE_NAME=NAME for different
+ones, so two experiments of one study compare with the file given twice.
+Exit codes: 0 done, 2 bad input (a missing or foreign file, an experiment one side lacks, an
+--at that is not a test point of both); the message names it and nothing is printed.
+
+Run it with /usr/bin/python3 (Debian's python3-numpy and python3-h5py).
+"""
+
+import argparse
+import json
+import math
+import sys
+
+try:
+    import numpy as np
+
+    from results_file import EXIT_BAD_INPUT, Experiment, InputError, open_results
+    from tables import markdown, plain
+except ImportError as missing:
+    sys.exit(f"compare.py: {missing}; run it with /usr/bin/python3 (apt-get install "
+             "python3-numpy python3-h5py)")
+
+HEADER = ["quantity", "base median [q1, q3]", "base min, max", "variant median [q1, q3]",
+          "variant min, max", "change median", "higher / lower / equal", "Wilcoxon z, p",
+          "Mann-Whitney z, p"]
+
+
+# -- statistics -------------------------------------------------------------------------------
+
+def average_ranks(values):
+    """Ranks 1..n of `values`, tied values sharing their average rank."""
+    values = np.asarray(values, dtype=float)
+    order = np.argsort(values, kind="stable")
+    ranks = np.empty(values.size)
+    i = 0
+    while i < values.size:
+        j = i
+        while j + 1 < values.size and values[order[j + 1]] == values[order[i]]:
+            j += 1
+        ranks[order[i:j + 1]] = 0.5 * (i + j) + 1.0
+        i = j + 1
+    return ranks
+
+
+def tie_term(values):
+    """Sum of t^3 - t over the groups of t tied values."""
+    _, counts = np.unique(np.asarray(values, dtype=float), return_counts=True)
+    return float(np.sum(counts.astype(float) ** 3 - counts))
+
+
+def two_sided_p(z):
+    return math.erfc(abs(z) / math.sqrt(2.0))
+
+
+def wilcoxon_z(differences):
+    """Wilcoxon signed-rank z of paired differences (zeros dropped, tie-corrected variance), or
+    None when no difference is non-zero. Positive when the positive differences dominate."""
+    d = np.asarray(differences, dtype=float)
+    d = d[d != 0.0]
+    n = d.size
+    if n == 0:
+        return None
+    ranks = average_ranks(np.abs(d))
+    w_plus = float(ranks[d > 0].sum())
+    mean = n * (n + 1) / 4.0
+    variance = n * (n + 1) * (2 * n + 1) / 24.0 - tie_term(np.abs(d)) / 48.0
+    if variance <= 0.0:
+        return None
+    return (w_plus - mean) / math.sqrt(variance)
+
+
+def mann_whitney_z(base, variant):
+    """Mann-Whitney z of `variant` against `base` (tie-corrected), or None when it is undefined
+    (a side without values, or every value equal). Positive when the variant tends higher."""
+    a = np.asarray(base, dtype=float)
+    b = np.asarray(variant, dtype=float)
+    n1, n2 = a.size, b.size
+    if n1 == 0 or n2 == 0:
+        return None
+    both = np.concatenate([a, b])
+    total = n1 + n2
+    u = float(average_ranks(both)[n1:].sum()) - n2 * (n2 + 1) / 2.0
+    correction = tie_term(both) / (total * (total - 1)) if total > 1 else 0.0
+    variance = n1 * n2 / 12.0 * ((total + 1) - correction)
+    if variance <= 0.0:
+        return None
+    return (u - n1 * n2 / 2.0) / math.sqrt(variance)
+
+
+# -- the numbers of one side --------------------------------------------------------------------
+
+class Side:
+    """One experiment of one file at one test point: per present trial its seed and values."""
+
+    def __init__(self, exp, at, role):
+        self.exp = exp
+        iterations = exp.test_iterations()
+        if iterations.size == 0:
+            raise InputError(f"{exp.file.filename}: experiment {exp.name} has no offline tests")
+        if at is None:
+            self.column = iterations.size - 1
+        else:
+            hits = np.flatnonzero(iterations == at)
+            if hits.size == 0:
+                raise InputError(
+                    f"--at {at}: not a test point of experiment {exp.name} in the {role} file "
+                    f"{exp.file.filename} (its test points: {describe_points(iterations)})")
+            self.column = int(hits[0])
+        self.iteration = int(iterations[self.column])
+        self.seeds = [int(s) for s in exp.group["trial_seeds"][()][exp.present]]
+        self.values = {"reach": 100.0 * exp.series("reach")[:, self.column],
+                       "path_efficiency": exp.series("path_efficiency")[:, self.column],
+                       "fields": self.fields()}
+
+    def fields(self):
+        """Macro-classifiers at the curve point of the test iteration (None if not recorded)."""
+        curve = self.exp.curve_iterations()
+        hits = np.flatnonzero(curve == self.iteration)
+        if hits.size == 0:
+            return None
+        return self.exp.series("macro")[:, int(hits[0])].astype(float)
+
+
+def describe_points(iterations):
+    if iterations.size > 2:
+        steps = np.diff(iterations)
+        if np.all(steps == steps[0]):
+            return f"{iterations[0]} to {iterations[-1]} every {steps[0]}"
+    return ", ".join(str(int(i)) for i in iterations)
+
+
+# -- formatting -------------------------------------------------------------------------------
+
+def number(x, decimals):
+    return "n/a" if x is None or not np.isfinite(x) else f"{x:.{decimals}f}"
+
+
+def spread(values, decimals):
+    if values is None or values.size == 0:
+        return "n/a", "n/a"
+    q1, median, q3 = np.quantile(values, [0.25, 0.5, 0.75])
+    return (f"{number(median, decimals)} [{number(q1, decimals)}, {number(q3, decimals)}]",
+            f"{number(values.min(), decimals)}, {number(values.max(), decimals)}")
+
+
+def test_cell(z):
+    if z is None:
+        return "n/a"
+    p = two_sided_p(z)
+    return f"{z:.2f}, {p:.3f}" if p >= 0.001 else f"{z:.2f}, {p:.1e}"
+
+
+def quantity_row(label, key, decimals, base, variant, pairs):
+    a, b = base.values[key], variant.values[key]
+    cells = [label, *spread(a, decimals), *spread(b, decimals)]
+    if a is None or b is None or not pairs:
+        return cells + ["n/a", "n/a", "n/a",
+                        test_cell(None if a is None or b is None else mann_whitney_z(a, b))]
+    d = np.array([b[j] - a[i] for i, j in pairs])
+    counts = f"{int((d > 0).sum())} / {int((d < 0).sum())} / {int((d == 0).sum())}"
+    return cells + [number(float(np.median(d)), decimals), counts, test_cell(wilcoxon_z(d)),
+                    test_cell(mann_whitney_z(a, b))]
+
+
+def mean_sd(values):
+    if values is None or values.size == 0:
+        return "n/a"
+    sd = f"{values.std(ddof=1):.2f}" if values.size > 1 else "n/a"
+    return f"{values.mean():.2f} ± {sd}"
+
+
+# -- main -------------------------------------------------------------------------------------
+
+def experiments(f):
+    return {n: Experiment(f, n, n) for n in json.loads(f.attrs["experiments"])}
+
+
+def name_pairs(requested, base, variant, base_path, variant_path):
+    """[(base name, variant name)] from --experiment, or the names both files have."""
+    if not requested:
+        pairs = [(n, n) for n in base if n in variant]
+        if not pairs:
+            raise InputError(
+                f"no experiment name is in both files ({base_path}: {', '.join(base) or 'none'}; "
+                f"{variant_path}: {', '.join(variant) or 'none'}); pair two with --experiment "
+                "BASE_NAME=VARIANT_NAME")
+        return pairs
+    pairs = []
+    for r in requested:
+        b, _, v = r.partition("=")
+        v = v or b
+        for name, side, path in ((b, base, base_path), (v, variant, variant_path)):
+            if name not in side:
+                raise InputError(f"--experiment {r}: {path} has no experiment {name!r} "
+                                 f"(it has {', '.join(side) or 'none'})")
+        pairs.append((b, v))
+    return pairs
+
+
+def compare(base_exp, variant_exp, at, table):
+    base = Side(base_exp, at, "base")
+    variant = Side(variant_exp, at, "variant")
+    index = {s: i for i, s in enumerate(base.seeds)}
+    pairs = [(index[s], j) for j, s in enumerate(variant.seeds) if s in index]
+    title = (base_exp.name if base_exp.name == variant_exp.name
+             else f"{base_exp.name} (base) against {variant_exp.name} (variant)")
+    lines = [f"### {title}", ""]
+    when = (f"at {base.iteration} iterations" if base.iteration == variant.iteration
+            else f"at {base.iteration} (base) and {variant.iteration} (variant) iterations: the "
+                 "test points differ")
+    lines.append(f"Trials present: base {len(base.seeds)}, variant {len(variant.seeds)}; "
+                 f"{len(pairs)} paired by seed; {when}.")
+    if not base.seeds or not variant.seeds:
+        lines.append("A side has no present trial: nothing to compare.")
+    elif not pairs:
+        lines.append("No trial seed occurs on both sides: only the unpaired test applies.")
+    lines.append("")
+    rows = [quantity_row("reach %", "reach", 2, base, variant, pairs),
+            quantity_row("path efficiency", "path_efficiency", 3, base, variant, pairs),
+            quantity_row("fields", "fields", 0, base, variant, pairs)]
+    lines.append(table(HEADER, rows))
+    lines.append("")
+    lines.append(f"Fields mean ± SD: base {mean_sd(base.values['fields'])}, variant "
+                 f"{mean_sd(variant.values['fields'])}.")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(
+        description="Compares two studies' experiments at one offline test point: reach, path "
+                    "efficiency and fields per side, the paired change by trial seed (Wilcoxon "
+                    "signed-rank) and the unpaired Mann-Whitney test.")
+    parser.add_argument("base", metavar="BASE.h5", help="the reference study's results.h5")
+    parser.add_argument("variant", metavar="VARIANT.h5", help="the variant's results.h5")
+    parser.add_argument("--experiment", action="append", default=[], metavar="NAME[=NAME]",
+                        help="an experiment to compare (repeatable); BASE_NAME=VARIANT_NAME "
+                             "pairs different names; default: every name both files have")
+    parser.add_argument("--at", type=int, metavar="ITERATION",
+                        help="the offline test point (default: each experiment's final one)")
+    parser.add_argument("--format", choices=["markdown", "plain"], default="markdown",
+                        help="table format (default markdown)")
+    args = parser.parse_args(argv)
+    files = []
+    try:
+        base_file = open_results(args.base)
+        files.append(base_file)
+        variant_file = open_results(args.variant)
+        files.append(variant_file)
+        base, variant = experiments(base_file), experiments(variant_file)
+        pairs = name_pairs(args.experiment, base, variant, args.base, args.variant)
+        table = markdown if args.format == "markdown" else plain
+        sections = [compare(base[b], variant[v], args.at, table) for b, v in pairs]
+        studies = (base_file.attrs["study"], variant_file.attrs["study"])
+    except InputError as e:
+        print(f"compare.py: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    finally:
+        for f in files:
+            f.close()
+    print(f"Base: study {studies[0]} ({args.base}); variant: study {studies[1]} "
+          f"({args.variant})")
+    print()
+    print("\n\n".join(sections))
+    print()
+    print("change: variant - base over the trials paired by seed; z > 0: the variant is higher; "
+          "p: two-sided, normal approximation with tie correction.")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
