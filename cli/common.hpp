@@ -1,8 +1,12 @@
 #pragma once
 // Helpers shared by the xcsf-arm subcommands: strict parsing of flag values and loading arms.
 
+#include <CLI/CLI.hpp>
+#include <charconv>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "arm/arm_model.hpp"
@@ -20,6 +24,26 @@ arm::ArmSpec resolve_arm(const std::string& value, const std::string& flag);
 // XCSF's evolutionary event counts (XcsfStatistics) as the "evolution" object of trial and fit
 // output: covering and GA events, what became of the offspring, the mean match-set size.
 nlohmann::json evolution_json(const learners::XcsfStatistics& s);
+
+// A check for every integer flag: accepts only a decimal integer (an optional sign, digits) that an
+// Int holds. CLI11 2.1 alone clamps a 64-bit value that overflows to the type's limit without a
+// word (--seed 18446744073709551616 ran as 2^64 - 1, and an int64 --seed above 2^63 - 1 as
+// 2^63 - 1), and reads "-1" as 2^64 - 1 for an unsigned flag.
+template <typename Int>
+CLI::Validator exact_integer() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const char* first = text.data();
+        const char* last = first + text.size();
+        if (first != last && *first == '+') ++first;
+        Int value{};
+        const auto [end, error] = std::from_chars(first, last, value);
+        if (error == std::errc() && end == last && first != last) return "";
+        return "must be a whole number in [" + std::to_string(std::numeric_limits<Int>::min()) +
+               ", " + std::to_string(std::numeric_limits<Int>::max()) + "] (got \"" + text + "\")";
+      },
+      "", "exact_integer");
+}
 
 // Exit codes of every subcommand.
 inline constexpr int kExitOk = 0;

@@ -166,7 +166,9 @@ void add_reach_command(CLI::App& app, std::function<int()>& action) {
       ->default_val(0.0);
   cmd->add_option("--noise-basis", f->noise_basis, "command_range or joint_range")
       ->default_val("command_range");
-  cmd->add_option("--seed", f->seed, "Seed of the motor noise")->default_val(1);
+  cmd->add_option("--seed", f->seed, "Seed of the motor noise")
+      ->default_val(1)
+      ->check(exact_integer<std::uint64_t>());
   cmd->add_option("--prefer", f->prefer, "Switch to preferring a joint angle, e.g. q6=-1.4");
   cmd->add_option("--switch-at", f->switch_at, "Step of the switch to --prefer")->default_val(500);
   cmd->add_option("--trace", f->trace, "Write q(t), the end effector and the distance as JSON");

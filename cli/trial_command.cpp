@@ -23,7 +23,7 @@ struct TrialFlags {
   // Absent flags leave the file's (or the default) value; present ones are validated as JSON.
   std::optional<std::int64_t> population;
   std::optional<std::int64_t> iterations;
-  std::optional<std::int64_t> seed;
+  std::optional<std::uint64_t> seed;
   std::optional<std::int64_t> test_tasks;
   std::optional<std::int64_t> test_interval;
   bool movement = false;
@@ -158,11 +158,18 @@ void add_trial_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--config", f->config, "Trial configuration (JSON); flags override it");
   cmd->add_option("--learner", f->learner, "xcsf or oracle");
   cmd->add_option("--task-space", f->space, "cartesian or egocentric");
-  cmd->add_option("--population", f->population, "XCSF's maximum population N");
-  cmd->add_option("--iterations", f->iterations, "Learning iterations");
-  cmd->add_option("--seed", f->seed, "The trial's seed");
-  cmd->add_option("--test-tasks", f->test_tasks, "Tasks per offline test");
-  cmd->add_option("--test-interval", f->test_interval, "Iterations between offline tests");
+  cmd->add_option("--population", f->population, "XCSF's maximum population N")
+      ->check(exact_integer<std::int64_t>());
+  cmd->add_option("--iterations", f->iterations, "Learning iterations")
+      ->check(exact_integer<std::int64_t>());
+  cmd->add_option(
+         "--seed", f->seed,
+         "The trial's seed (with a study's config and trial_seeds: rerun one of its trials)")
+      ->check(exact_integer<std::uint64_t>());
+  cmd->add_option("--test-tasks", f->test_tasks, "Tasks per offline test")
+      ->check(exact_integer<std::int64_t>());
+  cmd->add_option("--test-interval", f->test_interval, "Iterations between offline tests")
+      ->check(exact_integer<std::int64_t>());
   cmd->add_flag("--movement", f->movement,
                 "Run the single movement (paper section 4.4) at the end");
   cmd->add_option("--records", f->records, "Write the full records (JSON) to this file");

@@ -57,6 +57,35 @@ TEST(TrialCommand, BadConfigurationsNameTheField) {
   expect_bad("trial --config /nonexistent/trial.json", "/nonexistent/trial.json");
 }
 
+// Integer flags are taken exactly: CLI11 2.1 alone clamped a 64-bit value that overflows to the
+// type's limit (and an int64 --seed above 2^63 - 1 ran as 2^63 - 1), and reads "-1" as 2^64 - 1
+// for an unsigned flag.
+TEST(TrialCommand, IntegerFlagsAreTakenExactly) {
+  const std::string oracle =
+      "trial --learner oracle --iterations 1000 --test-interval 1000 "
+      "--test-tasks 5 ";
+  const CliResult r = run_cli(oracle + "--seed 18446744073709551615");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["seed"].get<std::uint64_t>(), 18446744073709551615u);
+  const CliResult plus = run_cli(oracle + "--seed +9223372036854775808");
+  ASSERT_EQ(plus.exit_code, 0) << plus.err;
+  EXPECT_EQ(nlohmann::json::parse(plus.out)["seed"].get<std::uint64_t>(), 9223372036854775808u);
+  for (const std::string& bad :
+       {std::string("--seed 18446744073709551616"), std::string("--seed -1"),
+        std::string("--seed 1e3"), std::string("--seed 12x")}) {
+    expect_bad(oracle + bad, "--seed: must be a whole number in [0, 18446744073709551615]");
+  }
+  expect_bad(oracle + "--seed 18446744073709551616", "(got \"18446744073709551616\")");
+  expect_bad("trial --iterations 99999999999999999999",
+             "--iterations: must be a whole number in [-9223372036854775808, "
+             "9223372036854775807] (got \"99999999999999999999\")");
+  expect_bad("trial --population 9223372036854775808", "--population: must be a whole number");
+  expect_bad("trial --test-tasks 1.5", "--test-tasks: must be a whole number");
+  expect_bad("fit --train a.csv --test b.csv --seed -1", "--seed: must be a whole number");
+  expect_bad("fit --train a.csv --test b.csv --iterations 1e5", "--iterations: must be a whole");
+  expect_bad("reach --seed 18446744073709551616", "--seed: must be a whole number");
+}
+
 TEST(ValidateCommand, PrintsTheExpandedExperiments) {
   const std::string manifest =
       write_temp("manifest.json", R"({"study": "demo", "trials": 3, "base": {"iterations": 20000},

@@ -14,7 +14,9 @@ every number of the summary tables equals the one recomputed here from the per-t
 with h5py (not from the stored quantiles the scripts read). compare.py: its rank tests against
 hand-computed answers (with and without ties), a study against itself (every pair equal), against
 a variant with the same seed and experiment names (every printed number recomputed from the
-per-trial datasets, pairs by seed), two experiments of one file, and its refusals (exit 2).
+per-trial datasets, pairs by seed), two experiments of one file, and its refusals (exit 2). And one
+trial of the study rerun alone with `xcsf-arm trial` (its configuration and seed from the file)
+gives the study's numbers.
 bad-input: a missing path, a directory, a text file, an HDF5 file of another kind, a trial file
 and an output directory that cannot be created: exit code 2 and a message naming the path.
 
@@ -366,6 +368,39 @@ def check_compare(c, full_h5, variant_h5, other_h5):
                  f"compare.py {' '.join(args)}: exit {rc}, {stderr!r}, printed {stdout!r}")
 
 
+# -- one trial of a study, rerun alone -----------------------------------------------------------
+
+def check_trial_rerun(c, engine, work, results):
+    """`xcsf-arm trial --config <experiment's config> --seed <trial seed>` reruns a study's trial
+    exactly (README: "One trial of a study, alone"); the trial with the largest seed is taken, and
+    the study's seeds include one above 2^63 - 1, which the flag once clamped to 2^63 - 1."""
+    with h5py.File(results, "r") as f:
+        seeds = {n: f["experiments"][n]["trial_seeds"][()] for n in f["experiments"]}
+        name = max(seeds, key=lambda n: int(seeds[n].max()))
+        e = f["experiments"][name]
+        k = int(np.argmax(seeds[name]))
+        seed = int(seeds[name][k])
+        config = json.loads(e.attrs["config"])
+        want = {"reach": e["reach"][k].tolist(), "path_efficiency": e["path_efficiency"][k].tolist(),
+                "macro": int(e["macro"][k][-1])}
+    c.expect(seed > 2 ** 63 - 1, f"{results}: no trial seed above 2^63 - 1 ({seed} largest)")
+    path = os.path.join(work, "rerun.json")
+    with open(path, "w") as out:
+        json.dump(config, out)
+    command = [engine, "trial", "--config", path, "--seed", str(seed)]
+    p = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    if not c.expect(p.returncode == 0, f"{' '.join(command)}: exit {p.returncode}\n{p.stderr}"):
+        return
+    got = json.loads(p.stdout)
+    c.expect(got["seed"] == seed, f"trial --seed {seed} ran seed {got['seed']}")
+    for key in ("reach", "path_efficiency"):
+        values = [t[key] for t in got["tests"]]
+        c.expect(values == want[key], f"rerun of {name} trial {k}: {key} {values}, the study "
+                                      f"has {want[key]}")
+    c.expect(got["macro"] == want["macro"],
+             f"rerun of {name} trial {k}: {got['macro']} fields, the study has {want['macro']}")
+
+
 def check_study(c, engine, work):
     full, partial, other = tiny_manifests(c.source)
     full_h5 = run_engine(engine, work, full)
@@ -393,6 +428,7 @@ def check_study(c, engine, work):
         for fmt in ("markdown", "plain"):
             check_summary(c, path, fmt)
     check_compare(c, full_h5, run_engine(engine, work, variant_manifest(full)), other_h5)
+    check_trial_rerun(c, engine, work, full_h5)
 
 
 # -- bad input --------------------------------------------------------------------------------
