@@ -126,12 +126,18 @@ class Side:
             self.column = int(hits[0])
         self.iteration = int(iterations[self.column])
         self.seeds = [int(s) for s in exp.group["trial_seeds"][()][exp.present]]
+        if len(set(self.seeds)) != len(self.seeds):
+            raise InputError(f"{exp.file.filename}: experiment {exp.name} has repeated trial "
+                             "seeds: its trials cannot be paired by seed")
         self.values = {"reach": 100.0 * exp.series("reach")[:, self.column],
                        "path_efficiency": exp.series("path_efficiency")[:, self.column],
                        "fields": self.fields()}
 
     def fields(self):
-        """Macro-classifiers at the curve point of the test iteration (None if not recorded)."""
+        """Macro-classifiers at the test iteration: the final population's at the final test
+        point, else the learning curve's point at that iteration (None if it has none)."""
+        if self.column == self.exp.test_iterations().size - 1:
+            return self.exp.final_fields().astype(float)
         curve = self.exp.curve_iterations()
         hits = np.flatnonzero(curve == self.iteration)
         if hits.size == 0:
@@ -174,7 +180,9 @@ def quantity_row(label, key, decimals, base, variant, pairs):
     if a is None or b is None or not pairs:
         return cells + ["n/a", "n/a", "n/a",
                         test_cell(None if a is None or b is None else mann_whitney_z(a, b))]
-    d = np.array([b[j] - a[i] for i, j in pairs])
+    # Rounded, so that changes equal in the stored numbers tie although their float differences
+    # differ in the last bits (100 x share differences).
+    d = np.round(np.array([b[j] - a[i] for i, j in pairs]), 9)
     counts = f"{int((d > 0).sum())} / {int((d < 0).sum())} / {int((d == 0).sum())}"
     return cells + [number(float(np.median(d)), decimals), counts, test_cell(wilcoxon_z(d)),
                     test_cell(mann_whitney_z(a, b))]
@@ -240,6 +248,9 @@ def compare(base_exp, variant_exp, at, table):
     lines.append("")
     lines.append(f"Fields mean ± SD: base {mean_sd(base.values['fields'])}, variant "
                  f"{mean_sd(variant.values['fields'])}.")
+    if base.values["fields"] is None or variant.values["fields"] is None:
+        lines.append("(fields n/a: the learning curve has no point at this iteration; its "
+                     "record_interval does not divide it)")
     return "\n".join(lines)
 
 

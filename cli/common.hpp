@@ -25,10 +25,11 @@ arm::ArmSpec resolve_arm(const std::string& value, const std::string& flag);
 // output: covering and GA events, what became of the offspring, the mean match-set size.
 nlohmann::json evolution_json(const learners::XcsfStatistics& s);
 
-// A check for every integer flag: accepts only a decimal integer (an optional sign, digits) that an
-// Int holds. CLI11 2.1 alone clamps a 64-bit value that overflows to the type's limit without a
-// word (--seed 18446744073709551616 ran as 2^64 - 1, and an int64 --seed above 2^63 - 1 as
-// 2^63 - 1), and reads "-1" as 2^64 - 1 for an unsigned flag.
+// A transform for every integer flag (->transform(): a ->check() may not rewrite the text): accepts
+// only a decimal integer (an optional sign, digits) that an Int holds. CLI11 2.1 alone clamps a
+// 64-bit value that overflows to the type's limit without a word (--seed 18446744073709551616 ran
+// as 2^64 - 1, and an int64 --seed above 2^63 - 1 as 2^63 - 1), reads "-1" as 2^64 - 1 for an
+// unsigned flag, and 010 as 8 and 0x10 as 16.
 template <typename Int>
 CLI::Validator exact_integer() {
   return CLI::Validator(
@@ -38,7 +39,12 @@ CLI::Validator exact_integer() {
         if (first != last && *first == '+') ++first;
         Int value{};
         const auto [end, error] = std::from_chars(first, last, value);
-        if (error == std::errc() && end == last && first != last) return "";
+        if (error == std::errc() && end == last && first != last) {
+          // CLI11 converts with base 0 after the check (010 would be octal 8): hand it the
+          // decimal value that was checked.
+          text = std::to_string(value);
+          return "";
+        }
         return "must be a whole number in [" + std::to_string(std::numeric_limits<Int>::min()) +
                ", " + std::to_string(std::numeric_limits<Int>::max()) + "] (got \"" + text + "\")";
       },

@@ -276,10 +276,10 @@ void add_fit_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--config", flags->config, "XCSF options JSON (max_population, eps0, ...)");
   cmd->add_option("--iterations", flags->iterations, "Training samples, drawn uniformly from rows")
       ->default_val(100000)
-      ->check(exact_integer<long>());
+      ->transform(exact_integer<long>());
   cmd->add_option("--seed", flags->seed, "Random seed")
       ->default_val(1)
-      ->check(exact_integer<std::uint64_t>());
+      ->transform(exact_integer<std::uint64_t>());
   cmd->add_option("--x", flags->x, "Condition input columns (default: names starting with x)");
   cmd->add_option("--p", flags->p, "Prediction input columns (default: names starting with p)");
   cmd->add_option("--y", flags->y, "Output columns (default: names starting with y)");

@@ -219,15 +219,18 @@ void add_slurm_command(CLI::App& app, std::function<int()>& action) {
                   "The study directory, on a filesystem every node shares (default: "
                   "results/<study>)");
   cmd->add_option("--trials-per-task", f->options.trials_per_task,
-                  "Trials (of one experiment) each array task runs (default 1)");
+                  "Trials (of one experiment) each array task runs (default 1)")
+      ->transform(exact_integer<int>());
   cmd->add_option("--throttle", f->options.throttle,
-                  "Array tasks running at once (sbatch --array=...%K; default: no limit)");
+                  "Array tasks running at once (sbatch --array=...%K; default: no limit)")
+      ->transform(exact_integer<int>());
   cmd->add_option("--partition", f->options.partition, "Slurm partition (default: the cluster's)");
   cmd->add_option("--time", f->options.time,
                   "Time limit per array task, e.g. 02:00:00 (default: the partition's); at the "
                   "limit the trials checkpoint and resume on resubmission");
   cmd->add_option("--cpus-per-task", f->options.cpus_per_task,
-                  "CPUs per array task, also the trials it runs in parallel (default 1)");
+                  "CPUs per array task, also the trials it runs in parallel (default 1)")
+      ->transform(exact_integer<int>());
   cmd->add_option("--mem", f->options.mem,
                   "Memory per array task, e.g. 2G (default: the cluster's)");
   cmd->add_flag("--submit", f->submit, "Submit both jobs with sbatch and print their ids");

@@ -216,6 +216,7 @@ int run_export(const std::string& dir, const std::string& csv_dir) {
 
 void add_run_flags(CLI::App* cmd, RunFlags& f) {
   cmd->add_option("--jobs,-j", f.jobs, "Trials run in parallel (default: all cores)")
+      ->transform(exact_integer<int>())
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--trials", f.trials,
                   "Only these trial indices of every experiment, e.g. 0,3,5-9 (default: all)");
@@ -224,6 +225,7 @@ void add_run_flags(CLI::App* cmd, RunFlags& f) {
       ->delimiter(',');
   cmd->add_option("--checkpoint-every", f.checkpoint_every,
                   "Offline tests between checkpoints of a trial (default 1)")
+      ->transform(exact_integer<int>())
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--skip-running", f.skip_running,
                 "Leave selected trials that another live process is running to it, instead of "

@@ -70,6 +70,10 @@ TEST(TrialCommand, IntegerFlagsAreTakenExactly) {
   const CliResult plus = run_cli(oracle + "--seed +9223372036854775808");
   ASSERT_EQ(plus.exit_code, 0) << plus.err;
   EXPECT_EQ(nlohmann::json::parse(plus.out)["seed"].get<std::uint64_t>(), 9223372036854775808u);
+  // Decimal, whatever the leading zeros (CLI11 alone reads 010 as octal 8).
+  const CliResult zeros = run_cli(oracle + "--seed 010");
+  ASSERT_EQ(zeros.exit_code, 0) << zeros.err;
+  EXPECT_EQ(nlohmann::json::parse(zeros.out)["seed"].get<std::uint64_t>(), 10u);
   for (const std::string& bad :
        {std::string("--seed 18446744073709551616"), std::string("--seed -1"),
         std::string("--seed 1e3"), std::string("--seed 12x")}) {
@@ -84,6 +88,8 @@ TEST(TrialCommand, IntegerFlagsAreTakenExactly) {
   expect_bad("fit --train a.csv --test b.csv --seed -1", "--seed: must be a whole number");
   expect_bad("fit --train a.csv --test b.csv --iterations 1e5", "--iterations: must be a whole");
   expect_bad("reach --seed 18446744073709551616", "--seed: must be a whole number");
+  expect_bad("reach --steps 0x10", "--steps: must be a whole number in [-2147483648, 2147483647]");
+  expect_bad("reach --switch-at 99999999999", "--switch-at: must be a whole number");
 }
 
 TEST(ValidateCommand, PrintsTheExpandedExperiments) {

@@ -302,8 +302,9 @@ def check_compare_numbers(c, cmp, where, row, base, variant, k, decimals):
             for text, value in zip(printed, want):
                 close(text, value, f"{where}: {row[0]}", c)
     pairs = [s for s in variant if s in base]
-    d = np.array([variant[s][k] - base[s][k] for s in pairs])
+    d = np.round(np.array([variant[s][k] - base[s][k] for s in pairs]), 9)
     close(row[5], float(np.median(d)), f"{where}: {row[0]} change median", c)
+    changed = bool(np.any(d != 0))
     counts = f"{(d > 0).sum()} / {(d < 0).sum()} / {(d == 0).sum()}"
     c.expect(row[6] == counts, f"{where}: {row[0]} counts {row[6]!r}, expected {counts!r}")
     for cell, z in ((row[7], cmp.wilcoxon_z(d)), (row[8], cmp.mann_whitney_z(a, b))):
@@ -313,6 +314,7 @@ def check_compare_numbers(c, cmp, where, row, base, variant, k, decimals):
             got = re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?", cell)
             if c.expect(len(got) == 2, f"{where}: {row[0]} test cell {cell!r}"):
                 close(got[0], z, f"{where}: {row[0]} z", c)
+    return changed
 
 
 def check_compare(c, full_h5, variant_h5, other_h5):
@@ -332,6 +334,7 @@ def check_compare(c, full_h5, variant_h5, other_h5):
                 c.expect(len(r) == 9 and r[6] == "0 / 0 / 3" and r[7] == "n/a",
                          f"{where}: {name} {q} row {r}")
     # Against the variant: the experiments both have, every number recomputed.
+    changed = False
     with h5py.File(full_h5, "r") as fb, h5py.File(variant_h5, "r") as fv:
         for at, column in ((None, -1), (500, 0)):
             args = [full_h5, variant_h5] + ([] if at is None else ["--at", str(at)])
@@ -342,15 +345,19 @@ def check_compare(c, full_h5, variant_h5, other_h5):
             sections = compare_sections(stdout)
             c.expect(sorted(sections) == ["cart7", "ego7"], f"{where}: {sorted(sections)}")
             for name, (intro, rows) in sections.items():
-                c.expect("3 paired by seed" in intro, f"{where}: {name}: {intro!r}")
+                c.expect("base 3, variant 2; 2 paired by seed" in intro,
+                         f"{where}: {name}: {intro!r}")
                 base = side_values(fb, name, column)
                 variant = side_values(fv, name, column)
-                c.expect(sorted(base) == sorted(variant), f"{where}: {name}: seeds differ")
+                c.expect(len(variant) == 2 and set(variant) < set(base),
+                         f"{where}: {name}: seeds {sorted(variant)} not 2 of {sorted(base)}")
                 for k, (q, decimals) in enumerate((("reach %", 2), ("path efficiency", 3),
                                                    ("fields", 0))):
                     if c.expect(len(rows.get(q, [])) == 9, f"{where}: {name} {q} row"):
-                        check_compare_numbers(c, cmp, f"{where}: {name}", rows[q], base,
-                                              variant, k, decimals)
+                        changed |= check_compare_numbers(c, cmp, f"{where}: {name}", rows[q],
+                                                         base, variant, k, decimals)
+    c.expect(changed, "compare.py against the variant: no paired change differs from 0, so the "
+                      "signs and the signed-rank test went unchecked")
     # Two experiments of one file (different seeds: unpaired only), in plain format.
     rc, stdout, stderr = c.script("compare.py", full_h5, full_h5, "--experiment", "cart7=ego7",
                                   "--format", "plain")
@@ -427,7 +434,9 @@ def check_study(c, engine, work):
     for path in (full_h5, partial_h5, other_h5):
         for fmt in ("markdown", "plain"):
             check_summary(c, path, fmt)
-    check_compare(c, full_h5, run_engine(engine, work, variant_manifest(full)), other_h5)
+    # The variant without its trial 0: pairing by seed must match trials 1 and 2 to theirs.
+    variant_h5 = run_engine(engine, work, variant_manifest(full), trials="1,2")
+    check_compare(c, full_h5, variant_h5, other_h5)
     check_trial_rerun(c, engine, work, full_h5)
 
 
