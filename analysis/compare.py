@@ -33,7 +33,7 @@ try:
     import numpy as np
 
     from results_file import EXIT_BAD_INPUT, Experiment, InputError, open_results
-    from tables import markdown, plain
+    from tables import markdown, mean_sd, plain
 except ImportError as missing:
     sys.exit(f"compare.py: {missing}; run it with /usr/bin/python3 (apt-get install "
              "python3-numpy python3-h5py)")
@@ -186,13 +186,6 @@ def quantity_row(label, key, decimals, base, variant, pairs):
     counts = f"{int((d > 0).sum())} / {int((d < 0).sum())} / {int((d == 0).sum())}"
     return cells + [number(float(np.median(d)), decimals), counts, test_cell(wilcoxon_z(d)),
                     test_cell(mann_whitney_z(a, b))]
-
-
-def mean_sd(values):
-    if values is None or values.size == 0:
-        return "n/a"
-    sd = f"{values.std(ddof=1):.2f}" if values.size > 1 else "n/a"
-    return f"{values.mean():.2f} ± {sd}"
 
 
 # -- main -------------------------------------------------------------------------------------

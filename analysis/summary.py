@@ -28,7 +28,7 @@ try:
     import numpy as np
 
     from results_file import EXIT_BAD_INPUT, InputError, load
-    from tables import markdown, plain
+    from tables import markdown, mean_sd, plain
 except ImportError as missing:
     sys.exit(f"summary.py: {missing}; run it with /usr/bin/python3 (apt-get install "
              "python3-numpy python3-h5py)")
@@ -55,17 +55,6 @@ def quartiles(q, fmt):
     return f"{fmt(q[2])} [{fmt(q[1])}, {fmt(q[3])}]"
 
 
-def fields_text(fields):
-    """Mean +- sample standard deviation (ddof = 1) of the final field counts."""
-    fields = np.asarray(fields, dtype=float)
-    if fields.size == 0:
-        return "n/a"
-    mean = f"{fields.mean():.2f}"
-    if fields.size < 2:
-        return f"{mean} ± n/a"
-    return f"{mean} ± {fields.std(ddof=1):.2f}"
-
-
 def row(exp):
     """The table row of one experiment (strings)."""
     n = exp.population_bound if exp.learner == "xcsf" else exp.learner
@@ -79,7 +68,7 @@ def row(exp):
     return [exp.label, exp.task_space, str(n), trials, str(int(iterations[-1])),
             quartiles(reach, percent), percent(reach[0]),
             quartiles(efficiency, ratio), ratio(efficiency[0]),
-            fields_text(exp.final_fields())]
+            mean_sd(exp.final_fields())]
 
 
 def movement_row(exp):

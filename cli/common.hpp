@@ -5,6 +5,7 @@
 #include <charconv>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -25,7 +26,8 @@ arm::ArmSpec resolve_arm(const std::string& value, const std::string& flag);
 // output: covering and GA events, what became of the offspring, the mean match-set size.
 nlohmann::json evolution_json(const learners::XcsfStatistics& s);
 
-// A transform for every integer flag (->transform(): a ->check() may not rewrite the text): accepts
+// A transform for every integer flag (->transform(): a ->check() may not rewrite the text; use
+// add_integer_option() below): accepts
 // only a decimal integer (an optional sign, digits) that an Int holds. CLI11 2.1 alone clamps a
 // 64-bit value that overflows to the type's limit without a word (--seed 18446744073709551616 ran
 // as 2^64 - 1, and an int64 --seed above 2^63 - 1 as 2^63 - 1), reads "-1" as 2^64 - 1 for an
@@ -49,6 +51,19 @@ CLI::Validator exact_integer() {
                ", " + std::to_string(std::numeric_limits<Int>::max()) + "] (got \"" + text + "\")";
       },
       "", "exact_integer");
+}
+
+// Adds an integer flag (Int or std::optional<Int>) with exact_integer<Int>(), the Int taken from
+// the variable so that the check always matches it.
+template <typename Int>
+CLI::Option* add_integer_option(CLI::App* cmd, const std::string& name, Int& value,
+                                const std::string& description) {
+  return cmd->add_option(name, value, description)->transform(exact_integer<Int>());
+}
+template <typename Int>
+CLI::Option* add_integer_option(CLI::App* cmd, const std::string& name, std::optional<Int>& value,
+                                const std::string& description) {
+  return cmd->add_option(name, value, description)->transform(exact_integer<Int>());
 }
 
 // Exit codes of every subcommand.

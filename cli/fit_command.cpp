@@ -274,12 +274,10 @@ void add_fit_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--train", flags->train, "Training CSV (header names the columns)")->required();
   cmd->add_option("--test", flags->test, "Test CSV with the same column names")->required();
   cmd->add_option("--config", flags->config, "XCSF options JSON (max_population, eps0, ...)");
-  cmd->add_option("--iterations", flags->iterations, "Training samples, drawn uniformly from rows")
-      ->default_val(100000)
-      ->transform(exact_integer<long>());
-  cmd->add_option("--seed", flags->seed, "Random seed")
-      ->default_val(1)
-      ->transform(exact_integer<std::uint64_t>());
+  add_integer_option(cmd, "--iterations", flags->iterations,
+                     "Training samples, drawn uniformly from rows")
+      ->default_val(100000);
+  add_integer_option(cmd, "--seed", flags->seed, "Random seed")->default_val(1);
   cmd->add_option("--x", flags->x, "Condition input columns (default: names starting with x)");
   cmd->add_option("--p", flags->p, "Prediction input columns (default: names starting with p)");
   cmd->add_option("--y", flags->y, "Output columns (default: names starting with y)");

@@ -160,21 +160,16 @@ void add_reach_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--start", f->start, "Start posture in rad, one per active joint (default 0)");
   cmd->add_option("--goal", f->goal, "Goal in Cartesian m (shoulder frame)")
       ->default_val("0.25,0,-0.70");
-  cmd->add_option("--steps", f->steps, "Control steps")
-      ->default_val(1000)
-      ->transform(exact_integer<int>());
+  add_integer_option(cmd, "--steps", f->steps, "Control steps")->default_val(1000);
   cmd->add_option("--gain", f->gain, "Null-space gain s of the secondary task")->default_val(0.1);
   cmd->add_option("--noise", f->noise, "Motor noise fraction (0: off; the paper's is 0.05)")
       ->default_val(0.0);
   cmd->add_option("--noise-basis", f->noise_basis, "command_range or joint_range")
       ->default_val("command_range");
-  cmd->add_option("--seed", f->seed, "Seed of the motor noise")
-      ->default_val(1)
-      ->transform(exact_integer<std::uint64_t>());
+  add_integer_option(cmd, "--seed", f->seed, "Seed of the motor noise")->default_val(1);
   cmd->add_option("--prefer", f->prefer, "Switch to preferring a joint angle, e.g. q6=-1.4");
-  cmd->add_option("--switch-at", f->switch_at, "Step of the switch to --prefer")
-      ->default_val(500)
-      ->transform(exact_integer<int>());
+  add_integer_option(cmd, "--switch-at", f->switch_at, "Step of the switch to --prefer")
+      ->default_val(500);
   cmd->add_option("--trace", f->trace, "Write q(t), the end effector and the distance as JSON");
   cmd->callback([f, &action] { action = [f] { return run_reach(*f); }; });
 }

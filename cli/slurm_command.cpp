@@ -218,19 +218,16 @@ void add_slurm_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--out,-o", f->options.out_dir,
                   "The study directory, on a filesystem every node shares (default: "
                   "results/<study>)");
-  cmd->add_option("--trials-per-task", f->options.trials_per_task,
-                  "Trials (of one experiment) each array task runs (default 1)")
-      ->transform(exact_integer<int>());
-  cmd->add_option("--throttle", f->options.throttle,
-                  "Array tasks running at once (sbatch --array=...%K; default: no limit)")
-      ->transform(exact_integer<int>());
+  add_integer_option(cmd, "--trials-per-task", f->options.trials_per_task,
+                     "Trials (of one experiment) each array task runs (default 1)");
+  add_integer_option(cmd, "--throttle", f->options.throttle,
+                     "Array tasks running at once (sbatch --array=...%K; default: no limit)");
   cmd->add_option("--partition", f->options.partition, "Slurm partition (default: the cluster's)");
   cmd->add_option("--time", f->options.time,
                   "Time limit per array task, e.g. 02:00:00 (default: the partition's); at the "
                   "limit the trials checkpoint and resume on resubmission");
-  cmd->add_option("--cpus-per-task", f->options.cpus_per_task,
-                  "CPUs per array task, also the trials it runs in parallel (default 1)")
-      ->transform(exact_integer<int>());
+  add_integer_option(cmd, "--cpus-per-task", f->options.cpus_per_task,
+                     "CPUs per array task, also the trials it runs in parallel (default 1)");
   cmd->add_option("--mem", f->options.mem,
                   "Memory per array task, e.g. 2G (default: the cluster's)");
   cmd->add_flag("--submit", f->submit, "Submit both jobs with sbatch and print their ids");

@@ -215,17 +215,15 @@ int run_export(const std::string& dir, const std::string& csv_dir) {
 }
 
 void add_run_flags(CLI::App* cmd, RunFlags& f) {
-  cmd->add_option("--jobs,-j", f.jobs, "Trials run in parallel (default: all cores)")
-      ->transform(exact_integer<int>())
+  add_integer_option(cmd, "--jobs,-j", f.jobs, "Trials run in parallel (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--trials", f.trials,
                   "Only these trial indices of every experiment, e.g. 0,3,5-9 (default: all)");
   cmd->add_option("--experiments", f.experiments,
                   "Only these experiments, by name, e.g. cartesian,egocentric (default: all)")
       ->delimiter(',');
-  cmd->add_option("--checkpoint-every", f.checkpoint_every,
-                  "Offline tests between checkpoints of a trial (default 1)")
-      ->transform(exact_integer<int>())
+  add_integer_option(cmd, "--checkpoint-every", f.checkpoint_every,
+                     "Offline tests between checkpoints of a trial (default 1)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--skip-running", f.skip_running,
                 "Leave selected trials that another live process is running to it, instead of "

@@ -158,18 +158,13 @@ void add_trial_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--config", f->config, "Trial configuration (JSON); flags override it");
   cmd->add_option("--learner", f->learner, "xcsf or oracle");
   cmd->add_option("--task-space", f->space, "cartesian or egocentric");
-  cmd->add_option("--population", f->population, "XCSF's maximum population N")
-      ->transform(exact_integer<std::int64_t>());
-  cmd->add_option("--iterations", f->iterations, "Learning iterations")
-      ->transform(exact_integer<std::int64_t>());
-  cmd->add_option(
-         "--seed", f->seed,
-         "The trial's seed (with a study's config and trial_seeds: rerun one of its trials)")
-      ->transform(exact_integer<std::uint64_t>());
-  cmd->add_option("--test-tasks", f->test_tasks, "Tasks per offline test")
-      ->transform(exact_integer<std::int64_t>());
-  cmd->add_option("--test-interval", f->test_interval, "Iterations between offline tests")
-      ->transform(exact_integer<std::int64_t>());
+  add_integer_option(cmd, "--population", f->population, "XCSF's maximum population N");
+  add_integer_option(cmd, "--iterations", f->iterations, "Learning iterations");
+  add_integer_option(
+      cmd, "--seed", f->seed,
+      "The trial's seed (with a study's config and trial_seeds: rerun one of its trials)");
+  add_integer_option(cmd, "--test-tasks", f->test_tasks, "Tasks per offline test");
+  add_integer_option(cmd, "--test-interval", f->test_interval, "Iterations between offline tests");
   cmd->add_flag("--movement", f->movement,
                 "Run the single movement (paper section 4.4) at the end");
   cmd->add_option("--records", f->records, "Write the full records (JSON) to this file");
