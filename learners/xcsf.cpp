@@ -641,22 +641,30 @@ void Xcsf::local_models_with(const double* x, LocalModelSet& out, const double* 
   XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
   const std::int64_t experienced = control_experience();
   const auto before = out.size();
-  const auto copy = [&](int i, double d) { copy_model(i, d, out, row_scale, column_scale); };
   match([&](int i, double d) {
-    if (stats_[i].experience >= experienced) copy(i, d);
+    if (stats_[i].experience >= experienced) copy_model(i, d, out, row_scale, column_scale);
   });
-  if (out.size() > before) return;
-  if (condensing_ && options_.condensation_closest > 0 && macro_size() > 0) {
-    // No experienced field matches. During condensation covering has stopped, and learn() and
-    // predict() use the closest-classifier set; the controller falls back to the same set, so no
-    // posture is left without a model.
-    std::array<int, kMaxCondensationClosest> set;
-    const int count = closest_set(x, set.data());
-    for (int a = 0; a < count; ++a) {
-      const int i = set[a];
-      if (stats_[i].experience < experienced) continue;
-      copy(i, squared_distance(n_, centre(i), shape(i), x));
-    }
+  if (out.size() == before) append_closest_fallback(x, out, row_scale, column_scale);
+}
+
+bool Xcsf::control_falls_back() const {
+  return (condensing_ || options_.control_fallback_always) && options_.condensation_closest > 0 &&
+         macro_size() > 0;
+}
+
+void Xcsf::append_closest_fallback(const double* x, LocalModelSet& out, const double* row_scale,
+                                   const double* column_scale) const {
+  // No experienced field matches. During condensation covering has stopped, and learn() and
+  // predict() use the closest-classifier set; the controller falls back to the same set, so no
+  // posture is left without a model. With control_fallback_always also before condensation.
+  if (!control_falls_back()) return;
+  const std::int64_t experienced = control_experience();
+  std::array<int, kMaxCondensationClosest> set;
+  const int count = closest_set(x, set.data());
+  for (int a = 0; a < count; ++a) {
+    const int i = set[a];
+    if (stats_[i].experience < experienced) continue;
+    copy_model(i, squared_distance(n_, centre(i), shape(i), x), out, row_scale, column_scale);
   }
 }
 
@@ -714,13 +722,16 @@ void Xcsf::step_local_models(LocalModelSet& out, const double* row_scale,
   XCSFARM_CHECK(step_open_, "step_local_models: no begin_step()");
   if (!step_shares_matching()) return local_models(step_x_, out, row_scale, column_scale);
   XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
-  // As local_models(): outside condensation there is no fallback to the closest set.
+  // As local_models(): outside condensation the fallback to the closest set only with
+  // control_fallback_always.
   const std::int64_t experienced = control_experience();
+  const auto before = out.size();
   for (std::size_t a = 0; a < match_.size(); ++a) {
     if (stats_[match_[a]].experience >= experienced) {
       copy_model(match_[a], step_d2_[a], out, row_scale, column_scale);
     }
   }
+  if (out.size() == before) append_closest_fallback(step_x_.data(), out, row_scale, column_scale);
 }
 
 void Xcsf::step_predict(const Eigen::Ref<const Eigen::VectorXd>& phi,

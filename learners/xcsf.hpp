@@ -161,6 +161,7 @@ class Xcsf {
   // covering has stopped, so threshold matching alone would leave postures without any model and
   // the controller without a command. (Measured in issue 4, REPRODUCTION.md: the closest set at
   // every posture cost reach at N = 2,000; threshold matching alone cost most of it at N = 500.)
+  // With options.control_fallback_always the same fallback also before condensation.
   void local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out) const;
   // The same with every Jacobian entry rescaled: (row_scale[o] * J_ok) * column_scale[k] (m and
   // p entries), e.g. into the arm's units, in the one pass that copies the models out.
@@ -272,6 +273,12 @@ class Xcsf {
                          Accumulate&& accumulate) const;
   void copy_model(int i, double d2, LocalModelSet& out, const double* row_scale,
                   const double* column_scale) const;
+  // Whether the controller's view falls back to the closest-classifier set where no experienced
+  // field matches (during condensation, or always with control_fallback_always), and that
+  // fallback: the set's experienced fields appended to `out`.
+  bool control_falls_back() const;
+  void append_closest_fallback(const double* x, LocalModelSet& out, const double* row_scale,
+                               const double* column_scale) const;
   bool step_shares_matching() const;
   bool learn_at(const double* x, const double* phi, const double* y, Rng& rng, bool matched);
   void form_match_set(const double* x);

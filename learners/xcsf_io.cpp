@@ -24,7 +24,7 @@ namespace xcsfarm::learners {
 namespace {
 
 constexpr char kMagic[8] = {'X', 'C', 'S', 'F', 'L', 'R', 'N', '\0'};
-constexpr std::uint32_t kFormatVersion = 4;
+constexpr std::uint32_t kFormatVersion = 5;
 
 // The event counts in checkpoint order.
 constexpr std::int64_t XcsfEventCounts::*kEventCounts[] = {
@@ -100,6 +100,7 @@ class Xcsf::Io {
     w.put<std::uint8_t>(o.a_priori_error ? 1 : 0);
     w.put<std::uint8_t>(o.offspring_gain_reset ? 1 : 0);
     w.put<std::uint8_t>(o.condensation_gain_boost ? 1 : 0);
+    w.put<std::uint8_t>(o.control_fallback_always ? 1 : 0);
   }
 
   static XcsfOptions read_options(Reader& r) {
@@ -119,6 +120,7 @@ class Xcsf::Io {
     o.a_priori_error = r.get<std::uint8_t>() != 0;
     o.offspring_gain_reset = r.get<std::uint8_t>() != 0;
     o.condensation_gain_boost = r.get<std::uint8_t>() != 0;
+    o.control_fallback_always = r.get<std::uint8_t>() != 0;
     return o;
   }
 

@@ -31,6 +31,8 @@ std::vector<InputProblem> validate(const XcsfOptions& o, const std::string& poin
   rule(o.condensation_closest >= 0 && o.condensation_closest <= kMaxCondensationClosest,
        "condensation_closest", "must be in [0, " + std::to_string(kMaxCondensationClosest) + "]");
   rule(o.stats_window >= 1, "stats_window", "must be at least 1");
+  rule(!o.control_fallback_always || o.condensation_closest > 0, "control_fallback_always",
+       "needs condensation_closest > 0 (the fallback is the closest-classifier set)");
   return problems;
 }
 
@@ -65,6 +67,7 @@ XcsfOptions xcsf_options_from_json(const nlohmann::json& j, const std::string& p
     r.boolean("a_priori_error", o.a_priori_error);
     r.boolean("offspring_gain_reset", o.offspring_gain_reset);
     r.boolean("condensation_gain_boost", o.condensation_gain_boost);
+    r.boolean("control_fallback_always", o.control_fallback_always);
     r.finish();
   }
   if (problems.empty()) problems = validate(o, pointer);
@@ -96,7 +99,8 @@ nlohmann::json to_json(const XcsfOptions& o) {
           {"stats_window", o.stats_window},
           {"a_priori_error", o.a_priori_error},
           {"offspring_gain_reset", o.offspring_gain_reset},
-          {"condensation_gain_boost", o.condensation_gain_boost}};
+          {"condensation_gain_boost", o.condensation_gain_boost},
+          {"control_fallback_always", o.control_fallback_always}};
 }
 
 }  // namespace xcsfarm::learners

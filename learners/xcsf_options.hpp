@@ -86,6 +86,13 @@ struct XcsfOptions {
   // authors' Java XCSF: the models become adaptive again) or leaves the gains alone (false). With
   // the a-priori error the boost inflates every error estimate at once (issue 4).
   bool condensation_gain_boost = true;
+  // Where the controller's view (Xcsf::local_models()) finds no experienced matching field, it
+  // falls back to the experienced fields of the closest-classifier set (condensation_closest
+  // micro-classifiers, which must then be > 0): false (the default) only during condensation,
+  // when covering has stopped; true at every iteration. With small covering (cover_stretch_max
+  // 0.3) most postures have no field with the controller's 2n samples before condensation, and
+  // without the fallback the controller gets no command there (issue 4, REPRODUCTION.md).
+  bool control_fallback_always = false;
 };
 
 // Every violated rule of `options`, each named by its JSON pointer below `pointer`.

@@ -43,9 +43,11 @@ TEST(XcsfOptions, JsonRoundTripsAndReadsThePapersNames) {
   o.a_priori_error = true;
   o.offspring_gain_reset = false;
   o.condensation_gain_boost = false;
+  o.control_fallback_always = true;
   const XcsfOptions back = xcsf_options_from_json(to_json(o));
   EXPECT_EQ(to_json(back), to_json(o));
   EXPECT_FALSE(back.condensation_gain_boost);
+  EXPECT_TRUE(back.control_fallback_always);
   const XcsfOptions read = xcsf_options_from_json(
       nlohmann::json::parse(R"({"max_population": 6400, "eps0": 0.01, "theta_ga": 50,
                                 "condensation_start": 0.5})"));
@@ -72,6 +74,10 @@ TEST(XcsfOptions, ErrorsNameTheField) {
             std::string::npos);
   EXPECT_NE(problems_of({{"condensation_closest", 65}}).find("/learner/condensation_closest"),
             std::string::npos);
+  EXPECT_NE(problems_of({{"control_fallback_always", true}, {"condensation_closest", 0}})
+                .find("/learner/control_fallback_always: needs condensation_closest > 0"),
+            std::string::npos);
+  EXPECT_TRUE(problems_of({{"control_fallback_always", true}}).empty());
   EXPECT_NE(problems_of(nlohmann::json::array()).find("/learner: must be an object"),
             std::string::npos);
   // Every problem is reported, not only the first.

@@ -368,6 +368,77 @@ TEST(Xcsf, InvalidDimensionsAndOptionsThrowInputError) {
 namespace xcsfarm::learners {
 namespace {
 
+// Every field's d^2 from x, with its index (2-D conditions).
+std::vector<std::pair<double, int>> field_distances(const PopulationExport& e,
+                                                    const Eigen::Vector2d& x) {
+  std::vector<std::pair<double, int>> by_distance;
+  for (int i = 0; i < e.centres.rows(); ++i) {
+    const Eigen::Vector2d d = x - e.centres.row(i).transpose();
+    const Eigen::Matrix2d shape =
+        Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(e.shapes.row(i).data());
+    by_distance.push_back({d.dot(shape * d), i});
+  }
+  return by_distance;
+}
+
+// The learner's models at x are the experienced matching fields, in index order.
+void expect_experienced_matching_fields(const Xcsf& learner, const Eigen::Vector2d& x) {
+  const PopulationExport e = learner.export_population();
+  LocalModelSet models(1, 2);
+  learner.local_models(x, models);
+  int k = 0;
+  for (const auto& [d2, i] : field_distances(e, x)) {
+    if (d2 >= 1.0 || e.experience[i] < learner.control_experience()) continue;
+    ASSERT_LT(k, models.size());
+    EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-12);
+    EXPECT_EQ(models.jacobian(k)(0, 0), e.jacobians(i, 0));
+    ++k;
+  }
+  EXPECT_GT(k, 0);
+  EXPECT_EQ(k, models.size());
+}
+
+// The learner's models at x, outside every field, are the experienced fields among the closest
+// by d^2 until their numerosities reach `closest`, nearest first; returns the fitness-weighted
+// mean prediction of the whole closest set for phi.
+double expect_closest_set_fields(const Xcsf& learner, const Eigen::Vector2d& x,
+                                 const Eigen::Vector2d& phi, int closest) {
+  const PopulationExport e = learner.export_population();
+  std::vector<std::pair<double, int>> by_distance = field_distances(e, x);
+  std::sort(by_distance.begin(), by_distance.end());
+  LocalModelSet models(1, 2);
+  learner.local_models(x, models);
+  double fitness_sum = 0.0, prediction = 0.0;
+  int numerosity = 0, k = 0;
+  for (std::size_t r = 0; r < by_distance.size() && numerosity < closest; ++r) {
+    const auto [d2, i] = by_distance[r];
+    EXPECT_GE(d2, 1.0);
+    numerosity += static_cast<int>(e.numerosity[i]);
+    const Eigen::RowVector2d j(e.jacobians(i, 0), e.jacobians(i, 1));
+    fitness_sum += e.fitness[i];
+    prediction += e.fitness[i] * j.dot(phi);
+    if (e.experience[i] < learner.control_experience()) continue;
+    if (k >= models.size()) {
+      ADD_FAILURE() << "fewer models than experienced closest fields";
+      return 0.0;
+    }
+    EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-12 * std::max(1.0, std::exp(-d2)));
+    EXPECT_EQ(models.jacobian(k)(0, 0), j[0]);
+    ++k;
+  }
+  EXPECT_EQ(k, models.size());
+  EXPECT_GT(models.size(), 0);
+  return prediction / fitness_sum;
+}
+
+void train_bilinear(Xcsf& learner, int samples, Rng& rng) {
+  for (int t = 0; t < samples; ++t) {
+    const Eigen::VectorXd x = random_vector(2, rng);
+    const Eigen::VectorXd phi = random_vector(2, rng, -1.0, 1.0);
+    learner.learn(x, phi, Eigen::VectorXd::Constant(1, x[0] * phi[0] - phi[1]), rng);
+  }
+}
+
 // During condensation (closest-classifier matching, no covering) the controller's view is the
 // experienced matching fields, as the paper's section 3.2 says, and only where none matches the
 // experienced fields of the closest-classifier set that learn() and predict() use, with activity
@@ -380,64 +451,47 @@ TEST(Xcsf, CondensationControllerViewFallsBackToTheClosestSet) {
   o.condensation_closest = 5;
   Xcsf learner({2, 2, 1}, o);
   Rng rng(31);
-  for (int t = 0; t < 4000; ++t) {
-    const Eigen::VectorXd x = random_vector(2, rng);
-    const Eigen::VectorXd phi = random_vector(2, rng, -1.0, 1.0);
-    learner.learn(x, phi, Eigen::VectorXd::Constant(1, x[0] * phi[0] - phi[1]), rng);
-  }
+  train_bilinear(learner, 4000, rng);
+  const Eigen::Vector2d x(9.0, -9.0), phi(0.4, -0.8);
+  LocalModelSet before(1, 2);
+  learner.local_models(x, before);
+  EXPECT_EQ(before.size(), 0);  // outside condensation (by default) no fallback
   learner.start_condensation();
-  const PopulationExport e = learner.export_population();
-  const auto distances = [&](const Eigen::Vector2d& x) {
-    std::vector<std::pair<double, int>> by_distance;
-    for (int i = 0; i < e.centres.rows(); ++i) {
-      const Eigen::Vector2d d = x - e.centres.row(i).transpose();
-      const Eigen::Matrix2d shape =
-          Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(e.shapes.row(i).data());
-      by_distance.push_back({d.dot(shape * d), i});
-    }
-    return by_distance;
-  };
-  const Eigen::Vector2d phi(0.4, -0.8);
-  // Inside the population: the experienced matching fields, in index order.
-  {
-    const Eigen::Vector2d x(0.3, 0.7);
-    LocalModelSet models(1, 2);
-    learner.local_models(x, models);
-    int k = 0;
-    for (const auto& [d2, i] : distances(x)) {
-      if (d2 >= 1.0 || e.experience[i] < learner.control_experience()) continue;
-      ASSERT_LT(k, models.size());
-      EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-12);
-      EXPECT_EQ(models.jacobian(k)(0, 0), e.jacobians(i, 0));
-      ++k;
-    }
-    EXPECT_GT(k, 0);
-    EXPECT_EQ(k, models.size());
-  }
-  // Far outside every field: the closest fields by d^2 until their numerosities reach 5.
-  const Eigen::Vector2d x(9.0, -9.0);
-  std::vector<std::pair<double, int>> by_distance = distances(x);
-  std::sort(by_distance.begin(), by_distance.end());
-  LocalModelSet models(1, 2);
-  learner.local_models(x, models);
-  double fitness_sum = 0.0, prediction = 0.0;
-  int numerosity = 0, k = 0;
-  for (std::size_t r = 0; r < by_distance.size() && numerosity < 5; ++r) {
-    const auto [d2, i] = by_distance[r];
-    ASSERT_GE(d2, 1.0);
-    numerosity += static_cast<int>(e.numerosity[i]);
-    const Eigen::RowVector2d j(e.jacobians(i, 0), e.jacobians(i, 1));
-    fitness_sum += e.fitness[i];
-    prediction += e.fitness[i] * j.dot(phi);
-    if (e.experience[i] < learner.control_experience()) continue;
-    ASSERT_LT(k, models.size());
-    EXPECT_NEAR(models.activity(k), std::exp(-d2), 1e-12 * std::max(1.0, std::exp(-d2)));
-    EXPECT_EQ(models.jacobian(k)(0, 0), j[0]);
-    ++k;
-  }
-  EXPECT_EQ(k, models.size());
-  EXPECT_GT(models.size(), 0);
-  EXPECT_NEAR(learner.predict(x, phi)[0], prediction / fitness_sum, 1e-12);
+  expect_experienced_matching_fields(learner, Eigen::Vector2d(0.3, 0.7));
+  const double prediction = expect_closest_set_fields(learner, x, phi, 5);
+  EXPECT_NEAR(learner.predict(x, phi)[0], prediction, 1e-12);
+}
+
+// control_fallback_always: the same fallback before condensation, and nothing else changes (the
+// option acts on the controller's view only, so learning is the same bit for bit). The option
+// survives a checkpoint and needs a closest-classifier set.
+TEST(Xcsf, ControlFallbackAlwaysFallsBackBeforeCondensation) {
+  XcsfOptions o;
+  o.max_population = 300;
+  o.eps0 = 1e-9;
+  o.condensation_closest = 5;
+  XcsfOptions always = o;
+  always.control_fallback_always = true;
+  Xcsf with({2, 2, 1}, always), without({2, 2, 1}, o);
+  Rng rng_with(31), rng_without(31);
+  train_bilinear(with, 4000, rng_with);
+  train_bilinear(without, 4000, rng_without);
+  ASSERT_FALSE(with.condensing());
+  const PopulationExport e = with.export_population();
+  EXPECT_EQ(e.centres, without.export_population().centres);
+  EXPECT_EQ(e.jacobians, without.export_population().jacobians);
+  expect_experienced_matching_fields(with, Eigen::Vector2d(0.3, 0.7));
+  const Eigen::Vector2d x(9.0, -9.0), phi(0.4, -0.8);
+  LocalModelSet none(1, 2);
+  without.local_models(x, none);
+  EXPECT_EQ(none.size(), 0);
+  expect_closest_set_fields(with, x, phi, 5);
+  // Before condensation predict() still uses the single closest field, with or without.
+  EXPECT_EQ(with.predict(x, phi), without.predict(x, phi));
+  std::istringstream in(with.save_to_string());
+  EXPECT_TRUE(Xcsf::restore(in).options().control_fallback_always);
+  always.condensation_closest = 0;
+  EXPECT_THROW(Xcsf({2, 2, 1}, always), InputError);
 }
 
 }  // namespace
@@ -653,12 +707,21 @@ TEST(Xcsf, TrackerFollowsChangesOfItsLearner) {
 
 TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
   // Random inputs, and a walk of small steps (begin_step() matches incrementally).
-  for (const auto& [closest, walk] : {std::pair{20, false}, {0, false}, {20, true}, {0, true}}) {
+  // With control_fallback_always the controller's view falls back before condensation too.
+  struct Case {
+    int closest;
+    bool walk;
+    bool fallback_always;
+  };
+  for (const Case c : {Case{20, false, false}, Case{0, false, false}, Case{20, true, false},
+                       Case{0, true, false}, Case{20, false, true}, Case{20, true, true}}) {
+    const bool walk = c.walk;
     XcsfOptions o;
     o.max_population = 400;
     o.eps0 = 1e-4;
     o.theta_ga = 20;
-    o.condensation_closest = closest;
+    o.condensation_closest = c.closest;
+    o.control_fallback_always = c.fallback_always;
     Xcsf separate({7, 7, 3}, o, 3000), stepped({7, 7, 3}, o, 3000);
     Rng rng_a(11), rng_b(11), data(12);
     const double rows[3] = {0.5, 2.0, 1.0};
