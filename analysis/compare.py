@@ -10,10 +10,12 @@ final one): the reach (%), the path efficiency and the receptive fields (macro-c
 each side as median [q1, q3] and min, max over the present trials; then the paired change
 (variant - base, over the trials whose seeds occur on both sides): its median and in how many
 pairs the variant is higher, lower or equal, with the Wilcoxon signed-rank test; and the
-Mann-Whitney U test over all present trials of each side (it needs no pairing). Both tests use
-the normal approximation with tie correction (zero differences dropped, as Wilcoxon did) and give
-z (positive: the variant is higher) and the two-sided p; with fewer than about 10 trials a side p
-is rough. Fields are also given as mean ± sample SD, the paper's format.
+Mann-Whitney U test over all present trials of each side (it needs no pairing). Both tests give
+z from the normal approximation with tie correction (zero differences dropped, as Wilcoxon did;
+positive: the variant is higher) and the two-sided p, exact up to 50 trials a side (the
+permutation distribution given the ties: every sign pattern, or every split of the pooled trials,
+equally likely), else the normal approximation's, marked ~. Fields are also given as mean ± sample
+SD, the paper's format.
 
 Experiments are matched by name (those both files have, in the base file's order), or named with
 --experiment (repeatable): NAME for the same name on both sides, BASE_NAME=NAME for different
@@ -68,6 +70,62 @@ def tie_term(values):
 
 def two_sided_p(z):
     return math.erfc(abs(z) / math.sqrt(2.0))
+
+
+# Up to this many values a side (pairs for Wilcoxon) p is exact; beyond, the normal approximation.
+EXACT_LIMIT = 50
+
+
+def doubled_ranks(values):
+    """average_ranks() times 2: integers (an average rank is a multiple of 1/2)."""
+    return np.rint(2.0 * average_ranks(values)).astype(np.int64)
+
+
+def wilcoxon_exact_p(differences):
+    """Two-sided exact p of the Wilcoxon signed-rank test: the probability, with every sign
+    equally likely +/- given the ranks of |d| (ties keep their average ranks, zeros dropped),
+    of a W+ at least as far from its mean as the observed one. None when no difference is
+    non-zero or there are more than EXACT_LIMIT."""
+    d = np.asarray(differences, dtype=float)
+    d = d[d != 0.0]
+    if d.size == 0 or d.size > EXACT_LIMIT:
+        return None
+    ranks = doubled_ranks(np.abs(d))
+    total = int(ranks.sum())
+    # dist[s]: probability that the doubled W+ is s.
+    dist = np.zeros(total + 1)
+    dist[0] = 1.0
+    for r in ranks:
+        shifted = np.zeros_like(dist)
+        shifted[r:] = dist[:dist.size - r]
+        dist = 0.5 * (dist + shifted)
+    observed = abs(2 * int(ranks[d > 0].sum()) - total)
+    far = np.abs(2 * np.arange(total + 1) - total) >= observed
+    return min(1.0, float(dist[far].sum()))
+
+
+def mann_whitney_exact_p(base, variant):
+    """Two-sided exact p of the Mann-Whitney test: the probability, over every equally likely
+    choice of which len(variant) of the pooled values are the variant's (ties keep their average
+    ranks), of a variant rank sum at least as far from its mean as the observed one. None when a
+    side is empty or has more than EXACT_LIMIT values."""
+    a = np.asarray(base, dtype=float)
+    b = np.asarray(variant, dtype=float)
+    n1, n2 = a.size, b.size
+    if n1 == 0 or n2 == 0 or n1 > EXACT_LIMIT or n2 > EXACT_LIMIT:
+        return None
+    ranks = doubled_ranks(np.concatenate([a, b]))
+    total = int(ranks.sum())
+    n = n1 + n2
+    # ways[k, s]: number of k-subsets of the ranks seen so far with doubled rank sum s.
+    ways = np.zeros((n2 + 1, total + 1))
+    ways[0, 0] = 1.0
+    for r in ranks:
+        ways[1:, r:] += ways[:-1, :total + 1 - r].copy()
+    sums = np.arange(total + 1)
+    observed = abs(n * int(ranks[n1:].sum()) - n2 * total)
+    far = np.abs(n * sums - n2 * total) >= observed
+    return min(1.0, float(ways[n2, far].sum() / math.comb(n, n2)))
 
 
 def wilcoxon_z(differences):
@@ -167,11 +225,21 @@ def spread(values, decimals):
             f"{number(values.min(), decimals)}, {number(values.max(), decimals)}")
 
 
-def test_cell(z):
+def test_cell(z, exact_p):
+    """"z, p" with the exact p, or "z, ~p" with the normal approximation's when there is none."""
     if z is None:
         return "n/a"
-    p = two_sided_p(z)
-    return f"{z:.2f}, {p:.3f}" if p >= 0.001 else f"{z:.2f}, {p:.1e}"
+    p = exact_p if exact_p is not None else two_sided_p(z)
+    mark = "" if exact_p is not None else "~"
+    return f"{z:.2f}, {mark}{p:.3f}" if p >= 0.001 else f"{z:.2f}, {mark}{p:.1e}"
+
+
+def wilcoxon_cell(d):
+    return test_cell(wilcoxon_z(d), wilcoxon_exact_p(d))
+
+
+def mann_whitney_cell(a, b):
+    return test_cell(mann_whitney_z(a, b), mann_whitney_exact_p(a, b))
 
 
 def quantity_row(label, key, decimals, base, variant, pairs):
@@ -179,13 +247,13 @@ def quantity_row(label, key, decimals, base, variant, pairs):
     cells = [label, *spread(a, decimals), *spread(b, decimals)]
     if a is None or b is None or not pairs:
         return cells + ["n/a", "n/a", "n/a",
-                        test_cell(None if a is None or b is None else mann_whitney_z(a, b))]
+                        "n/a" if a is None or b is None else mann_whitney_cell(a, b)]
     # Rounded, so that changes equal in the stored numbers tie although their float differences
     # differ in the last bits (100 x share differences).
     d = np.round(np.array([b[j] - a[i] for i, j in pairs]), 9)
     counts = f"{int((d > 0).sum())} / {int((d < 0).sum())} / {int((d == 0).sum())}"
-    return cells + [number(float(np.median(d)), decimals), counts, test_cell(wilcoxon_z(d)),
-                    test_cell(mann_whitney_z(a, b))]
+    return cells + [number(float(np.median(d)), decimals), counts, wilcoxon_cell(d),
+                    mann_whitney_cell(a, b)]
 
 
 # -- main -------------------------------------------------------------------------------------
@@ -285,7 +353,8 @@ def main(argv=None):
     print("\n\n".join(sections))
     print()
     print("change: variant - base over the trials paired by seed; z > 0: the variant is higher; "
-          "p: two-sided, normal approximation with tie correction.")
+          f"p: two-sided, exact (given the ties) up to {EXACT_LIMIT} trials a side; ~p: the "
+          "normal approximation with tie correction, beyond.")
     return 0
 
 

@@ -25,6 +25,7 @@ Run it with /usr/bin/python3; without numpy, h5py or matplotlib it exits 77 (cte
 
 import argparse
 import importlib
+import itertools
 import json
 import os
 import re
@@ -265,6 +266,49 @@ def check_rank_tests(c, cmp):
     c.expect(cmp.mann_whitney_z([2, 2], [2, 2]) is None, "mann-whitney of equal values not n/a")
     c.expect(cmp.mann_whitney_z([], [1]) is None, "mann-whitney of an empty side is not n/a")
     c.expect(abs(cmp.two_sided_p(1.959963984540054) - 0.05) < 1e-9, "two-sided p of z 1.96")
+    # Exact p, worked out by hand: 4 positive differences, W+ = 10 of 16 equally likely sign
+    # patterns, as far from the mean 5 only W+ = 0: p = 2/16. Ranks 1-4, W+ = 7: the W+ in
+    # {0, 1, 2, 3, 7, 8, 9, 10} (10 of 16 patterns). 3 against 3 separated: 2 of C(6, 3) = 20.
+    exact = [
+        ("wilcoxon exact", cmp.wilcoxon_exact_p([1, 2, 3, 4]), 2 / 16),
+        ("wilcoxon exact mixed", cmp.wilcoxon_exact_p([1, 2, -3, 4, 0]), 10 / 16),
+        ("mann-whitney exact", cmp.mann_whitney_exact_p([1, 2, 3], [4, 5, 6]), 2 / 20),
+        ("mann-whitney exact reversed", cmp.mann_whitney_exact_p([4, 5, 6], [1, 2, 3]), 2 / 20),
+    ]
+    for what, got, want in exact:
+        c.expect(got is not None and abs(got - want) < 1e-12, f"{what}: p {got}, expected {want}")
+    c.expect(cmp.wilcoxon_exact_p([0, 0]) is None, "exact wilcoxon of zero differences not n/a")
+    c.expect(cmp.wilcoxon_exact_p(np.arange(1, cmp.EXACT_LIMIT + 2)) is None,
+             "exact wilcoxon above EXACT_LIMIT pairs")
+    c.expect(cmp.mann_whitney_exact_p([1], np.arange(cmp.EXACT_LIMIT + 1)) is None,
+             "exact mann-whitney above EXACT_LIMIT a side")
+    c.expect(cmp.mann_whitney_exact_p([], [1]) is None, "exact mann-whitney of an empty side")
+    # With ties, against a brute-force enumeration of every sign pattern / every split.
+    rng = np.random.default_rng(7)
+    for trial in range(20):
+        d = rng.integers(-3, 4, size=int(rng.integers(1, 9))).astype(float)
+        nz = d[d != 0]
+        if nz.size:
+            ranks = cmp.average_ranks(np.abs(nz))
+            mean = ranks.sum() / 2
+            w = ranks[nz > 0].sum()
+            hits = sum(abs(sum(r for r, sg in zip(ranks, signs) if sg) - mean) >= abs(w - mean)
+                       - 1e-9 for signs in itertools.product([False, True], repeat=nz.size))
+            want = hits / 2 ** nz.size
+            got = cmp.wilcoxon_exact_p(d)
+            c.expect(got is not None and abs(got - want) < 1e-12,
+                     f"exact wilcoxon {d.tolist()}: {got}, brute force {want}")
+        a = rng.integers(0, 4, size=int(rng.integers(1, 6))).astype(float)
+        b = rng.integers(0, 4, size=int(rng.integers(1, 6))).astype(float)
+        ranks = cmp.average_ranks(np.concatenate([a, b]))
+        mean = b.size * ranks.sum() / ranks.size
+        r = ranks[a.size:].sum()
+        splits = list(itertools.combinations(range(ranks.size), b.size))
+        hits = sum(abs(ranks[list(k)].sum() - mean) >= abs(r - mean) - 1e-9 for k in splits)
+        want = hits / len(splits)
+        got = cmp.mann_whitney_exact_p(a, b)
+        c.expect(got is not None and abs(got - want) < 1e-12,
+                 f"exact mann-whitney {a.tolist()} / {b.tolist()}: {got}, brute force {want}")
 
 
 def compare_sections(stdout):
@@ -307,13 +351,16 @@ def check_compare_numbers(c, cmp, where, row, base, variant, k, decimals):
     changed = bool(np.any(d != 0))
     counts = f"{(d > 0).sum()} / {(d < 0).sum()} / {(d == 0).sum()}"
     c.expect(row[6] == counts, f"{where}: {row[0]} counts {row[6]!r}, expected {counts!r}")
-    for cell, z in ((row[7], cmp.wilcoxon_z(d)), (row[8], cmp.mann_whitney_z(a, b))):
+    for cell, z, p in ((row[7], cmp.wilcoxon_z(d), cmp.wilcoxon_exact_p(d)),
+                       (row[8], cmp.mann_whitney_z(a, b), cmp.mann_whitney_exact_p(a, b))):
         if z is None:
             c.expect(cell == "n/a", f"{where}: {row[0]} test {cell!r}, expected n/a")
         else:
             got = re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?", cell)
-            if c.expect(len(got) == 2, f"{where}: {row[0]} test cell {cell!r}"):
+            if c.expect(len(got) == 2 and p is not None and "~" not in cell,
+                        f"{where}: {row[0]} test cell {cell!r} (an exact p expected)"):
                 close(got[0], z, f"{where}: {row[0]} z", c)
+                close(got[1], p, f"{where}: {row[0]} p", c)
     return changed
 
 
