@@ -398,11 +398,11 @@ void expect_experienced_matching_fields(const Xcsf& learner, const Eigen::Vector
   EXPECT_EQ(k, models.size());
 }
 
-// The learner's models at x, outside every field, are the experienced fields among the closest
-// by d^2 until their numerosities reach `closest`, nearest first; returns the fitness-weighted
-// mean prediction of the whole closest set for phi.
+// The learner's models at x are the experienced fields among the closest by d^2 until their
+// numerosities reach `closest`, nearest first; returns the fitness-weighted mean prediction of the
+// whole closest set for phi. `outside`: x lies outside every field.
 double expect_closest_set_fields(const Xcsf& learner, const Eigen::Vector2d& x,
-                                 const Eigen::Vector2d& phi, int closest) {
+                                 const Eigen::Vector2d& phi, int closest, bool outside = true) {
   const PopulationExport e = learner.export_population();
   std::vector<std::pair<double, int>> by_distance = field_distances(e, x);
   std::sort(by_distance.begin(), by_distance.end());
@@ -412,7 +412,9 @@ double expect_closest_set_fields(const Xcsf& learner, const Eigen::Vector2d& x,
   int numerosity = 0, k = 0;
   for (std::size_t r = 0; r < by_distance.size() && numerosity < closest; ++r) {
     const auto [d2, i] = by_distance[r];
-    EXPECT_GE(d2, 1.0);
+    if (outside) {
+      EXPECT_GE(d2, 1.0);
+    }
     numerosity += static_cast<int>(e.numerosity[i]);
     const Eigen::RowVector2d j(e.jacobians(i, 0), e.jacobians(i, 1));
     fitness_sum += e.fitness[i];
@@ -462,8 +464,9 @@ TEST(Xcsf, CondensationControllerViewFallsBackToTheClosestSet) {
   EXPECT_NEAR(learner.predict(x, phi)[0], prediction, 1e-12);
 }
 
-// control_fallback_always: the same fallback before condensation, and nothing else changes (the
-// option acts on the controller's view only, so learning is the same bit for bit). The option
+// control_fallback_always: the same fallback before condensation, far outside the population and
+// where only inexperienced fields match. learn() and predict() ignore the option (in a trial the
+// samples still change, because goal babbling follows the controller's commands). The option
 // survives a checkpoint and needs a closest-classifier set.
 TEST(Xcsf, ControlFallbackAlwaysFallsBackBeforeCondensation) {
   XcsfOptions o;
@@ -488,8 +491,28 @@ TEST(Xcsf, ControlFallbackAlwaysFallsBackBeforeCondensation) {
   expect_closest_set_fields(with, x, phi, 5);
   // Before condensation predict() still uses the single closest field, with or without.
   EXPECT_EQ(with.predict(x, phi), without.predict(x, phi));
+  // A posture far outside: covering adds a field there, which matches but has one sample.
+  const Eigen::Vector2d fresh(3.0, 3.0);
+  Rng once_with(77), once_without(77);
+  with.learn(fresh, phi, Eigen::VectorXd::Constant(1, 0.3), once_with);
+  without.learn(fresh, phi, Eigen::VectorXd::Constant(1, 0.3), once_without);
+  const PopulationExport after = with.export_population();
+  int young_matching = 0, old_matching = 0;
+  for (const auto& [d2, i] : field_distances(after, fresh)) {
+    if (d2 >= 1.0) continue;
+    (after.experience[i] < with.control_experience() ? young_matching : old_matching) += 1;
+  }
+  if (old_matching == 0 && young_matching > 0) {
+    LocalModelSet young(1, 2);
+    without.local_models(fresh, young);
+    EXPECT_EQ(young.size(), 0);
+    expect_closest_set_fields(with, fresh, phi, 5, false);
+  } else {
+    ADD_FAILURE() << "the set-up gave " << old_matching << " experienced and " << young_matching
+                  << " inexperienced fields matching (3, 3)";
+  }
   std::istringstream in(with.save_to_string());
-  EXPECT_TRUE(Xcsf::restore(in).options().control_fallback_always);
+  EXPECT_EQ(to_json(Xcsf::restore(in).options()), to_json(always));
   always.condensation_closest = 0;
   EXPECT_THROW(Xcsf({2, 2, 1}, always), InputError);
 }
@@ -609,11 +632,12 @@ void expect_same_models(const LocalModelSet& a, const LocalModelSet& b, int step
 }
 
 // A learner of n-D inputs with fields of every size and orientation (random data).
-Xcsf varied_population(int n, int samples, std::uint64_t seed) {
+Xcsf varied_population(int n, int samples, std::uint64_t seed, bool fallback_always = false) {
   XcsfOptions o;
   o.max_population = 300;
   o.eps0 = 1e-4;
   o.theta_ga = 20;
+  o.control_fallback_always = fallback_always;
   Xcsf learner({n, n, 3}, o);
   Rng rng(seed);
   for (int t = 0; t < samples; ++t) {
@@ -666,6 +690,28 @@ TEST(Xcsf, TrackedLocalModelsEqualTheFullPassAlongAWalk) {
     EXPECT_GT(matched, steps / 4) << "the walk must meet fields, n = " << n;
     EXPECT_LT(examined / steps, 0.5 * learner.macro_size()) << "n = " << n;
   }
+}
+
+// The same with control_fallback_always (the offline test's path): where no experienced field
+// matches, both passes fall back to the same closest-set fields.
+TEST(Xcsf, TrackedLocalModelsWithTheFallbackEqualTheFullPass) {
+  const Xcsf learner = varied_population(7, 4000, 47, true);
+  LocalModelSet full(3, 7), tracked(3, 7);
+  MatchTracker tracker;
+  Rng rng(6);
+  Eigen::VectorXd x = random_vector(7, rng);
+  int fallbacks = 0;
+  for (int t = 0; t < 3000; ++t) {
+    x = walk_step(x, rng);
+    full.clear();
+    tracked.clear();
+    learner.local_models(x, full, nullptr, nullptr);
+    learner.local_models(x, tracked, nullptr, nullptr, tracker);
+    expect_same_models(full, tracked, t);
+    if (HasFatalFailure()) return;
+    if (full.size() > 0 && full.activity(0) <= std::exp(-1.0)) ++fallbacks;
+  }
+  EXPECT_GT(fallbacks, 100);
 }
 
 // A tracker stays exact when its learner changes between passes (it rebinds), when it moves to
@@ -722,7 +768,11 @@ TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
     o.theta_ga = 20;
     o.condensation_closest = c.closest;
     o.control_fallback_always = c.fallback_always;
+    // Along the walk, small fields leave postures between experienced ones; random inputs need
+    // the usual large fields to give any field enough samples.
+    if (c.fallback_always && c.walk) o.cover_stretch_max = 0.3;
     Xcsf separate({7, 7, 3}, o, 3000), stepped({7, 7, 3}, o, 3000);
+    int fallbacks_before_condensation = 0;  // views whose models all lie outside their fields
     Rng rng_a(11), rng_b(11), data(12);
     const double rows[3] = {0.5, 2.0, 1.0};
     const double columns[7] = {1.0, 0.5, 2.0, 1.0, 1.5, 1.0, 0.25};
@@ -735,6 +785,9 @@ TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
       const Eigen::Vector3d y(phi.sum() * x[0], phi[1] - phi[2] * x[3], std::cos(x[6]) * phi[6]);
       a.clear();
       separate.local_models(x, a, rows, columns);
+      if (!separate.condensing() && a.size() > 0 && a.activity(0) <= std::exp(-1.0)) {
+        ++fallbacks_before_condensation;
+      }
       separate.predict(x, phi, pa);
       const bool la = separate.learn(x, phi, y, rng_a);
       b.clear();
@@ -753,6 +806,11 @@ TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
     EXPECT_TRUE(stepped.condensing());
     EXPECT_EQ(separate.save_to_string(), stepped.save_to_string());
     EXPECT_GT(stepped.macro_size(), 20);
+    if (c.fallback_always) {
+      EXPECT_GT(fallbacks_before_condensation, 100) << "walk " << c.walk;
+    } else {
+      EXPECT_EQ(fallbacks_before_condensation, 0) << c.walk << " " << c.closest;
+    }
   }
   // Out of order is a programming error, caught.
   Xcsf learner({2, 2, 1}, XcsfOptions{});

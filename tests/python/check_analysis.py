@@ -248,7 +248,8 @@ def load_compare(source):
 
 
 def check_rank_tests(c, cmp):
-    """Known answers worked out by hand (normal approximation, tie-corrected variances)."""
+    """Known answers worked out by hand (z: normal approximation, tie-corrected variances; exact
+    p), the exact p against brute-force enumeration, and the ~p cell beyond EXACT_LIMIT."""
     cases = [
         # d = 1, 2, -3, 4 (0 dropped): W+ = 1 + 2 + 4 = 7, mean 5, variance 4 * 5 * 9 / 24 = 7.5
         ("wilcoxon", cmp.wilcoxon_z([1, 2, -3, 4, 0]), 2 / 7.5 ** 0.5),
@@ -283,6 +284,10 @@ def check_rank_tests(c, cmp):
     c.expect(cmp.mann_whitney_exact_p([1], np.arange(cmp.EXACT_LIMIT + 1)) is None,
              "exact mann-whitney above EXACT_LIMIT a side")
     c.expect(cmp.mann_whitney_exact_p([], [1]) is None, "exact mann-whitney of an empty side")
+    big = cmp.wilcoxon_cell(np.arange(1.0, cmp.EXACT_LIMIT + 2))
+    c.expect(big.split(", ")[1].startswith("~"), f"wilcoxon cell beyond EXACT_LIMIT: {big!r}")
+    small = cmp.mann_whitney_cell([1, 2, 3], [4, 5, 6])
+    c.expect(small == "1.96, 0.100", f"mann-whitney cell of 3 against 3: {small!r}")
     # With ties, against a brute-force enumeration of every sign pattern / every split.
     rng = np.random.default_rng(7)
     for trial in range(20):
