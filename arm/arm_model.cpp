@@ -75,8 +75,8 @@ std::vector<InputProblem> validate(const ArmSpec& spec) {
     } else {
       total += j.length;
     }
-    if (!(std::isfinite(j.max_velocity) && j.max_velocity >= 0)) {
-      add(at + "/max_velocity", "must be a finite number greater than 0 (0: velocity_limit)");
+    if (j.max_velocity && !(std::isfinite(*j.max_velocity) && *j.max_velocity > 0)) {
+      add(at + "/max_velocity", "must be a finite number greater than 0");
     }
     active += j.active ? 1 : 0;
   }
@@ -102,7 +102,7 @@ ArmModel::ArmModel(ArmSpec spec) : spec_(std::move(spec)) {
     const JointSpec& j = active_joint(i);
     lower_[i] = j.min;
     upper_[i] = j.max;
-    max_velocity_[i] = j.max_velocity > 0 ? j.max_velocity : spec_.velocity_limit;
+    max_velocity_[i] = j.max_velocity.value_or(spec_.velocity_limit);
   }
   centre_ = 0.5 * (lower_ + upper_);
   range_ = upper_ - lower_;

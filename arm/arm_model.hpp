@@ -9,10 +9,12 @@
 // Inactive joints are fixed at the centre of their range and never move.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/errors.hpp"
+#include "core/fields.hpp"
 
 namespace xcsfarm::arm {
 
@@ -37,7 +39,7 @@ struct JointSpec {
   double length = 0.0;   // m, >= 0: translation along the local +x axis after this joint's
                          // rotation (the segment to the next joint or the end effector)
   bool active = true;    // inactive joints stay fixed at (min + max) / 2
-  double max_velocity = 0.0;  // rad per step; 0 means ArmSpec::velocity_limit
+  std::optional<double> max_velocity = std::nullopt;  // rad per step; unset: velocity_limit
 };
 
 struct ArmSpec {
@@ -105,3 +107,66 @@ class ArmModel {
 };
 
 }  // namespace xcsfarm::arm
+
+namespace xcsfarm {
+
+template <>
+struct EnumNames<arm::Axis> {
+  static constexpr std::array<std::pair<std::string_view, arm::Axis>, 3> kNames = {
+      {{"x", arm::Axis::kX}, {"y", arm::Axis::kY}, {"z", arm::Axis::kZ}}};
+};
+
+template <>
+struct Described<arm::JointSpec> {
+  static constexpr const char* kName = "joint";
+  static constexpr const char* kDoc =
+      "One revolute joint (arm/arm_model.hpp): a rotation about `axis` of the local frame, then a "
+      "segment of `length` along the local x axis.";
+  template <typename Self, typename Visit>
+  static void fields(Self& j, Visit&& visit) {
+    constexpr FieldGroup paper = FieldGroup::kPaper;
+    visit(j.name,
+          Field("name", paper, "the joint's name, e.g. q1; unique within the arm").required());
+    visit(j.axis, Field("axis", paper, "rotation axis in the joint's local frame").required());
+    visit(j.min, Field("min", paper, "lower limit").unit("rad").required());
+    visit(j.max, Field("max", paper, "upper limit, greater than min").unit("rad").required());
+    visit(j.length, Field("length", paper, "the segment after this joint").unit("m").at_least(0));
+    visit(j.active, Field("active", paper,
+                          "inactive joints stay fixed at the centre of their range (the paper's "
+                          "reduced arms)"));
+    visit(j.max_velocity, Field("max_velocity", paper,
+                                "this joint's velocity limit; absent: the arm's velocity_limit")
+                              .unit("rad per step")
+                              .greater_than(0));
+  }
+};
+
+template <>
+struct Described<arm::ArmSpec> {
+  static constexpr const char* kName = "armObject";
+  static constexpr const char* kDoc =
+      "An arm described inline, as in configs/arms/*.json (arm/arm_json.hpp). Checked by the "
+      "engine only: joint names are unique, every min is below its max, at least one joint is "
+      "active, the segment lengths add up to more than 0.";
+  static arm::ArmSpec defaults() { return arm::paper7_spec(); }
+  template <typename Self, typename Visit>
+  static void fields(Self& a, Visit&& visit) {
+    constexpr FieldGroup paper = FieldGroup::kPaper;
+    visit(a.name, Field("name", FieldGroup::kEngine, "the arm's name (reported by validate)"));
+    visit(a.velocity_limit,
+          Field("velocity_limit", paper,
+                "velocity limit of every joint without its own max_velocity (paper: 0.01)")
+              .unit("rad per step")
+              .greater_than(0));
+    visit(a.shoulder_in_view,
+          Field("shoulder_in_view", paper,
+                "the shoulder (origin of the Cartesian task space) in the egocentric frame, "
+                "whose origin is the centre of view (paper section 4.2: [15, -10, 0] cm)")
+              .unit("m"));
+    visit(a.joints, Field("joints", paper, "the joints from the shoulder outward")
+                        .required()
+                        .count(1, arm::kMaxJoints));
+  }
+};
+
+}  // namespace xcsfarm

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "arm/arm_model.hpp"
+#include "core/fields.hpp"
 #include "core/local_models.hpp"
 
 namespace xcsfarm::arm {
@@ -104,3 +105,30 @@ class Controller {
 };
 
 }  // namespace xcsfarm::arm
+
+template <>
+struct xcsfarm::Described<xcsfarm::arm::ControllerOptions> {
+  static constexpr const char* kName = "controller";
+  static constexpr const char* kDoc =
+      "The controller's pseudoinverse (paper eqs. 4 and 5; arm/controller.hpp).";
+  template <typename Self, typename Visit>
+  static void fields(Self& o, Visit&& visit) {
+    visit(o.inverse.relative_cutoff,
+          Field("relative_cutoff", FieldGroup::kProtocol,
+                "singular values at or below relative_cutoff x sigma_max count as zero "
+                "(truncated SVD)")
+              .in_left_open(0, 1));
+    visit(o.inverse.absolute_cutoff, Field("absolute_cutoff", FieldGroup::kProtocol,
+                                           "singular values at or below this always count as zero")
+                                         .unit("task units per rad")
+                                         .at_least(0));
+    visit(o.inverse.damping, Field("damping", FieldGroup::kProtocol,
+                                   "damped least squares factor mu; 0 selects truncation")
+                                 .unit("task units per rad")
+                                 .at_least(0));
+    visit(o.limit_aware,
+          Field("limit_aware", FieldGroup::kExperimental,
+                "joint-limit awareness, an extension the paper's controller lacks: a joint at a "
+                "limit that is commanded further is taken out of the inversion"));
+  }
+};

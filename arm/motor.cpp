@@ -9,7 +9,7 @@
 namespace xcsfarm::arm {
 
 std::string noise_basis_name(NoiseBasis basis) {
-  return basis == NoiseBasis::kCommandRange ? "command_range" : "joint_range";
+  return enum_name(basis);
 }
 
 JointVector noise_sigma(const ArmModel& model, const MotorNoiseOptions& options) {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "arm/arm_model.hpp"
+#include "core/fields.hpp"
 #include "core/random.hpp"
 
 namespace xcsfarm::arm {
@@ -24,13 +25,10 @@ enum class NoiseBasis {
 
 std::string noise_basis_name(NoiseBasis basis);
 
+// Described<MotorNoiseOptions> below documents every field.
 struct MotorNoiseOptions {
-  double fraction = 0.05;                        // the paper's 0.05; 0 switches noise off
-  NoiseBasis basis = NoiseBasis::kCommandRange;  // see NoiseBasis
-  // Where the noise enters: false adds it to the command after velocity limiting (the executed
-  // motion may exceed the limit by the noise); true adds it to the controller's command before
-  // the limit, so the device's velocity bound applies to command plus noise (paper section 4:
-  // "the executed angular movements ... are constrained to a maximum velocity").
+  double fraction = 0.05;  // the paper's 0.05; 0 switches noise off
+  NoiseBasis basis = NoiseBasis::kCommandRange;
   bool before_limit = false;
 };
 
@@ -73,3 +71,40 @@ void execute(const ArmModel& model, const JointVector& q, const JointVector& com
              MotorNoise* noise, Rng* rng, MotorStep& out);
 
 }  // namespace xcsfarm::arm
+
+namespace xcsfarm {
+
+template <>
+struct EnumNames<arm::NoiseBasis> {
+  static constexpr std::array<std::pair<std::string_view, arm::NoiseBasis>, 2> kNames = {
+      {{"command_range", arm::NoiseBasis::kCommandRange},
+       {"joint_range", arm::NoiseBasis::kJointRange}}};
+};
+
+template <>
+struct Described<arm::MotorNoiseOptions> {
+  static constexpr const char* kName = "noise";
+  static constexpr const char* kDoc =
+      "Motor noise (paper section 3.2): Gaussian on the executed joint command, sigma = fraction "
+      "x a range.";
+  template <typename Self, typename Visit>
+  static void fields(Self& o, Visit&& visit) {
+    visit(o.fraction, Field("fraction", FieldGroup::kPaper,
+                            "sigma as a fraction of the range (paper: 0.05); 0 "
+                            "switches noise off")
+                          .in_closed(0, 1));
+    visit(o.basis,
+          Field("basis", FieldGroup::kExperimental,
+                "the range sigma is a fraction of: command_range (twice the velocity limit, "
+                "0.001 rad per step for the paper's arm) or joint_range (max - min, the literal "
+                "reading of \"the range of the configuration space\", twenty times the velocity "
+                "limit)"));
+    visit(o.before_limit,
+          Field("before_limit", FieldGroup::kExperimental,
+                "the noise is added to the controller's command before the velocity limit, so "
+                "that the limit bounds command plus noise; false, the default, adds it to the "
+                "limited command (the executed motion may exceed the limit by the noise)"));
+  }
+};
+
+}  // namespace xcsfarm

@@ -8,13 +8,13 @@
 namespace xcsfarm::arm {
 
 std::string task_space_name(TaskSpace space) {
-  return space == TaskSpace::kCartesian ? "cartesian" : "egocentric";
+  return enum_name(space);
 }
 
 TaskSpace parse_task_space(const std::string& name, const std::string& where) {
-  if (name == "cartesian") return TaskSpace::kCartesian;
-  if (name == "egocentric") return TaskSpace::kEgocentric;
-  throw InputError(where, "must be one of cartesian, egocentric (got \"" + name + "\")");
+  if (const auto space = enum_from_name<TaskSpace>(name)) return *space;
+  throw InputError(where,
+                   "must be one of " + enum_name_list<TaskSpace>() + " (got \"" + name + "\")");
 }
 
 double wrap_angle(double angle) {

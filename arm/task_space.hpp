@@ -17,6 +17,7 @@
 #include <string>
 
 #include "arm/arm_model.hpp"
+#include "core/fields.hpp"
 
 namespace xcsfarm::arm {
 
@@ -49,3 +50,9 @@ void task_kinematics(const ArmModel& model, TaskSpace space, const JointVector& 
                      Eigen::Vector3d& xi, Jacobian* jacobian, Eigen::Vector3d* cartesian = nullptr);
 
 }  // namespace xcsfarm::arm
+
+template <>
+struct xcsfarm::EnumNames<xcsfarm::arm::TaskSpace> {
+  static constexpr std::array<std::pair<std::string_view, arm::TaskSpace>, 2> kNames = {
+      {{"cartesian", arm::TaskSpace::kCartesian}, {"egocentric", arm::TaskSpace::kEgocentric}}};
+};

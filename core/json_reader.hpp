@@ -26,20 +26,12 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "core/fields.hpp"
 
 namespace xcsfarm {
 
 // A rule on a number: returns an empty string when the value is fine, else the rule it breaks.
 using NumberRule = std::function<std::string(double)>;
-
-// A number as a message shows it: integral values without a fractional part ("1", not "1.0").
-inline std::string format_number(double v) {
-  if (std::isfinite(v) && std::floor(v) == v && std::abs(v) < 1e15) {
-    return std::to_string(static_cast<long long>(v));
-  }
-  nlohmann::json j = v;
-  return j.dump();
-}
 
 inline NumberRule any_number() {
   return [](double) { return std::string(); };

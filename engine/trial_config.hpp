@@ -1,8 +1,10 @@
 #pragma once
-// The configuration of one trial (paper sections 3.2 and 4; DESIGN.md section 5), with the paper's
-// settings as defaults, and its JSON form. Every field documents its unit and meaning; the JSON
-// names are the struct's field names. Unknown keys and out-of-range values are rejected with the
-// field's JSON pointer.
+// The configuration of one trial (paper sections 3.2 and 4; docs/DESIGN.md section 5), with the
+// paper's settings as defaults. Every field is described once, in the Described<> specialisations
+// below (JSON name, group, doc, unit, range); the JSON reader and writer, the validator, the
+// manifest schema and the options reference (docs/OPTIONS.md) are derived from them
+// (core/fields.hpp). Unknown keys and out-of-range values are rejected with the field's JSON
+// pointer.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -13,6 +15,7 @@
 #include "arm/controller.hpp"
 #include "arm/motor.hpp"
 #include "arm/task_space.hpp"
+#include "core/fields.hpp"
 #include "learners/xcsf_options.hpp"
 
 namespace xcsfarm::engine {
@@ -25,11 +28,10 @@ enum class LearnerKind {
 std::string learner_name(LearnerKind kind);
 
 // The length unit in which XCSF sees task-space positions (the Cartesian coordinates, the
-// egocentric distance d; angles stay in radians). The paper states every length in cm (arm length
-// 100 cm, shoulder at [15, -10, 0] cm, Fig. 4's error "less than 0.004 cm"), and its target error
-// eps0 = 0.001 only lets learning start in those units: in metres, the motion that motor noise
-// alone causes at the start (about 0.5 mm per step) is already within eps0 of the untrained
-// prediction 0, so learning from failures never begins (measured; see REPRODUCTION.md). The arm,
+// egocentric distance d; angles stay in radians). The paper states every length in cm, and its
+// target error eps0 = 0.001 only lets learning start in those units: in metres the motion that
+// motor noise alone causes at the start (about 0.5 mm per step) is already within eps0 of the
+// untrained prediction 0, so learning from failures never begins (docs/REPRODUCTION.md). The arm,
 // the controller and every reported distance stay in metres; only the learner's outputs are scaled.
 enum class LengthUnit { kCentimetre, kMetre };
 
@@ -48,28 +50,13 @@ struct BabblingOptions {
 
 // The offline reaching test (paper section 4.1), run on a const learner: no learner state changes.
 struct TestOptions {
-  // Learning iterations between tests (K; the paper: 10,000). Tests run at K, 2K, ..., and the
-  // iteration count must be a multiple of it.
-  std::int64_t interval = 10'000;
-  int tasks = 1'000;  // T: reaching tasks per test
-  // Start postures are uniform in the inner (1 - 2 start_margin) of each joint's range (paper:
-  // the inner 80 %, margin 0.1).
-  double start_margin = 0.1;
-  // The goal is the end effector of the start posture moved by U(-goal_offset, goal_offset) times
-  // each joint's range, clamped to the limits: "a short way off in configuration space", so that
-  // the greedy controller's straight task-space path exists (paper section 4.1). 0.1 of the range
-  // is at most 0.39 rad for q1 and 0.12 rad for q7; the Cartesian start-goal distance has a median
-  // of about 0.2 m on the paper's arm.
-  double goal_offset = 0.1;
-  // A task succeeds once the Cartesian distance to the goal is below this fraction of the arm
-  // length (paper: 5 %), in either task space; the task ends there.
-  double success_distance = 0.05;
-  // Control steps before an unreached task is given up. At most 0.01 rad per joint per step the
-  // end effector moves at most about 1 cm per step, so 300 steps cover the farthest test goals
-  // several times over.
-  int max_steps = 300;
-  // Motor noise during the test, from the test's own random stream (the same at every test point).
-  bool noise = true;
+  std::int64_t interval = 10'000;  // K: tests at K, 2K, ...
+  int tasks = 1'000;               // T: reaching tasks per test
+  double start_margin = 0.1;       // start postures in the inner (1 - 2 margin) of each range
+  double goal_offset = 0.1;        // goal: start moved by up to +-goal_offset x range per joint
+  double success_distance = 0.05;  // reached: closer than this fraction of the arm length
+  int max_steps = 300;             // control steps before an unreached task is given up
+  bool noise = true;               // motor noise, from the test's own random stream
 };
 
 // The single movement of paper section 4.4 (Figs. 9 and 10), run after learning when enabled.
@@ -85,15 +72,15 @@ struct MovementOptions {
 };
 
 struct TrialConfig {
-  arm::ArmSpec arm = arm::paper7_spec();  // "arm": a built-in name, a file, or an object
+  arm::ArmSpec arm = arm::paper7_spec();  // a built-in name, a file, or an object
   arm::TaskSpace task_space = arm::TaskSpace::kCartesian;
   LearnerKind learner = LearnerKind::kXcsf;
-  learners::XcsfOptions xcsf;                                // "xcsf": the learner's options
-  LengthUnit learner_length_unit = LengthUnit::kCentimetre;  // "learner_length_unit": cm or m
-  std::int64_t iterations = 500'000;                         // learning iterations (control steps)
-  arm::MotorNoiseOptions noise;                              // "noise": {"fraction", "basis"}
-  double null_space_gain = 0.1;       // s of the centre constraint (paper eq. 4)
-  arm::ControllerOptions controller;  // "controller": cutoffs, damping, limit_aware
+  learners::XcsfOptions xcsf;
+  LengthUnit learner_length_unit = LengthUnit::kCentimetre;
+  std::int64_t iterations = 500'000;  // learning iterations (control steps)
+  arm::MotorNoiseOptions noise;
+  double null_space_gain = 0.1;  // s of the centre constraint (paper eq. 4)
+  arm::ControllerOptions controller;
   BabblingOptions babbling;
   TestOptions test;
   std::int64_t record_interval = 1'000;  // iterations per learning-curve point
@@ -109,4 +96,192 @@ TrialConfig trial_config_from_json(const nlohmann::json& j, const std::string& p
 // The fully resolved configuration (every default filled in, the arm inline).
 nlohmann::json to_json(const TrialConfig& config);
 
+// The `arm` field's JSON: a built-in name (paper7, paper2dof, paper3dof), an arm file path
+// (relative to the configuration's directory) or an arm object (arm/arm_json.hpp); written back
+// as the object.
+struct ArmFieldCodec {
+  static void read(const nlohmann::json& j, const std::string& pointer, const ReadContext& ctx,
+                   arm::ArmSpec& out, std::vector<InputProblem>& problems);
+  static nlohmann::json write(const arm::ArmSpec& spec);
+  static nlohmann::json schema(SchemaBuilder& b);
+  static nlohmann::json patch_schema(SchemaBuilder& b);
+  static nlohmann::json default_json() { return "paper7"; }
+  static std::string type_text() { return "string or object"; }
+};
+
 }  // namespace xcsfarm::engine
+
+namespace xcsfarm {
+
+template <>
+struct EnumNames<engine::LearnerKind> {
+  static constexpr std::array<std::pair<std::string_view, engine::LearnerKind>, 2> kNames = {
+      {{"xcsf", engine::LearnerKind::kXcsf}, {"oracle", engine::LearnerKind::kOracle}}};
+};
+
+template <>
+struct EnumNames<engine::LengthUnit> {
+  static constexpr std::array<std::pair<std::string_view, engine::LengthUnit>, 2> kNames = {
+      {{"cm", engine::LengthUnit::kCentimetre}, {"m", engine::LengthUnit::kMetre}}};
+};
+
+template <>
+struct Described<engine::BabblingOptions> {
+  static constexpr const char* kName = "babbling";
+  static constexpr const char* kDoc =
+      "Goal babbling during learning (paper section 4): goals are end effectors of postures "
+      "uniform within the limits, and a new goal is drawn when the old one is reached or its step "
+      "budget is spent.";
+  template <typename Self, typename Visit>
+  static void fields(Self& b, Visit&& visit) {
+    visit(b.reach_distance,
+          Field("reach_distance", FieldGroup::kProtocol,
+                "a new goal is drawn once the end effector is this close to the goal")
+              .unit("fraction of the arm length")
+              .in_left_open(0, 1));
+    visit(b.max_steps, Field("max_steps", FieldGroup::kProtocol,
+                             "... or after this many control steps on one goal (the greedy "
+                             "controller can stall at joint limits)")
+                           .unit("steps")
+                           .at_least(1));
+  }
+};
+
+template <>
+struct Described<engine::TestOptions> {
+  static constexpr const char* kName = "test";
+  static constexpr const char* kDoc =
+      "The offline reaching test (paper section 4.1): learning frozen, T tasks drawn once per "
+      "trial from the test's own random stream.";
+  template <typename Self, typename Visit>
+  static void fields(Self& t, Visit&& visit) {
+    constexpr FieldGroup paper = FieldGroup::kPaper, protocol = FieldGroup::kProtocol;
+    visit(t.interval, Field("interval", paper,
+                            "K: learning iterations between tests (paper: 10,000); the "
+                            "iterations must be a multiple of it")
+                          .unit("iterations")
+                          .at_least(1));
+    visit(t.tasks,
+          Field("tasks", paper, "T: reaching tasks per test (paper: 1,000)").in_closed(1, 1e7));
+    visit(t.start_margin, Field("start_margin", paper,
+                                "start postures are uniform in the inner (1 - 2 start_margin) of "
+                                "each joint's range (paper: the inner 80 %)")
+                              .unit("fraction of each joint's range")
+                              .in_right_open(0, 0.5));
+    visit(t.goal_offset,
+          Field("goal_offset", protocol,
+                "the goal is the end effector of the start posture moved by U(-goal_offset, "
+                "goal_offset) x each joint's range (\"a short way\" in configuration space)")
+              .unit("fraction of each joint's range")
+              .in_closed(0, 1));
+    visit(t.success_distance,
+          Field("success_distance", paper,
+                "a task succeeds once the Cartesian distance to the goal is below this (paper: "
+                "5 %), in either task space")
+              .unit("fraction of the arm length")
+              .in_left_open(0, 1));
+    visit(t.max_steps,
+          Field("max_steps", protocol, "control steps before an unreached task is given up")
+              .unit("steps")
+              .in_closed(1, 1e6));
+    visit(t.noise, Field("noise", protocol,
+                         "motor noise during the test, from the test's own random stream (the "
+                         "same at every test point)"));
+  }
+};
+
+template <>
+struct Described<engine::MovementOptions> {
+  static constexpr const char* kName = "movement";
+  static constexpr const char* kDoc =
+      "The single movement of paper section 4.4 (Figs. 9 and 10), run after learning when "
+      "enabled.";
+  template <typename Self, typename Visit>
+  static void fields(Self& m, Visit&& visit) {
+    constexpr FieldGroup paper = FieldGroup::kPaper, protocol = FieldGroup::kProtocol;
+    visit(m.enabled, Field("enabled", FieldGroup::kEngine, "whether to run and record it"));
+    visit(m.start, Field("start", paper,
+                         "start posture, one angle per active joint; empty: q = 0 clamped to the "
+                         "limits (paper: q = 0, the extended arm)")
+                       .unit("rad"));
+    visit(m.goal,
+          Field("goal", paper, "the goal, Cartesian, shoulder frame (paper: [25, 0, -70] cm)")
+              .unit("m"));
+    visit(m.steps, Field("steps", paper, "control steps recorded").unit("steps").in_closed(1, 1e7));
+    visit(m.switch_at,
+          Field("switch_at", paper,
+                "step at which the joint preference replaces the centre constraint (paper: 500)")
+              .unit("steps")
+              .at_least(0));
+    visit(m.joint, Field("joint", paper, "the joint preferred after the switch"));
+    visit(m.angle,
+          Field("angle", paper, "the preferred angle (Fig. 9's caption: -1.4; the text says 1.4)")
+              .unit("rad"));
+    visit(m.noise, Field("noise", protocol, "motor noise during the movement"));
+  }
+};
+
+template <>
+struct Described<engine::TrialConfig> {
+  using Config = engine::TrialConfig;
+  static constexpr const char* kName = "trialConfig";
+  static constexpr const char* kDoc =
+      "A trial configuration (engine/trial_config.hpp): every field optional, the defaults are "
+      "the paper's. Also the format of `xcsf-arm trial --config FILE`.";
+  template <typename Self, typename Visit>
+  static void fields(Self& c, Visit&& visit) {
+    constexpr FieldGroup paper = FieldGroup::kPaper, engine = FieldGroup::kEngine;
+    visit(c.arm,
+          Field("arm", paper,
+                "the arm: a built-in name (paper7, the paper's 7-DoF arm; paper2dof and paper3dof, "
+                "the reduced arms of Fig. 7), an arm file path (relative to the configuration's "
+                "directory) or an arm object"),
+          engine::ArmFieldCodec{});
+    visit(c.task_space, Field("task_space", paper,
+                              "the task space the learner learns and the controller works in: "
+                              "cartesian (shoulder frame) or egocentric (eq. 6)"));
+    visit(c.learner, Field("learner", paper,
+                           "xcsf, the paper's learner; oracle, the arm's analytic Jacobian (the "
+                           "ceiling of controller and protocol)"));
+    visit(c.xcsf, Field("xcsf", paper, "XCSF's options"));
+    visit(c.learner_length_unit,
+          Field("learner_length_unit", FieldGroup::kExperimental,
+                "the unit of the task-space lengths XCSF sees: cm (the paper's unit, in which "
+                "eps0 = 0.001 lets learning start) or m"));
+    visit(c.iterations, Field("iterations", paper,
+                              "learning iterations, control steps of goal babbling (paper: "
+                              "500,000); a multiple of test.interval")
+                            .unit("iterations")
+                            .in_closed(0, 1e12));
+    visit(c.noise, Field("noise", paper, "motor noise"));
+    visit(c.null_space_gain,
+          Field("null_space_gain", paper,
+                "s of the centre constraint q_dot_0 = s (centre - q) (paper eq. 4)")
+              .in_closed(0, 1));
+    visit(c.controller,
+          Field("controller", FieldGroup::kProtocol, "the controller's pseudoinverse"));
+    visit(c.babbling, Field("babbling", FieldGroup::kProtocol, "goal babbling"));
+    visit(c.test, Field("test", paper, "the offline reaching test"));
+    visit(c.record_interval, Field("record_interval", engine, "iterations per learning-curve point")
+                                 .unit("iterations")
+                                 .at_least(1));
+    visit(c.seed, Field("seed", engine,
+                        "the trial's seed, of all its random streams; in a manifest it is set per "
+                        "trial from the study's seed and must not be given"));
+    visit(c.movement, Field("movement", paper, "the single movement"));
+  }
+
+  static bool movement_joint_active(const Config& c);
+  static bool movement_start_fits(const Config& c);
+  static constexpr CrossRule<Config> kCrossRules[] = {
+      {"iterations", "must be a multiple of /test/interval",
+       [](const Config& c) { return c.iterations % c.test.interval == 0; },
+       [](const Config& c) { return " (" + std::to_string(c.test.interval) + ")"; }},
+      {"movement/joint", "names no active joint of the arm", movement_joint_active,
+       [](const Config& c) { return ": \"" + c.movement.joint + "\""; }},
+      {"movement/start", "needs one angle per active joint", movement_start_fits,
+       [](const Config& c) { return " (" + std::to_string(arm::ArmModel(c.arm).dof()) + ")"; }},
+  };
+};
+
+}  // namespace xcsfarm

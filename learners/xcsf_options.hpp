@@ -1,10 +1,10 @@
 #pragma once
-// Every parameter of the XCSF learner (paper section 3, footnote 6; DESIGN.md section 4) in one
-// options struct whose defaults are the paper's values, one validator, and a 1:1 JSON mapping that
-// rejects unknown keys and out-of-range values naming the field (STYLE.md item 4).
-//
-// JSON names are the paper's symbols: {"max_population": 2000, "eps0": 0.001, "theta_ga": 200,
-// ...}.
+// Every parameter of the XCSF learner (paper section 3, footnote 6; docs/DESIGN.md section 4) in
+// one options struct whose defaults are the paper's values. Each field is described once, in
+// Described<XcsfOptions> below (its JSON name, group, doc, unit and range); the JSON reader and
+// writer, the validator, the manifest schema and the options reference (docs/OPTIONS.md) are
+// derived from that description (core/fields.hpp). JSON names are the paper's symbols:
+// {"max_population": 2000, "eps0": 0.001, "theta_ga": 200, ...}.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "core/fields.hpp"
 
 namespace xcsfarm::learners {
 
@@ -19,79 +20,33 @@ namespace xcsfarm::learners {
 inline constexpr int kMaxCondensationClosest = 64;
 
 struct XcsfOptions {
-  // N: the most micro-classifiers (numerosity sum) the population may hold. Paper: 500 or 2000.
-  int max_population = 2000;
-  // eps0: target error, in output units (paper: 0.001 m per step). A receptive field whose error
-  // is below it is accurate; a system prediction within it triggers no learning.
+  // The paper's parameters (footnote 6).
+  int max_population = 2000;  // N
   double eps0 = 0.001;
-  // alpha and nu: accuracy kappa = 1 if eps < eps0, else alpha (eps / eps0)^-nu.
   double alpha = 1.0;
   double nu = 5.0;
-  // beta: learning rate of fitness, and the floor of the moyenne adaptive modifiee rate
-  // max(1 / experience, beta) of error and set-size estimates.
   double beta = 0.1;
-  // delta: a field whose fitness per micro-classifier is below delta * the population's mean
-  // fitness (and whose experience is at least theta_del) gets a larger deletion vote.
   double delta = 0.1;
-  // chi: probability of uniform crossover per GA event.
   double chi = 1.0;
-  // mu: per-allele mutation probability (centre, stretches and angles). The authors' Java default
-  // is 1 / (2n + n(n-1)/2), one allele per offspring on average (0.2 for n = 2).
   double mu = 1.0 / 42.0;
-  // tau: tournament selection; every micro-classifier of the match set enters with probability tau.
   double tau = 0.4;
-  // theta_GA: the GA runs in a match set when the numerosity-weighted mean time since its last GA
-  // exceeds this many iterations.
   double theta_ga = 200.0;
-  // theta_del: experience a field needs before its low fitness raises its deletion vote.
   double theta_del = 20.0;
-  // theta_sub: experience a field needs (with error below eps0) to subsume an offspring.
   double theta_sub = 20.0;
-  // Condensation starts after this fraction of the total iterations (paper: 450,000 of 500,000).
-  // 1 never starts it automatically.
   double condensation_start = 0.9;
-  // V0 = rls_init * I: initial RLS gain matrix; also added to the diagonal when condensation
-  // starts (unless condensation_gain_boost is false).
-  double rls_init = 1000.0;
-  // lambda: RLS forgetting factor in (0, 1]; 1 forgets nothing.
-  double rls_lambda = 1.0;
-  // Learning only from failures (paper section 3.2): a sample whose system prediction is within
-  // eps0 changes nothing. false gives classic XCSF, which learns from every sample.
   bool learn_only_from_failures = true;
-  // Whether each linear model has a constant offset term besides the Jacobian (weights m x (p +
-  // 1)). Off by default: the velocity kinematics y = J(q) q_dot have no constant term, and on a
-  // synthetic velocity-kinematics problem the offset made the error slightly worse (see
-  // learners/README.md).
-  bool offset = false;
-  // Covering draws each stretch (semi-axis length, in normalised condition units) uniformly in
-  // [cover_stretch_min, cover_stretch_max] (DESIGN.md section 4: [0.01, 1]).
+  // What the paper leaves to its references; the authors' Java XCSF's values.
+  double rls_init = 1000.0;
+  double rls_lambda = 1.0;
   double cover_stretch_min = 0.01;
   double cover_stretch_max = 1.0;
-  // Number of recent learn() calls over which statistics() averages the error and learning share.
-  int stats_window = 1000;
-  // Closest-classifier matching during condensation (the authors' Java XCSF, compaction type 1):
-  // the match set is the fields of highest activity exp(-d^2), nearest first, until their
-  // numerosities sum to at least this many micro-classifiers (Java default 20), whether or not they
-  // match. 0 keeps threshold matching and uses the single closest field only when nothing matches.
   int condensation_closest = 20;  // at most kMaxCondensationClosest
-  // Which prediction a field's error estimate compares with the sample: false (the authors' Java
-  // XCSF, as issue 3 read it) the prediction after this sample's RLS update (a-posteriori); true
-  // the prediction before it (a-priori, as XCS, Wilson's XCSF and xcsf-dev/xcsf do).
+  int stats_window = 1000;
+  // Experimental switches: alternatives measured against the defaults (docs/REPRODUCTION.md).
+  bool offset = false;
   bool a_priori_error = false;
-  // Whether an offspring's RLS gain matrix starts afresh at V0 (true, the authors' Java XCSF as
-  // issue 3 read it) or is copied from its parent (false), so that a young field is as stiff as
-  // the parent whose weights it carries.
   bool offspring_gain_reset = true;
-  // Whether condensation's start adds V0 to every field's gain matrix (true, as issue 3 read the
-  // authors' Java XCSF: the models become adaptive again) or leaves the gains alone (false). With
-  // the a-priori error the boost inflates every error estimate at once (issue 4).
   bool condensation_gain_boost = true;
-  // Where the controller's view (Xcsf::local_models()) finds no experienced matching field, it
-  // falls back to the experienced fields of the closest-classifier set (condensation_closest
-  // micro-classifiers, which must then be > 0): false (the default) only during condensation,
-  // when covering has stopped; true at every iteration. With small covering (cover_stretch_max
-  // 0.3) most postures have no field with the controller's 2n samples before condensation, and
-  // without the fallback the controller gets no command there (issue 4, REPRODUCTION.md).
   bool control_fallback_always = false;
 };
 
@@ -99,10 +54,153 @@ struct XcsfOptions {
 std::vector<InputProblem> validate(const XcsfOptions& options, const std::string& pointer = "");
 
 // Reads the fields present in `j` over `defaults`; throws InputError listing every problem (wrong
-// types, unknown keys, validate()'s rules), each named by its JSON pointer below `pointer`.
+// types, unknown keys, ranges, the rules across fields), each named by its JSON pointer below
+// `pointer`.
 XcsfOptions xcsf_options_from_json(const nlohmann::json& j, const std::string& pointer = "",
                                    const XcsfOptions& defaults = {});
 
 nlohmann::json to_json(const XcsfOptions& options);
 
 }  // namespace xcsfarm::learners
+
+namespace xcsfarm {
+
+template <>
+struct Described<learners::XcsfOptions> {
+  using Options = learners::XcsfOptions;
+  static constexpr const char* kName = "xcsf";
+  static constexpr const char* kDoc =
+      "XCSF options (paper section 3, footnote 6; learners/xcsf_options.hpp): the paper's "
+      "parameters by their symbols, and the authors' Java XCSF's values where the paper is silent.";
+
+  template <typename Self, typename Visit>
+  static void fields(Self& o, Visit&& visit) {
+    constexpr FieldGroup paper = FieldGroup::kPaper, protocol = FieldGroup::kProtocol,
+                         engine = FieldGroup::kEngine, experimental = FieldGroup::kExperimental;
+    visit(o.max_population,
+          Field("max_population", paper,
+                "N: the most micro-classifiers (numerosity sum) the population may hold; the "
+                "paper runs 500 and 2000")
+              .unit("micro-classifiers")
+              .at_least(1));
+    visit(o.eps0,
+          Field("eps0", paper,
+                "eps0: target error. A receptive field whose error is below it is "
+                "accurate; a system prediction within it of the sample triggers no learning")
+              .unit("learner length unit per step (learner_length_unit)")
+              .greater_than(0));
+    visit(o.alpha, Field("alpha", paper,
+                         "alpha: accuracy kappa = 1 if eps < eps0, else alpha (eps / eps0)^-nu")
+                       .in_left_open(0, 1));
+    visit(o.nu, Field("nu", paper, "nu: exponent of the accuracy function").at_least(0));
+    visit(o.beta, Field("beta", paper,
+                        "beta: learning rate of fitness, and the floor of the moyenne adaptive "
+                        "modifiee rate max(1 / experience, beta) of error and set-size estimates")
+                      .in_left_open(0, 1));
+    visit(o.delta, Field("delta", paper,
+                         "delta: a field whose fitness per micro-classifier is below delta times "
+                         "the population's mean (and whose experience is at least theta_del) gets "
+                         "a larger deletion vote")
+                       .in_closed(0, 1));
+    visit(
+        o.chi,
+        Field("chi", paper, "chi: probability of uniform crossover per GA event").in_closed(0, 1));
+    visit(o.mu, Field("mu", paper,
+                      "mu: per-allele mutation probability (centre, stretches and angles); the "
+                      "default 1/42 is the authors' 1 / (2n + n(n-1)/2) for n = 7, one allele per "
+                      "offspring on average")
+                    .in_closed(0, 1));
+    visit(o.tau, Field("tau", paper,
+                       "tau: tournament selection; every micro-classifier of the match set enters "
+                       "with probability tau")
+                     .in_left_open(0, 1));
+    visit(o.theta_ga, Field("theta_ga", paper,
+                            "theta_GA: the GA runs in a match set when the numerosity-weighted "
+                            "mean time since its last GA exceeds this")
+                          .unit("iterations")
+                          .at_least(0));
+    visit(o.theta_del, Field("theta_del", paper,
+                             "theta_del: experience a field needs before its low fitness raises "
+                             "its deletion vote")
+                           .unit("learning updates")
+                           .at_least(0));
+    visit(o.theta_sub, Field("theta_sub", paper,
+                             "theta_sub: experience a field needs (with error below eps0) to "
+                             "subsume an offspring")
+                           .unit("learning updates")
+                           .at_least(0));
+    visit(o.condensation_start,
+          Field("condensation_start", paper,
+                "condensation starts after this fraction of the iterations (paper: 450,000 of "
+                "500,000); 1 never starts it")
+              .unit("fraction of iterations")
+              .in_closed(0, 1));
+    visit(o.learn_only_from_failures,
+          Field("learn_only_from_failures", paper,
+                "learning only from failures (paper section 3.2): a sample whose system "
+                "prediction is within eps0 changes nothing; false gives classic XCSF"));
+    visit(o.rls_init, Field("rls_init", protocol,
+                            "V0 = rls_init I: the initial RLS gain matrix; also added to every "
+                            "field's gain when condensation starts (condensation_gain_boost)")
+                          .greater_than(0));
+    visit(o.rls_lambda,
+          Field("rls_lambda", protocol, "lambda: RLS forgetting factor; 1 forgets nothing")
+              .in_left_open(0, 1));
+    visit(o.cover_stretch_min,
+          Field("cover_stretch_min", protocol,
+                "covering draws each stretch (semi-axis) uniformly in [cover_stretch_min, "
+                "cover_stretch_max]")
+              .unit("normalised condition units")
+              .greater_than(0));
+    visit(o.cover_stretch_max,
+          Field("cover_stretch_max", protocol, "upper end of the covering stretch range")
+              .unit("normalised condition units")
+              .greater_than(0));
+    visit(o.condensation_closest,
+          Field("condensation_closest", protocol,
+                "closest-classifier matching during condensation (the Java XCSF's compaction): "
+                "the match set is the most active fields until their numerosities sum to this, "
+                "whether they match or not; 0 keeps threshold matching")
+              .unit("micro-classifiers")
+              .in_closed(0, learners::kMaxCondensationClosest));
+    visit(o.stats_window, Field("stats_window", engine,
+                                "number of recent learn() calls over which the learner's "
+                                "statistics average the error and learning share")
+                              .unit("iterations")
+                              .at_least(1));
+    visit(o.offset, Field("offset", experimental,
+                          "each linear model has a constant offset term besides the Jacobian; "
+                          "`xcsf-arm fit` turns it on for classic XCSF on centred inputs")
+                        .note("Off for the arm: y = J(q) q_dot has no constant term, and the "
+                              "offset made the error slightly worse (learners/README.md)."));
+    visit(o.a_priori_error,
+          Field("a_priori_error", experimental,
+                "a field's error estimate compares the sample with the prediction before its RLS "
+                "update (as XCS and Wilson's XCSF); false, the default, with the prediction after "
+                "it (the authors' Java XCSF)"));
+    visit(o.offspring_gain_reset,
+          Field("offspring_gain_reset", experimental,
+                "an offspring's RLS gain matrix starts afresh at V0 (the default, the authors' "
+                "Java XCSF); false copies the parent's, so a young field is as stiff as the "
+                "parent whose weights it carries"));
+    visit(o.condensation_gain_boost,
+          Field("condensation_gain_boost", experimental,
+                "condensation's start adds V0 to every field's RLS gain matrix (the default, the "
+                "authors' Java XCSF); false leaves the gains alone"));
+    visit(o.control_fallback_always,
+          Field("control_fallback_always", experimental,
+                "where no experienced field matches a posture, the controller's view falls back "
+                "to the experienced fields of the closest-classifier set at every iteration; "
+                "false, the default, only during condensation, when covering has stopped"));
+  }
+
+  static constexpr CrossRule<Options> kCrossRules[] = {
+      {"cover_stretch_max", "must be at least cover_stretch_min",
+       [](const Options& o) { return o.cover_stretch_max >= o.cover_stretch_min; }},
+      {"control_fallback_always",
+       "needs condensation_closest > 0 (the fallback is the closest-classifier set)",
+       [](const Options& o) { return !o.control_fallback_always || o.condensation_closest > 0; }},
+  };
+};
+
+}  // namespace xcsfarm
