@@ -8,7 +8,7 @@
 JOBS ?= $(shell nproc)
 CTEST_ARGS ?=
 
-.PHONY: setup build run test test-release test-asan test-tsan test-fuzz fuzz bench format format-check clean
+.PHONY: setup build run reference test test-release test-asan test-tsan test-fuzz fuzz bench format format-check clean
 
 setup:
 	bash scripts/setup.sh
@@ -19,6 +19,11 @@ build: setup
 
 run: build
 	bash scripts/run_main_job.sh
+
+# The files written from the option descriptions: the manifest's JSON Schema and docs/OPTIONS.md.
+reference: build
+	./build/release/cli/xcsf-arm schema > configs/manifest.schema.json
+	./build/release/cli/xcsf-arm options > docs/OPTIONS.md
 
 test: setup test-release test-asan test-tsan test-fuzz
 

@@ -15,5 +15,7 @@ void add_validate_command(CLI::App& app, std::function<int()>& action);
 void add_study_commands(CLI::App& app, std::function<int()>& action);
 // slurm: a study as a Slurm job array
 void add_slurm_command(CLI::App& app, std::function<int()>& action);
+// schema, options: the manifest's JSON Schema and the options reference
+void add_reference_commands(CLI::App& app, std::function<int()>& action);
 
 }  // namespace xcsfarm::cli

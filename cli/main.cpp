@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   cli::add_validate_command(app, action);
   cli::add_study_commands(app, action);
   cli::add_slurm_command(app, action);
+  cli::add_reference_commands(app, action);
 
   try {
     app.parse(argc, argv);

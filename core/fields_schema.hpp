@@ -237,7 +237,7 @@ std::string type_text() {
   } else if constexpr (NamedEnum<M>) {
     std::string names;
     for (const auto& [name, value] : EnumNames<M>::kNames) {
-      names += (names.empty() ? "" : " \\| ") + std::string(name);
+      names += (names.empty() ? "" : " | ") + std::string(name);
     }
     return names;
   } else if constexpr (FixedVector3<M>) {

@@ -2,6 +2,7 @@
 add_library(xcsfarm_engine
   version.cpp
   trial_config.cpp
+  reference.cpp
   learner.cpp
   offline_test.cpp
   trial.cpp

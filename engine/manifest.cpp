@@ -271,7 +271,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
                      m.study + "\")");
   }
   root.integer("seed", m.seed);
-  root.integer("trials", m.trials, in_closed(1, 100'000));
+  root.integer("trials", m.trials, in_closed(1, kMaxTrials));
   nlohmann::json base = nlohmann::json::object();
   if (const nlohmann::json* b = root.field("base"); b != nullptr) {
     if (b->is_object()) {

@@ -44,6 +44,9 @@ namespace xcsfarm::engine {
 // each of two paths would take minutes and gigabytes just to validate.
 inline constexpr std::size_t kMaxExperiments = 10'000;
 
+// The most trials per experiment.
+inline constexpr int kMaxTrials = 100'000;
+
 struct Experiment {
   std::string name;
   nlohmann::json resolved;  // the fully resolved trial configuration (to_json(config))

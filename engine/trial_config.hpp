@@ -277,7 +277,7 @@ struct Described<engine::TrialConfig> {
       {"iterations", "must be a multiple of /test/interval",
        [](const Config& c) { return c.iterations % c.test.interval == 0; },
        [](const Config& c) { return " (" + std::to_string(c.test.interval) + ")"; }},
-      {"movement/joint", "names no active joint of the arm", movement_joint_active,
+      {"movement/joint", "must name an active joint of the arm", movement_joint_active,
        [](const Config& c) { return ": \"" + c.movement.joint + "\""; }},
       {"movement/start", "needs one angle per active joint", movement_start_fits,
        [](const Config& c) { return " (" + std::to_string(arm::ArmModel(c.arm).dof()) + ")"; }},

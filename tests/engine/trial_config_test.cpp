@@ -72,7 +72,7 @@ TEST(TrialConfig, BadFieldsAreNamedAllAtOnce) {
 TEST(TrialConfig, CrossFieldRules) {
   EXPECT_TRUE(names(problems_of(R"({"iterations": 12345})"), "/iterations", "multiple of"));
   EXPECT_TRUE(names(problems_of(R"({"arm": "paper2dof", "movement": {"enabled": true}})"),
-                    "/movement/joint", "no active joint"));
+                    "/movement/joint", "must name an active joint"));
   EXPECT_TRUE(names(problems_of(R"({"movement": {"enabled": true, "start": [0, 0]}})"),
                     "/movement/start", "one angle per active joint"));
 }

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Keeps configs/manifest.schema.json true to the engine (issue 5).
+"""Checks that configs/manifest.schema.json and the engine agree on what a manifest is.
 
     /usr/bin/python3 tests/schema/check_schema.py --engine build/release/cli/xcsf-arm [--source .]
 
@@ -8,10 +8,10 @@ Run it with /usr/bin/python3: it is written for the Debian package python3-jsons
 different interpreter, without the Debian packages. Without jsonschema it exits 77, which ctest
 reports as skipped.
 
-Checks, in order:
-  1. the schema is a valid JSON Schema (draft 2020-12), every trial-configuration field has a
-     default, each merge-patch definition lists exactly the keys of the object it patches, and
-     the sweep types exactly the trial configuration's fixed pointers;
+The schema is written by `xcsf-arm schema` from the engine's option descriptions, and a test
+(reference.schema_current) fails when the committed file differs from it; this checks what the
+generation could get wrong. In order:
+  1. the schema is a valid JSON Schema (draft 2020-12);
   2. the defaults the schema states are the engine's: a manifest whose base spells out every
      default resolves to the same configuration hash as an empty base;
   3. every shipped manifest (configs/**/*.json except this schema and configs/arms/) is accepted
@@ -113,44 +113,15 @@ class Checker:
         self.trial_validator = jsonschema.Draft202012Validator(defs["trialConfig"],
                                                                resolver=resolver)
 
-        objects = {"trialConfig": "trialConfigPatch", "armObject": "armPatch"}
-        objects.update({k: k + "Patch" for k in
-                        ("xcsf", "noise", "controller", "babbling", "test", "movement")})
-        for strict, patch in objects.items():
-            p = defs[patch]
-            if "anyOf" in p:  # armPatch: built-in name, file path, or the object patch
-                p = p["anyOf"][-1]
-            if list(p["properties"]) != list(defs[strict]["properties"]):
-                self.fail(f"schema: $defs/{patch} does not list exactly the keys of $defs/{strict}")
-
-        expected = ["/seed"]
-        for key, sub in defs["trialConfig"]["properties"].items():
-            if key == "seed":
-                continue
-            expected.append("/" + key)
-            ref = sub.get("$ref", "")
-            if ref.startswith("#/$defs/") and "properties" in defs[ref[8:]] and key != "arm":
-                expected += ["/%s/%s" % (key, leaf) for leaf in defs[ref[8:]]["properties"]]
-                for leaf, s in defs[ref[8:]]["properties"].items():
-                    if "default" not in s:
-                        self.fail(f"schema: /{key}/{leaf} has no default")
-            elif "default" not in sub and "default" not in defs.get(ref[8:], {}):
-                self.fail(f"schema: /{key} has no default")
-        typed = list(self.schema["properties"]["sweep"]["properties"])
-        if sorted(typed) != sorted(expected):
-            self.fail("schema: /sweep types %s, expected %s" % (sorted(typed), sorted(expected)))
 
     # -- 2. the schema's defaults are the engine's --------------------------------------------
 
     def defaults_of(self, sub):
-        defs = self.schema["$defs"]
-        ref = sub.get("$ref", "")
-        if ref.startswith("#/$defs/"):
-            target = defs[ref[8:]]
-            if "properties" in target:
-                return {k: self.defaults_of(s) for k, s in target["properties"].items()}
-            return target["default"]
-        return sub["default"]
+        if "default" in sub:
+            return sub["default"]
+        target = self.schema["$defs"][sub["$ref"][len("#/$defs/"):]]
+        return {k: self.defaults_of(s) for k, s in target["properties"].items()
+                if "default" in s or "$ref" in s}
 
     def check_defaults(self, tmp):
         trial = self.schema["$defs"]["trialConfig"]["properties"]
