@@ -1,4 +1,4 @@
-// Google Benchmark: the costs of a real trial (issue 6), on populations learnt by goal babbling on
+// Google Benchmark: the costs of a real trial, on populations learnt by goal babbling on
 // the paper's 7-DoF arm rather than on synthetic data: one control step of the offline test
 // (the learner's local models at a posture, then the controller's per-model inversion and
 // weighted average), one learning iteration of goal babbling, one offline test of 1,000 tasks, and
@@ -18,7 +18,7 @@
 
 #include "arm/arm_json.hpp"
 #include "arm/controller.hpp"
-#include "engine/offline_test.hpp"
+#include "engine/evaluation.hpp"
 #include "engine/trial.hpp"
 
 namespace xcsfarm::engine {
@@ -64,7 +64,8 @@ std::vector<ReachingTask> bench_tasks(const Trial& trial) {
 }
 
 // One control step of the offline test at the test's start postures: local models, then the
-// command that moves the end effector towards the task's goal.
+// command that moves the end effector towards the task's goal. The postures jump from task to
+// task, so the learner's look finds little to reuse (the test's movements: BM_OfflineTest).
 void BM_ControlStep(benchmark::State& state) {
   const Trial& trial = state_trial(state);
   const arm::ArmModel& model = trial.model();
@@ -72,11 +73,13 @@ void BM_ControlStep(benchmark::State& state) {
   const arm::Controller controller(model);
   const arm::SecondaryTask centre = arm::SecondaryTask::centre(model);
   LocalModelSet models(3, model.dof());
+  const std::unique_ptr<LearnerWorkspace> ws = trial.learner().make_workspace();
   std::size_t t = 0;
   double matched = 0;
   for (auto _ : state) {
     const ReachingTask& task = tasks[t++ % tasks.size()];
-    trial.learner().local_models(task.start, models);
+    trial.learner().look_at(task.start, *ws);
+    trial.learner().models(*ws, models);
     const Eigen::Vector3d xi_dot = 0.01 * task.goal_cartesian;
     const arm::JointVector q_dot = controller.command(models, xi_dot, task.start, centre);
     benchmark::DoNotOptimize(q_dot.data());
@@ -91,9 +94,11 @@ void BM_LocalModels(benchmark::State& state) {
   const Trial& trial = state_trial(state);
   const std::vector<ReachingTask> tasks = bench_tasks(trial);
   LocalModelSet models(3, trial.model().dof());
+  const std::unique_ptr<LearnerWorkspace> ws = trial.learner().make_workspace();
   std::size_t t = 0;
   for (auto _ : state) {
-    trial.learner().local_models(tasks[t++ % tasks.size()].start, models);
+    trial.learner().look_at(tasks[t++ % tasks.size()].start, *ws);
+    trial.learner().models(*ws, models);
     benchmark::DoNotOptimize(models.size());
   }
   add_population_counters(state, trial);

@@ -36,10 +36,11 @@ Xcsf full_learner(int max_population, Rng& rng, int n = 7) {
   o.eps0 = 1e-4;
   o.theta_ga = 5;
   Xcsf learner({n, n, 3}, o);
+  XcsfWorkspace ws(learner);
   Eigen::VectorXd x(n), phi(n), y(3);
   while (learner.micro_size() < max_population || learner.iterations() < 2L * max_population) {
     sample(rng, x, phi, y);
-    learner.learn(x, phi, y, rng);
+    learner.learn(ws, x, phi, y, rng);
   }
   return learner;
 }
@@ -90,16 +91,18 @@ BENCHMARK(BM_RlsUpdate7x3);
 void BM_LearnIteration7D(benchmark::State& state) {
   Rng rng(2);
   Xcsf learner = full_learner(static_cast<int>(state.range(0)), rng);
+  XcsfWorkspace ws(learner);
   Eigen::VectorXd x(7), phi(7), y(3), out(3);
+  long learnt = 0;
   for (auto _ : state) {
     sample(rng, x, phi, y);
-    learner.learn(x, phi, y, rng);
+    learnt += learner.learn(ws, x, phi, y, rng) ? 1 : 0;
     sample(rng, x, phi, y);
     learner.predict(x, phi, out);
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["macro"] = learner.macro_size();
-  state.counters["learning_share"] = learner.statistics().recent_learning_share;
+  state.counters["learning_share"] = static_cast<double>(learnt) / state.iterations();
 }
 BENCHMARK(BM_LearnIteration7D)->Arg(2000)->Arg(6400)->Unit(benchmark::kMicrosecond);
 

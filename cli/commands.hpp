@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
+#include "cli/app.hpp"
+
 namespace xcsfarm::cli {
 
 void add_arm_command(CLI::App& app, std::function<int()>& action);
@@ -12,7 +14,7 @@ void add_fit_command(CLI::App& app, std::function<int()>& action);
 void add_trial_command(CLI::App& app, std::function<int()>& action);
 void add_validate_command(CLI::App& app, std::function<int()>& action);
 // run, resume, status, merge, export
-void add_study_commands(CLI::App& app, std::function<int()>& action);
+void add_study_commands(CLI::App& app, std::function<int()>& action, const Hooks& hooks);
 // slurm: a study as a Slurm job array
 void add_slurm_command(CLI::App& app, std::function<int()>& action);
 // schema, options: the manifest's JSON Schema and the options reference

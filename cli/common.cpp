@@ -49,15 +49,4 @@ arm::ArmSpec resolve_arm(const std::string& value, const std::string& flag) {
                        value + "\"");
 }
 
-nlohmann::json evolution_json(const learners::XcsfStatistics& s) {
-  return {{"covering_events", s.covering_events},
-          {"ga_events", s.ga_events},
-          {"offspring_subsumed", s.offspring_subsumed},
-          {"offspring_merged", s.offspring_merged},
-          {"offspring_inserted", s.offspring_inserted},
-          {"mean_match_set", s.iterations > 0 ? static_cast<double>(s.match_set_sum) /
-                                                    static_cast<double>(s.iterations)
-                                              : 0.0}};
-}
-
 }  // namespace xcsfarm::cli

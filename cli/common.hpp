@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "arm/arm_model.hpp"
-#include "learners/xcsf.hpp"
 
 namespace xcsfarm::cli {
 
@@ -21,10 +20,6 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 // `value` is a path to an arm file when such a file exists, else the name of a built-in arm
 // (paper7, paper2dof, paper3dof). Throws InputError naming `flag`.
 arm::ArmSpec resolve_arm(const std::string& value, const std::string& flag);
-
-// XCSF's evolutionary event counts (XcsfStatistics) as the "evolution" object of trial and fit
-// output: covering and GA events, what became of the offspring, the mean match-set size.
-nlohmann::json evolution_json(const learners::XcsfStatistics& s);
 
 // A transform for every integer flag (->transform(): a ->check() may not rewrite the text; use
 // add_integer_option() below): accepts

@@ -229,9 +229,13 @@ int run_fit(const FitFlags& f) {
 
   const auto start = std::chrono::steady_clock::now();
   learners::Xcsf learner(dims, options, f.iterations);
+  learners::XcsfWorkspace workspace(learner);
   Rng rng(f.seed);
   Eigen::VectorXd x(n), p(l.p.size()), y(m), out(m);
   const auto rows = static_cast<std::uint64_t>(train.rows.size());
+  // The training error of the last kRecent samples (the system prediction before each update).
+  constexpr std::size_t kRecent = 1000;
+  std::vector<double> recent(kRecent, 0.0);
   for (long t = 0; t < f.iterations; ++t) {
     // Uniform row index by rejection, independent of the standard library's distributions.
     const std::uint64_t limit = UINT64_MAX - UINT64_MAX % rows;
@@ -240,8 +244,13 @@ int run_fit(const FitFlags& f) {
       r = rng();
     } while (r >= limit);
     load_row(train.rows[r % rows], l, s, x, p, y);
-    learner.learn(x, p, y, rng);
+    learner.learn(workspace, x, p, y, rng);
+    recent[static_cast<std::size_t>(t) % kRecent] = workspace.error();
   }
+  const std::size_t recent_count =
+      std::min<std::size_t>(kRecent, static_cast<std::size_t>(f.iterations));
+  double recent_sum = 0.0;
+  for (std::size_t k = 0; k < recent_count; ++k) recent_sum += recent[k];
   const auto trained = std::chrono::steady_clock::now();
   double error = 0.0;
   for (const auto& row : test.rows) {
@@ -259,8 +268,8 @@ int run_fit(const FitFlags& f) {
       {"train_seconds", std::chrono::duration<double>(trained - start).count()},
       {"iterations", st.iterations},
       {"learning_share", st.learning_share},
-      {"recent_mae", st.recent_mae},
-      {"evolution", evolution_json(st)}};
+      {"recent_mae", recent_sum / static_cast<double>(recent_count)},
+      {"evolution", learners::evolution_json(st)}};
   std::cout << result.dump() << "\n";
   return kExitOk;
 }

@@ -1,8 +1,8 @@
-// xcsf-arm reach: one reaching movement controlled by the arm's analytic Jacobian (the oracle: a
-// single local model of weight 1), with the centre constraint and, optionally, a switch to
-// preferring one joint angle (the protocol of the paper's section 4.4 without learning). A
-// demonstration of the arm and the controller, and the ceiling any learnt model can reach on the
-// same movement.
+// xcsf-arm reach: one reaching movement controlled by the arm's analytic Jacobian (the oracle
+// learner of engine/learner.hpp: a single local model of weight 1), with the centre constraint and,
+// optionally, a switch to preferring one joint angle (the protocol of the paper's section 4.4
+// without learning). A demonstration of the arm and the controller, and the ceiling any learnt
+// model can reach on the same movement.
 
 #include <chrono>
 #include <fstream>
@@ -16,6 +16,8 @@
 #include "cli/common.hpp"
 #include "core/errors.hpp"
 #include "core/local_models.hpp"
+#include "engine/control_step.hpp"
+#include "engine/learner.hpp"
 
 namespace xcsfarm::cli {
 namespace {
@@ -49,10 +51,10 @@ int run_reach(const ReachFlags& f) {
   if (!(f.noise >= 0 && f.noise <= 1)) throw InputError("--noise", "must be in [0, 1]");
   arm::MotorNoiseOptions noise_options;
   noise_options.fraction = f.noise;
-  if (f.noise_basis == "joint_range") {
-    noise_options.basis = arm::NoiseBasis::kJointRange;
-  } else if (f.noise_basis != "command_range") {
-    throw InputError("--noise-basis", "must be one of command_range, joint_range");
+  if (const auto basis = enum_from_name<arm::NoiseBasis>(f.noise_basis)) {
+    noise_options.basis = *basis;
+  } else {
+    throw InputError("--noise-basis", "must be one of " + enum_name_list<arm::NoiseBasis>());
   }
 
   arm::JointVector q = arm::JointVector::Zero(model.dof());
@@ -81,6 +83,12 @@ int run_reach(const ReachFlags& f) {
 
   const auto started = std::chrono::steady_clock::now();
   const arm::Controller controller(model);
+  engine::TrialConfig oracle;  // the analytic Jacobian in this task space
+  oracle.learner = engine::LearnerKind::kOracle;
+  oracle.task_space = space;
+  const std::unique_ptr<engine::KinematicsLearner> learner = engine::make_learner(model, oracle);
+  const std::unique_ptr<engine::LearnerWorkspace> ws = learner->make_workspace();
+  const engine::Plant plant{model, space, controller};
   arm::MotorNoise noise(model, noise_options);
   Rng rng(f.seed);
   LocalModelSet models(3, model.dof());
@@ -88,14 +96,13 @@ int run_reach(const ReachFlags& f) {
   const Eigen::Vector3d goal = arm::to_task(model, space, goal_cartesian);
   const double tolerance = 0.05 * model.length();
   Eigen::Vector3d xi, cartesian, previous;
-  arm::Jacobian jacobian;
   arm::task_kinematics(model, space, q, xi, nullptr, &previous);
   const Eigen::Vector3d start_cartesian = previous;
   double travelled = 0.0, travelled_to_goal = 0.0, displacement_to_goal = 0.0, max_speed = 0.0;
   int reached_at = -1;
   nlohmann::json trace = nlohmann::json::array();
   for (int t = 0; t < f.steps; ++t) {
-    arm::task_kinematics(model, space, q, xi, &jacobian, &cartesian);
+    arm::task_kinematics(model, space, q, xi, nullptr, &cartesian);
     const double distance = (goal_cartesian - cartesian).norm();
     if (reached_at < 0 && distance < tolerance) {
       reached_at = t;
@@ -108,12 +115,9 @@ int run_reach(const ReachFlags& f) {
                        {"cartesian", {cartesian.x(), cartesian.y(), cartesian.z()}},
                        {"distance", distance}});
     }
-    models.clear();
-    models.add(1.0, jacobian);
     const arm::SecondaryTask& task = (!f.prefer.empty() && t >= f.switch_at) ? switched : centre;
-    const arm::JointVector command =
-        controller.command(models, arm::task_difference(space, goal, xi), q, task);
-    execute(model, q, command, f.noise > 0 ? &noise : nullptr, &rng, step);
+    engine::control_step(plant, *learner, *ws, task, q, xi, goal, f.noise > 0 ? &noise : nullptr,
+                         &rng, models, step);
     max_speed = std::max(max_speed, step.commanded.cwiseAbs().maxCoeff());
     q = step.posture;
     arm::task_kinematics(model, space, q, xi, nullptr, &cartesian);

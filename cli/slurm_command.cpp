@@ -18,9 +18,10 @@
 #include "cli/common.hpp"
 #include "core/errors.hpp"
 #include "engine/manifest.hpp"
-#include "engine/results_h5.hpp"
+#include "engine/results.hpp"
 #include "engine/slurm.hpp"
 #include "engine/study.hpp"
+#include "engine/trial_file.hpp"
 
 extern char** environ;
 

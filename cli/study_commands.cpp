@@ -19,8 +19,9 @@
 #include "cli/common.hpp"
 #include "core/errors.hpp"
 #include "engine/files.hpp"
-#include "engine/results_h5.hpp"
+#include "engine/results.hpp"
 #include "engine/study.hpp"
+#include "engine/trial_file.hpp"
 
 namespace xcsfarm::cli {
 namespace {
@@ -76,8 +77,9 @@ int report(const engine::RunSummary& s) {
   return kExitOk;
 }
 
-engine::RunOptions run_options(const RunFlags& f) {
+engine::RunOptions run_options(const RunFlags& f, const Hooks& hooks) {
   engine::RunOptions o;
+  o.after_learning = hooks.after_learning;
   o.out_dir = f.dir;
   o.jobs = f.jobs;
   if (f.trials) o.trials = engine::parse_trial_list(*f.trials, "--trials");
@@ -91,16 +93,17 @@ engine::RunOptions run_options(const RunFlags& f) {
   return o;
 }
 
-int run_run(const RunFlags& f) {
+int run_run(const RunFlags& f, const Hooks& hooks) {
   const engine::Manifest manifest = engine::load_manifest(f.manifest);
-  const engine::RunOptions options = run_options(f);  // checks --trials before anything runs
+  // Checks --trials before anything runs.
+  const engine::RunOptions options = run_options(f, hooks);
   engine::install_stop_handlers();
   return report(engine::run_study(manifest, options));
 }
 
-int run_resume(const RunFlags& f) {
+int run_resume(const RunFlags& f, const Hooks& hooks) {
   const engine::Manifest manifest = engine::load_study(f.dir);
-  const engine::RunOptions options = run_options(f);
+  const engine::RunOptions options = run_options(f, hooks);
   engine::install_stop_handlers();
   return report(engine::run_study(manifest, options));
 }
@@ -233,7 +236,7 @@ void add_run_flags(CLI::App* cmd, RunFlags& f) {
 
 }  // namespace
 
-void add_study_commands(CLI::App& app, std::function<int()>& action) {
+void add_study_commands(CLI::App& app, std::function<int()>& action, const Hooks& hooks) {
   auto f = std::make_shared<RunFlags>();
   CLI::App* run = app.add_subcommand(
       "run", "Run (or resume) every trial of a study manifest in parallel; results in DIR");
@@ -243,13 +246,14 @@ void add_study_commands(CLI::App& app, std::function<int()>& action) {
                 "Discard what the study directory holds and start over (also when the manifest "
                 "changed)");
   add_run_flags(run, *f);
-  run->callback([f, &action] { action = [f] { return run_run(*f); }; });
+  run->callback([f, &action, &hooks] { action = [f, &hooks] { return run_run(*f, hooks); }; });
 
   CLI::App* resume =
       app.add_subcommand("resume", "Resume a study from the manifest stored in its directory");
   resume->add_option("dir", f->dir, "The study directory")->required();
   add_run_flags(resume, *f);
-  resume->callback([f, &action] { action = [f] { return run_resume(*f); }; });
+  resume->callback(
+      [f, &action, &hooks] { action = [f, &hooks] { return run_resume(*f, hooks); }; });
 
   auto json = std::make_shared<bool>(false);
   CLI::App* status = app.add_subcommand(

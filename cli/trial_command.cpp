@@ -44,39 +44,54 @@ nlohmann::json rows_json(const engine::Rows& m) {
   return out;
 }
 
-nlohmann::json test_json(const engine::TestPoint& t) {
-  return {{"iteration", t.iteration},
-          {"reach", t.result.reach_share},
-          {"path_efficiency", t.result.path_efficiency},
-          {"path_efficiency_all", t.result.path_efficiency_all},
-          {"mean_steps", t.result.mean_steps}};
+// A record as a JSON object, one key per column (engine/records.hpp).
+template <typename Record>
+nlohmann::json record_json(const Record& record) {
+  nlohmann::json out = nlohmann::json::object();
+  engine::for_each_column(record, [&](const auto& value, const engine::RecordColumn& column) {
+    out[column.name] = value;
+  });
+  return out;
+}
+
+template <typename Record>
+nlohmann::json records_array(const std::vector<Record>& records) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Record& r : records) out.push_back(record_json(r));
+  return out;
+}
+
+// A population column: one number per field, or one array (its entry, flattened) per field.
+nlohmann::json column_json(const FieldColumn& c, std::int64_t fields) {
+  const std::size_t width = c.entries_per_field();
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t f = 0; f < static_cast<std::size_t>(fields); ++f) {
+    if (c.shape.empty()) {
+      out.push_back(c.integer ? nlohmann::json(c.integers[f]) : nlohmann::json(c.reals[f]));
+      continue;
+    }
+    nlohmann::json row = nlohmann::json::array();
+    for (std::size_t k = 0; k < width; ++k) {
+      row.push_back(c.integer ? nlohmann::json(c.integers[f * width + k])
+                              : nlohmann::json(c.reals[f * width + k]));
+    }
+    out.push_back(std::move(row));
+  }
+  return out;
 }
 
 nlohmann::json records_json(const engine::TrialRecords& r, const engine::TrialConfig& config) {
-  nlohmann::json curve = nlohmann::json::array();
-  for (const auto& c : r.curve) {
-    curve.push_back({{"iteration", c.iteration},
-                     {"macro", c.macro},
-                     {"micro", c.micro},
-                     {"mean_error", c.mean_error},
-                     {"learning_share", c.learning_share}});
+  nlohmann::json population = nlohmann::json::object();
+  for (const FieldColumn& c : r.population.columns) {
+    population[c.name] = column_json(c, r.population.count);
   }
-  nlohmann::json tests = nlohmann::json::array();
-  for (const auto& t : r.tests) tests.push_back(test_json(t));
-  const auto& p = r.population;
+  const FieldColumn* extents = r.population.column("extents");
   nlohmann::json out = {{"config", engine::to_json(config)},
-                        {"tests", tests},
-                        {"curve", curve},
-                        {"population",
-                         {{"centres", rows_json(p.centres)},
-                          {"stretches", rows_json(p.stretches)},
-                          {"angles", rows_json(p.angles)},
-                          {"jacobians", rows_json(p.jacobians)},
-                          {"numerosity", p.numerosity},
-                          {"experience", p.experience},
-                          {"fitness", p.fitness},
-                          {"error", p.error}}},
-                        {"extents", rows_json(r.extents)}};
+                        {"tests", records_array(r.tests)},
+                        {"curve", records_array(r.curve)},
+                        {"population", population},
+                        {"extents", extents != nullptr ? column_json(*extents, r.population.count)
+                                                       : nlohmann::json::array()}};
   if (r.movement.q.rows() > 0) {
     out["movement"] = {{"q", rows_json(r.movement.q)},
                        {"cartesian", rows_json(r.movement.cartesian)},
@@ -113,8 +128,6 @@ int run_trial(const TrialFlags& f) {
                 << ", path efficiency " << t.result.path_efficiency << "\n";
     }
   });
-  nlohmann::json tests = nlohmann::json::array();
-  for (const auto& t : records.tests) tests.push_back(test_json(t));
   const engine::LearnerStatistics s = trial.learner().statistics();
   nlohmann::json out = {
       {"learner", engine::learner_name(config.learner)},
@@ -128,10 +141,8 @@ int run_trial(const TrialFlags& f) {
       {"macro", s.macro},
       {"micro", s.micro},
       {"seconds", records.seconds},
-      {"tests", tests}};
-  if (const learners::Xcsf* xcsf = trial.learner().xcsf()) {
-    out["evolution"] = evolution_json(xcsf->statistics());
-  }
+      {"tests", records_array(records.tests)}};
+  out.update(trial.learner().report());
   if (records.movement.q.rows() > 0) {
     const auto& m = records.movement;
     out["movement"] = {

@@ -27,7 +27,8 @@
 // Described<T>::defaults() where the struct has one.
 //
 // Rules that span fields are data too, so that the validator applies them and the reference lists
-// them: `static constexpr CrossRule<T> kCrossRules[] = {...};` in Described<T>.
+// them: `static constexpr CrossRule<T> kCrossRules[] = {...};` in Described<T>. So are keys that
+// were removed: `static constexpr RetiredKey kRetired[] = {...};` (accepted and ignored).
 
 #include <array>
 #include <cmath>
@@ -207,6 +208,13 @@ struct CrossRule {
 struct ReadContext;   // core/fields_json.hpp
 class SchemaBuilder;  // core/fields_schema.hpp
 
+// A key that an earlier engine wrote and this one no longer has: accepted and ignored, so that
+// stored configurations and manifests written for it keep working; `why` says what replaced it.
+struct RetiredKey {
+  const char* key;
+  const char* why;
+};
+
 // Specialised for every described struct (see the file comment).
 template <typename T>
 struct Described;
@@ -220,6 +228,11 @@ concept DescribedStruct = requires {
 template <typename T>
 concept HasCrossRules = DescribedStruct<T> && requires {
   Described<T>::kCrossRules;
+};
+
+template <typename T>
+concept HasRetiredKeys = DescribedStruct<T> && requires {
+  Described<T>::kRetired;
 };
 
 template <typename T>

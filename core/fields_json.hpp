@@ -180,6 +180,9 @@ template <DescribedStruct T>
 void read_fields(JsonReader& r, T& out, const ReadContext& ctx,
                  std::vector<InputProblem>& problems) {
   for_each_field(out, ReadVisitor(r, ctx, problems));
+  if constexpr (HasRetiredKeys<T>) {
+    for (const RetiredKey& retired : Described<T>::kRetired) r.field(retired.key);
+  }
 }
 
 template <DescribedStruct T>

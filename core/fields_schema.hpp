@@ -147,6 +147,13 @@ nlohmann::json object_schema(SchemaBuilder& b) {
     if (f.is_required()) required.push_back(f.key());
     properties[f.key()] = std::move(s);
   });
+  if constexpr (HasRetiredKeys<T>) {
+    for (const RetiredKey& retired : Described<T>::kRetired) {
+      properties[retired.key] = {
+          {"deprecated", true},
+          {"description", std::string("Retired, accepted and ignored: ") + retired.why}};
+    }
+  }
   std::string doc = Described<T>::kDoc;
   if constexpr (HasCrossRules<T>) {
     doc += " Checked by the engine only:";
@@ -300,6 +307,24 @@ std::vector<ReferenceRow> reference_rows(const T& defaults = default_instance<T>
   std::vector<ReferenceRow> rows;
   fields_detail::reference_rows(defaults, prefix, rows);
   return rows;
+}
+
+// The retired keys of T and of every struct nested in it: (pointer, why) pairs.
+template <DescribedStruct T>
+void retired_key_texts(const std::string& prefix,
+                       std::vector<std::pair<std::string, std::string>>& out) {
+  if constexpr (HasRetiredKeys<T>) {
+    for (const RetiredKey& retired : Described<T>::kRetired) {
+      out.emplace_back(prefix + "/" + retired.key, retired.why);
+    }
+  }
+  const T defaults = default_instance<T>();
+  for_each_field(defaults, [&](const auto& m, const Field& f, auto&&... codec) {
+    using M = std::remove_cvref_t<decltype(m)>;
+    if constexpr (sizeof...(codec) == 0 && DescribedStruct<M>) {
+      retired_key_texts<M>(prefix + "/" + f.key(), out);
+    }
+  });
 }
 
 // The cross rules of T and of every struct nested in it: (pointer, rule) pairs.

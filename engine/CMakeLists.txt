@@ -4,11 +4,18 @@ add_library(xcsfarm_engine
   trial_config.cpp
   reference.cpp
   learner.cpp
-  offline_test.cpp
+  evaluation.cpp
+  control_step.cpp
   trial.cpp
   manifest.cpp
-  results_h5.cpp
+  hdf5.cpp
+  trial_file.cpp
+  results_merge.cpp
+  results_export.cpp
   files.cpp
+  progress.cpp
+  stop.cpp
+  study_dir.cpp
   study.cpp
   slurm.cpp)
 add_library(xcsfarm::engine ALIAS xcsfarm_engine)

@@ -1,24 +1,67 @@
 #include "engine/learner.hpp"
 
+#include <utility>
+
+#include "learners/xcsf.hpp"
+
 namespace xcsfarm::engine {
-
-void OracleLearner::local_models(const arm::JointVector& q, LocalModelSet& out) const {
-  Eigen::Vector3d xi;
-  arm::Jacobian jacobian;
-  arm::task_kinematics(model_, space_, q, xi, &jacobian);
-  out.reset(3, model_.dof());
-  out.add(1.0, jacobian);
-}
-
-Eigen::Vector3d OracleLearner::predict(const arm::JointVector& q,
-                                       const arm::JointVector& q_dot) const {
-  Eigen::Vector3d xi;
-  arm::Jacobian jacobian;
-  arm::task_kinematics(model_, space_, q, xi, &jacobian);
-  return jacobian * q_dot;
-}
-
 namespace {
+
+// ---- The oracle: the arm's true Jacobian in the trial's task space --------------------------
+
+class OracleWorkspace : public LearnerWorkspace {
+ public:
+  static constexpr char kTag = 0;
+  static constexpr const void* kKind = &kTag;
+  OracleWorkspace() : LearnerWorkspace(kKind) {}
+  arm::Jacobian jacobian;
+};
+
+class OracleLearner : public KinematicsLearner {
+ public:
+  OracleLearner(const arm::ArmModel& model, arm::TaskSpace space) : model_(model), space_(space) {}
+
+  std::unique_ptr<LearnerWorkspace> make_workspace() const override {
+    return std::make_unique<OracleWorkspace>();
+  }
+  void look_at(const arm::JointVector& q, LearnerWorkspace& ws) const override {
+    Eigen::Vector3d xi;
+    arm::task_kinematics(model_, space_, q, xi, &workspace_as<OracleWorkspace>(ws).jacobian);
+  }
+  void models(const LearnerWorkspace& ws, LocalModelSet& out) const override {
+    out.reset(3, model_.dof());
+    out.add(1.0, workspace_as<OracleWorkspace>(ws).jacobian);
+  }
+  Eigen::Vector3d predict(const LearnerWorkspace& ws,
+                          const arm::JointVector& q_dot) const override {
+    return workspace_as<OracleWorkspace>(ws).jacobian * q_dot;
+  }
+  bool learn(LearnerWorkspace&, const arm::JointVector&, const Eigen::Vector3d&, Rng&) override {
+    return false;
+  }
+  LearnerStatistics statistics() const override { return {1, 1}; }
+  std::string save() const override { return {}; }
+
+ private:
+  const arm::ArmModel& model_;
+  arm::TaskSpace space_;
+};
+
+// ---- XCSF on the arm (paper section 3.2) ----------------------------------------------------
+//
+// The condition input is the posture normalised to [0, 1]^n by the joint ranges, the prediction
+// input the executed joint motion divided by each joint's velocity limit (so that it is of order
+// 1, docs/DESIGN.md section 4), the output the observed task-space motion times u
+// (learner_output_scale). The learnt weights W (3 x n) map the scaled input, so the Jacobian in
+// task units per rad is J = diag(1 / u) W diag(1 / v_max).
+
+class XcsfArmWorkspace : public LearnerWorkspace {
+ public:
+  static constexpr char kTag = 0;
+  static constexpr const void* kKind = &kTag;
+  explicit XcsfArmWorkspace(const learners::Xcsf& xcsf) : LearnerWorkspace(kKind), data(xcsf) {}
+  learners::XcsfWorkspace data;
+};
 
 learners::XcsfDims arm_dims(const arm::ArmModel& model) {
   learners::XcsfDims dims;
@@ -29,85 +72,57 @@ learners::XcsfDims arm_dims(const arm::ArmModel& model) {
   return dims;
 }
 
-}  // namespace
+class XcsfLearner : public KinematicsLearner {
+ public:
+  XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf, const Eigen::Vector3d& output_scale)
+      : model_(model),
+        xcsf_(std::move(xcsf)),
+        output_scale_(output_scale),
+        row_scale_(output_scale.cwiseInverse()),
+        column_scale_(model.max_velocity().cwiseInverse()) {}
 
-XcsfLearner::XcsfLearner(const arm::ArmModel& model, const learners::XcsfOptions& options,
-                         std::int64_t total_iterations, const Eigen::Vector3d& output_scale)
-    : model_(model),
-      xcsf_(arm_dims(model), options, total_iterations),
-      output_scale_(output_scale),
-      row_scale_(output_scale.cwiseInverse()),
-      column_scale_(model.max_velocity().cwiseInverse()) {}
+  std::unique_ptr<LearnerWorkspace> make_workspace() const override {
+    return std::make_unique<XcsfArmWorkspace>(xcsf_);
+  }
+  void look_at(const arm::JointVector& q, LearnerWorkspace& ws) const override {
+    xcsf_.match(model_.normalise(q), workspace_as<XcsfArmWorkspace>(ws).data);
+  }
+  void models(const LearnerWorkspace& ws, LocalModelSet& out) const override {
+    out.reset(3, model_.dof());
+    xcsf_.local_models(workspace_as<XcsfArmWorkspace>(ws).data, out, row_scale_.data(),
+                       column_scale_.data());
+  }
+  Eigen::Vector3d predict(const LearnerWorkspace& ws,
+                          const arm::JointVector& q_dot) const override {
+    Eigen::Vector3d out;
+    xcsf_.predict(workspace_as<XcsfArmWorkspace>(ws).data,
+                  q_dot.cwiseQuotient(model_.max_velocity()), out);
+    return out.cwiseQuotient(output_scale_);
+  }
+  bool learn(LearnerWorkspace& ws, const arm::JointVector& q_dot, const Eigen::Vector3d& xi_dot,
+             Rng& rng) override {
+    const Eigen::Vector3d y = xi_dot.cwiseProduct(output_scale_);
+    return xcsf_.learn(workspace_as<XcsfArmWorkspace>(ws).data,
+                       q_dot.cwiseQuotient(model_.max_velocity()), y, rng);
+  }
+  LearnerStatistics statistics() const override { return {xcsf_.macro_size(), xcsf_.micro_size()}; }
+  nlohmann::json report() const override {
+    const learners::XcsfStatistics s = xcsf_.statistics();
+    return {{"evolution", learners::evolution_json(s)}, {"condensing", s.condensing}};
+  }
+  ReceptiveFields receptive_fields() const override { return xcsf_.export_population(); }
+  std::string save() const override { return xcsf_.save_to_string(); }
 
-XcsfLearner::XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf,
-                         const Eigen::Vector3d& output_scale)
-    : model_(model),
-      xcsf_(std::move(xcsf)),
-      output_scale_(output_scale),
-      row_scale_(output_scale.cwiseInverse()),
-      column_scale_(model.max_velocity().cwiseInverse()) {}
-
-void XcsfLearner::local_models(const arm::JointVector& q, LocalModelSet& out) const {
-  out.reset(3, model_.dof());
-  xcsf_.local_models(model_.normalise(q), out, row_scale_.data(), column_scale_.data());
-}
-
-namespace {
-struct XcsfPathCache : KinematicsLearner::PathCache {
-  learners::MatchTracker tracker;
+ private:
+  const arm::ArmModel& model_;
+  learners::Xcsf xcsf_;
+  Eigen::Vector3d output_scale_;
+  // From the learner's units to the arm's: J_arm = diag(row_scale_) J diag(column_scale_).
+  Eigen::Vector3d row_scale_;      // 1 / output_scale_
+  arm::JointVector column_scale_;  // 1 / max_velocity
 };
+
 }  // namespace
-
-std::unique_ptr<KinematicsLearner::PathCache> XcsfLearner::make_path_cache() const {
-  return std::make_unique<XcsfPathCache>();
-}
-
-void XcsfLearner::local_models_along_path(const arm::JointVector& q, LocalModelSet& out,
-                                          PathCache* cache) const {
-  auto* path = dynamic_cast<XcsfPathCache*>(cache);
-  if (path == nullptr) return local_models(q, out);
-  out.reset(3, model_.dof());
-  xcsf_.local_models(model_.normalise(q), out, row_scale_.data(), column_scale_.data(),
-                     path->tracker);
-}
-
-Eigen::Vector3d XcsfLearner::predict(const arm::JointVector& q,
-                                     const arm::JointVector& q_dot) const {
-  Eigen::Vector3d out;
-  xcsf_.predict(model_.normalise(q), q_dot.cwiseQuotient(model_.max_velocity()), out);
-  return out.cwiseQuotient(output_scale_);
-}
-
-bool XcsfLearner::learn(const arm::JointVector& q, const arm::JointVector& q_dot,
-                        const Eigen::Vector3d& xi_dot, Rng& rng) {
-  const Eigen::Vector3d y = xi_dot.cwiseProduct(output_scale_);
-  return xcsf_.learn(model_.normalise(q), q_dot.cwiseQuotient(model_.max_velocity()), y, rng);
-}
-
-void XcsfLearner::begin_step(const arm::JointVector& q) {
-  xcsf_.begin_step(model_.normalise(q));
-}
-
-void XcsfLearner::step_local_models(LocalModelSet& out) const {
-  out.reset(3, model_.dof());
-  xcsf_.step_local_models(out, row_scale_.data(), column_scale_.data());
-}
-
-Eigen::Vector3d XcsfLearner::step_predict(const arm::JointVector& q_dot) const {
-  Eigen::Vector3d out;
-  xcsf_.step_predict(q_dot.cwiseQuotient(model_.max_velocity()), out);
-  return out.cwiseQuotient(output_scale_);
-}
-
-bool XcsfLearner::step_learn(const arm::JointVector& q_dot, const Eigen::Vector3d& xi_dot,
-                             Rng& rng) {
-  const Eigen::Vector3d y = xi_dot.cwiseProduct(output_scale_);
-  return xcsf_.learn_step(q_dot.cwiseQuotient(model_.max_velocity()), y, rng);
-}
-
-LearnerStatistics XcsfLearner::statistics() const {
-  return {xcsf_.macro_size(), xcsf_.micro_size()};
-}
 
 Eigen::Vector3d learner_output_scale(const TrialConfig& config) {
   const double u = length_unit_per_metre(config.learner_length_unit);
@@ -116,12 +131,33 @@ Eigen::Vector3d learner_output_scale(const TrialConfig& config) {
 }
 
 std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
-                                                const TrialConfig& config) {
-  if (config.learner == LearnerKind::kOracle) {
-    return std::make_unique<OracleLearner>(model, config.task_space);
+                                                const TrialConfig& config, const std::string* image,
+                                                const std::string& source) {
+  switch (config.learner) {
+    case LearnerKind::kOracle:
+      if (image != nullptr && !image->empty()) {
+        throw InputError(source, "holds a learner, but the configuration asks for the oracle");
+      }
+      return std::make_unique<OracleLearner>(model, config.task_space);
+    case LearnerKind::kXcsf: {
+      if (image == nullptr) {
+        return std::make_unique<XcsfLearner>(
+            model, learners::Xcsf(arm_dims(model), config.xcsf, config.iterations),
+            learner_output_scale(config));
+      }
+      learners::Xcsf xcsf = learners::Xcsf::restore_from_string(*image, source);
+      const learners::XcsfDims want = arm_dims(model), got = xcsf.dims();
+      if (got.condition_dim != want.condition_dim || got.prediction_dim != want.prediction_dim ||
+          got.output_dim != want.output_dim || got.prediction_input != want.prediction_input) {
+        throw InputError(source, "holds a learner for another arm (" +
+                                     std::to_string(got.condition_dim) + " joints, this arm has " +
+                                     std::to_string(want.condition_dim) + ")");
+      }
+      return std::make_unique<XcsfLearner>(model, std::move(xcsf), learner_output_scale(config));
+    }
   }
-  return std::make_unique<XcsfLearner>(model, config.xcsf, config.iterations,
-                                       learner_output_scale(config));
+  XCSFARM_CHECK(false, "unknown learner kind");
+  return nullptr;
 }
 
 }  // namespace xcsfarm::engine

@@ -1,22 +1,66 @@
 #pragma once
-// What the trial loop needs of a learner of velocity kinematics, in the arm's own units: local
-// models at a posture (Jacobians in task units per radian), learning from one sample, statistics,
-// and a checkpoint image. Two implementations: XCSF (learners/xcsf.hpp, adapted to the arm's
-// units here) and the oracle (the arm's analytic Jacobian as one local model of weight 1).
+// What the engine needs of a learner of velocity kinematics, in the arm's own units (docs/DESIGN.md
+// section 2): the trial, the offline test, the single movement, checkpoints and results files use
+// only this interface and never ask which learner they hold.
+//
+// The learner is the learnt model; a LearnerWorkspace, made by the learner and owned by the caller
+// (one per run and thread, as Pinocchio's Data beside its Model), holds what one control or
+// learning step at a posture needs: for XCSF the match set at the posture and the tracker that
+// matches incrementally along a path. One step at posture q:
+//
+//   learner.look_at(q, ws);                       // e.g. match the receptive fields at q
+//   learner.models(ws, out);                      // the controller's view at q
+//   xi_dot = learner.predict(ws, q_dot);          // the predicted motion (the learning curve)
+//   learner.learn(ws, q_dot, xi_dot, rng);        // learning: the sample at q; ends the look
+//
+// look_at, models and predict never change the learner, so many threads may test one learner,
+// each with its own workspace.
+//
+// Two learners are built in: XCSF (learners/xcsf.hpp, adapted to the arm's units here) and the
+// oracle (the arm's analytic Jacobian as one local model of weight 1). make_learner() is the one
+// place that knows them.
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "arm/arm_model.hpp"
 #include "arm/task_space.hpp"
+#include "core/check.hpp"
 #include "core/local_models.hpp"
 #include "core/random.hpp"
+#include "core/receptive_fields.hpp"
 #include "engine/trial_config.hpp"
-#include "learners/xcsf.hpp"
 
 namespace xcsfarm::engine {
+
+// A learner's per-run data. Each learner's workspace type names its kind (a tag address), so that
+// a learner given another learner's workspace fails a check instead of misreading it.
+class LearnerWorkspace {
+ public:
+  virtual ~LearnerWorkspace() = default;
+  const void* kind() const { return kind_; }
+
+ protected:
+  explicit LearnerWorkspace(const void* kind) : kind_(kind) {}
+
+ private:
+  const void* kind_;
+};
+
+// `ws` as the workspace type W (with `static constexpr const void* kKind`).
+template <typename W>
+W& workspace_as(LearnerWorkspace& ws) {
+  XCSFARM_CHECK(ws.kind() == W::kKind, "a learner was given another learner's workspace");
+  return static_cast<W&>(ws);
+}
+template <typename W>
+const W& workspace_as(const LearnerWorkspace& ws) {
+  XCSFARM_CHECK(ws.kind() == W::kKind, "a learner was given another learner's workspace");
+  return static_cast<const W&>(ws);
+}
 
 struct LearnerStatistics {
   int macro = 0;           // receptive fields (macro-classifiers); 1 for the oracle
@@ -27,109 +71,46 @@ class KinematicsLearner {
  public:
   virtual ~KinematicsLearner() = default;
 
-  // The local models active at posture `q` (rad, dof entries): Jacobians 3 x dof, task units per
-  // rad. Replaces the contents of `out`. Never changes the learner.
-  virtual void local_models(const arm::JointVector& q, LocalModelSet& out) const = 0;
-  // The same models (bit for bit) for a caller that moves along a path of nearby postures, such
-  // as the offline test's movements: `cache` comes from make_path_cache() and belongs to the
-  // caller (one per thread); a learner may keep work in it from one posture to the next (XCSF
-  // matches incrementally). A null cache means none.
-  class PathCache {
-   public:
-    virtual ~PathCache() = default;
-  };
-  virtual std::unique_ptr<PathCache> make_path_cache() const { return nullptr; }
-  virtual void local_models_along_path(const arm::JointVector& q, LocalModelSet& out,
-                                       PathCache* /*cache*/) const {
-    local_models(q, out);
-  }
+  // A workspace for this learner (and any learner of its kind, e.g. one restored from it).
+  virtual std::unique_ptr<LearnerWorkspace> make_workspace() const = 0;
+
+  // Looks at posture `q` (rad, dof entries): what models() and predict() answer until the next
+  // look_at() or learn(). Along a path of nearby postures a learner may reuse work from the
+  // previous look (XCSF matches incrementally); the answers are the same bit for bit.
+  virtual void look_at(const arm::JointVector& q, LearnerWorkspace& ws) const = 0;
+  // The local models active at the posture looked at: Jacobians 3 x dof, task units per rad.
+  // Replaces the contents of `out`.
+  virtual void models(const LearnerWorkspace& ws, LocalModelSet& out) const = 0;
   // The predicted task-space motion (3 entries, task units per step) of joint motion `q_dot` at
-  // `q`.
-  virtual Eigen::Vector3d predict(const arm::JointVector& q,
+  // the posture looked at.
+  virtual Eigen::Vector3d predict(const LearnerWorkspace& ws,
                                   const arm::JointVector& q_dot) const = 0;
-  // Learns from the sample (q, q_dot executed, xi_dot observed); returns whether it triggered
-  // learning (XCSF learns only from failures).
-  virtual bool learn(const arm::JointVector& q, const arm::JointVector& q_dot,
+  // Learns from the sample (the posture looked at, q_dot executed, xi_dot observed) and ends the
+  // look. Returns whether it triggered learning (XCSF learns only from failures).
+  virtual bool learn(LearnerWorkspace& ws, const arm::JointVector& q_dot,
                      const Eigen::Vector3d& xi_dot, Rng& rng) = 0;
+
   virtual LearnerStatistics statistics() const = 0;
-
-  // One goal-babbling iteration at posture q: begin_step(q), step_local_models(out),
-  // step_predict(q_dot), step_learn(q_dot, xi_dot, rng), in that order, give exactly what
-  // local_models(q, out), predict(q, q_dot) and learn(q, q_dot, xi_dot, rng) give; a learner may
-  // share work between them (XCSF matches once instead of three times). The defaults call those.
-  virtual void begin_step(const arm::JointVector& q) { step_q_ = q; }
-  virtual void step_local_models(LocalModelSet& out) const { local_models(step_q_, out); }
-  virtual Eigen::Vector3d step_predict(const arm::JointVector& q_dot) const {
-    return predict(step_q_, q_dot);
-  }
-  virtual bool step_learn(const arm::JointVector& q_dot, const Eigen::Vector3d& xi_dot, Rng& rng) {
-    return learn(step_q_, q_dot, xi_dot, rng);
-  }
-
-  // XCSF's learner, or null for the oracle.
-  virtual const learners::Xcsf* xcsf() const { return nullptr; }
-
- protected:
-  arm::JointVector step_q_;  // the posture of the open step
+  // Counters of this learner's own for reports (the `trial` command's output): XCSF gives
+  // {"evolution": {...}, "condensing": bool}; empty by default.
+  virtual nlohmann::json report() const { return nlohmann::json::object(); }
+  // The learnt receptive fields (core/receptive_fields.hpp); empty for a learner without fields.
+  virtual ReceptiveFields receptive_fields() const { return {}; }
+  // An exact image of the learnt model, restored by make_learner(); empty when there is nothing
+  // to keep (the oracle).
+  virtual std::string save() const = 0;
 };
 
-// The arm's true Jacobian in the trial's task space. learn() changes nothing.
-class OracleLearner : public KinematicsLearner {
- public:
-  OracleLearner(const arm::ArmModel& model, arm::TaskSpace space) : model_(model), space_(space) {}
-
-  void local_models(const arm::JointVector& q, LocalModelSet& out) const override;
-  Eigen::Vector3d predict(const arm::JointVector& q, const arm::JointVector& q_dot) const override;
-  bool learn(const arm::JointVector&, const arm::JointVector&, const Eigen::Vector3d&,
-             Rng&) override {
-    return false;
-  }
-  LearnerStatistics statistics() const override { return {1, 1}; }
-
- private:
-  const arm::ArmModel& model_;
-  arm::TaskSpace space_;
-};
-
-// XCSF on the arm (paper section 3.2): the condition input is the posture normalised to [0, 1]^n
-// by the joint ranges, the prediction input the executed joint motion divided by each joint's
-// velocity limit (so that it is of order 1, DESIGN.md section 4), the output the observed
-// task-space motion. The learnt weights W (3 x n) map the scaled input, so the Jacobian in task
-// units per rad is J = W diag(1 / v_max).
-class XcsfLearner : public KinematicsLearner {
- public:
-  // `output_scale`: u above (3 entries).
-  XcsfLearner(const arm::ArmModel& model, const learners::XcsfOptions& options,
-              std::int64_t total_iterations, const Eigen::Vector3d& output_scale);
-  XcsfLearner(const arm::ArmModel& model, learners::Xcsf xcsf, const Eigen::Vector3d& output_scale);
-
-  void local_models(const arm::JointVector& q, LocalModelSet& out) const override;
-  std::unique_ptr<PathCache> make_path_cache() const override;
-  void local_models_along_path(const arm::JointVector& q, LocalModelSet& out,
-                               PathCache* cache) const override;
-  Eigen::Vector3d predict(const arm::JointVector& q, const arm::JointVector& q_dot) const override;
-  bool learn(const arm::JointVector& q, const arm::JointVector& q_dot,
-             const Eigen::Vector3d& xi_dot, Rng& rng) override;
-  LearnerStatistics statistics() const override;
-  void begin_step(const arm::JointVector& q) override;
-  void step_local_models(LocalModelSet& out) const override;
-  Eigen::Vector3d step_predict(const arm::JointVector& q_dot) const override;
-  bool step_learn(const arm::JointVector& q_dot, const Eigen::Vector3d& xi_dot, Rng& rng) override;
-  const learners::Xcsf* xcsf() const override { return &xcsf_; }
-
- private:
-  const arm::ArmModel& model_;
-  learners::Xcsf xcsf_;
-  Eigen::Vector3d output_scale_;
-  // From the learner's units to the arm's: J_arm = diag(row_scale_) J diag(column_scale_).
-  Eigen::Vector3d row_scale_;      // 1 / output_scale_
-  arm::JointVector column_scale_;  // 1 / max_velocity
-};
-
-// u for the trial's task space and learner length unit: lengths scaled, angles not.
-Eigen::Vector3d learner_output_scale(const TrialConfig& config);
-
+// The learner `config` asks for on `model`, new or (with `image`, from save()) restored; `source`
+// names the image in messages. Throws InputError for an image that is corrupt or of another
+// learner.
 std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
-                                                const TrialConfig& config);
+                                                const TrialConfig& config,
+                                                const std::string* image = nullptr,
+                                                const std::string& source = "checkpoint");
+
+// u, the scale from the arm's task units to the units XCSF sees, for the trial's task space and
+// learner length unit: lengths scaled, angles not.
+Eigen::Vector3d learner_output_scale(const TrialConfig& config);
 
 }  // namespace xcsfarm::engine

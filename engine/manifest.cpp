@@ -8,8 +8,8 @@
 #include <set>
 #include <utility>
 
+#include "core/checksum.hpp"
 #include "core/json_reader.hpp"
-#include "learners/checksum.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -377,12 +377,25 @@ Manifest load_manifest(const std::string& path) {
   }
 }
 
+nlohmann::json upgrade_resolved(const nlohmann::json& stored) {
+  return to_json(trial_config_from_json(stored));
+}
+
+bool same_configuration(const std::string& stored, const Experiment& experiment) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(stored);
+    return j == experiment.resolved || upgrade_resolved(j) == experiment.resolved;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 std::string config_hash(const nlohmann::json& resolved) {
-  return hex(learners::fnv1a64(resolved.dump()));
+  return hex(fnv1a64(resolved.dump()));
 }
 
 std::uint64_t trial_seed(const Manifest& manifest, const Experiment& experiment, int trial) {
-  const std::uint64_t name = learners::fnv1a64(experiment.name);
+  const std::uint64_t name = fnv1a64(experiment.name);
   std::seed_seq seq{static_cast<std::uint32_t>(manifest.seed),
                     static_cast<std::uint32_t>(manifest.seed >> 32),
                     static_cast<std::uint32_t>(name), static_cast<std::uint32_t>(name >> 32),

@@ -79,6 +79,15 @@ bool safe_name(const std::string& name);
 // The hash that identifies a resolved trial configuration: hex FNV-1a of its compact dump.
 std::string config_hash(const nlohmann::json& resolved);
 
+// This engine's resolved form of `stored`, a resolved configuration that this or an earlier
+// engine wrote (study.json, a trial file): a key it lacks takes its default, a retired key is
+// dropped. Throws InputError when it is not a valid configuration.
+nlohmann::json upgrade_resolved(const nlohmann::json& stored);
+
+// Whether `stored` (the JSON text of a resolved configuration, as a trial file keeps it) is
+// `experiment`'s configuration: the same text, or the same once upgraded (an earlier engine's).
+bool same_configuration(const std::string& stored, const Experiment& experiment);
+
 // RFC 7386 merge patch of `patch` onto `target`.
 nlohmann::json merge_patch(nlohmann::json target, const nlohmann::json& patch);
 

@@ -9,8 +9,9 @@
 
 #include "core/errors.hpp"
 #include "engine/files.hpp"
-#include "engine/results_h5.hpp"
+#include "engine/results.hpp"
 #include "engine/study.hpp"
+#include "engine/trial_file.hpp"
 #include "engine/version.hpp"
 
 namespace xcsfarm::engine {

@@ -6,16 +6,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <csignal>
-#include <cstdio>
-#include <cstdlib>
-#include <ctime>
 #include <filesystem>
-#include <fstream>
-#include <iomanip>
-#include <map>
 #include <mutex>
 #include <ostream>
 #include <set>
@@ -23,10 +16,11 @@
 #include <thread>
 
 #include "core/errors.hpp"
-#include "core/json_reader.hpp"
 #include "engine/files.hpp"
-#include "engine/results_h5.hpp"
+#include "engine/progress.hpp"
+#include "engine/results.hpp"
 #include "engine/trial.hpp"
+#include "engine/trial_file.hpp"
 #include "engine/version.hpp"
 
 namespace xcsfarm::engine {
@@ -34,180 +28,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-constexpr int kStudySchema = 1;
-
-std::atomic<int> g_stop_signal{0};
-static_assert(std::atomic<int>::is_always_lock_free, "the stop flag must be signal-safe");
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
-}
-
-std::string format_duration(double seconds) {
-  if (!(seconds >= 0.0) || seconds > 1e8) return "?";
-  const auto s = static_cast<long>(seconds + 0.5);
-  std::ostringstream out;
-  if (s >= 3600)
-    out << s / 3600 << "h" << std::setw(2) << std::setfill('0') << (s % 3600) / 60 << "m";
-  else if (s >= 60)
-    out << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60 << "s";
-  else
-    out << s << "s";
-  return out.str();
-}
-
-std::string fixed(double v, int digits) {
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(digits) << v;
-  return out.str();
-}
-
-const std::map<TrialState, std::string>& state_names() {
-  static const std::map<TrialState, std::string> names = {
-      {TrialState::kPending, "pending"},
-      {TrialState::kRunning, "running"},
-      {TrialState::kDone, "done"},
-      {TrialState::kFailed, "failed"},
-      {TrialState::kInterrupted, "interrupted"}};
-  return names;
-}
-
-std::optional<TrialStatus> read_status(const std::string& path) {
-  if (!fs::exists(path)) return std::nullopt;
-  try {
-    return trial_status_from_json(nlohmann::json::parse(read_file(path)));
-  } catch (const std::exception&) {
-    return std::nullopt;  // written atomically, so only a foreign file gets here: start afresh
-  }
-}
-
-void write_status(const std::string& path, const TrialStatus& status) {
-  write_file_atomically(path, to_json(status).dump(2) + "\n");
-}
-
-// A test aid: XCSFARM_FAIL_AT="<experiment>/<trial>@<iteration>" makes that trial throw once it
-// has learnt at least that many iterations, to exercise failure isolation end to end.
-struct InjectedFailure {
-  std::string experiment;
-  int trial = -1;
-  std::int64_t iteration = 0;
-};
-
-std::optional<InjectedFailure> injected_failure() {
-  const char* text = std::getenv("XCSFARM_FAIL_AT");
-  if (text == nullptr || *text == '\0') return std::nullopt;
-  const std::string s = text;
-  const auto slash = s.rfind('/'), at = s.rfind('@');
-  if (slash == std::string::npos || at == std::string::npos || at < slash) {
-    throw InputError("XCSFARM_FAIL_AT",
-                     "must be <experiment>/<trial>@<iteration>, not \"" + s + "\"");
-  }
-  InjectedFailure f;
-  f.experiment = s.substr(0, slash);
-  try {
-    f.trial = std::stoi(s.substr(slash + 1, at - slash - 1));
-    f.iteration = std::stoll(s.substr(at + 1));
-  } catch (const std::exception&) {
-    throw InputError("XCSFARM_FAIL_AT",
-                     "must be <experiment>/<trial>@<iteration>, not \"" + s + "\"");
-  }
-  return f;
-}
-
-// Progress and the run log. Every line goes to run.log; on `out` either the same lines or, for a
-// terminal, one live line redrawn every second.
-class Progress {
- public:
-  Progress(const std::string& log_path, const RunOptions& options, std::int64_t total_iterations,
-           std::int64_t done_iterations, int trials)
-      : log_(log_path, std::ios::app),
-        out_(options.quiet ? nullptr : options.progress),
-        live_(options.live),
-        total_(total_iterations),
-        trials_(trials),
-        started_(Clock::now()),
-        at_start_(done_iterations) {
-    if (!log_) throw std::runtime_error("cannot open the run log " + log_path);
-    iterations_ = done_iterations;
-    if (live_ && out_ != nullptr) monitor_ = std::thread([this] { redraw_loop(); });
-  }
-
-  ~Progress() { stop(); }
-
-  void stop() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (stopped_) return;
-      stopped_ = true;
-    }
-    wake_.notify_all();
-    if (monitor_.joinable()) monitor_.join();
-    if (live_ && out_ != nullptr) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      *out_ << "\r" << status_line() << "\n" << std::flush;
-    }
-  }
-
-  void line(const std::string& text, bool important = false) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    log_ << utc_now() << " " << text << "\n" << std::flush;
-    if (out_ == nullptr) return;
-    if (!live_) {
-      *out_ << text << "\n" << std::flush;
-    } else if (important) {
-      *out_ << "\r\033[K" << text << "\n" << std::flush;
-    }
-  }
-
-  void add_iterations(std::int64_t n) { iterations_ += n; }
-  void started() { ++running_; }
-  void finished(bool ok) {
-    --running_;
-    ++(ok ? done_ : failed_);
-  }
-  void interrupted() { --running_; }
-
- private:
-  std::string status_line() const {
-    const double elapsed = std::chrono::duration<double>(Clock::now() - started_).count();
-    const double rate =
-        elapsed > 0.0 ? static_cast<double>(iterations_ - at_start_) / elapsed : 0.0;
-    const double eta = rate > 0.0 ? static_cast<double>(total_ - iterations_) / rate : -1.0;
-    std::ostringstream s;
-    s << "trials: " << done_ << "/" << trials_ << " done, " << running_ << " running, " << failed_
-      << " failed | " << fixed(rate / 1000.0, 1) << "k it/s | elapsed " << format_duration(elapsed)
-      << " | ETA " << (done_ + failed_ == trials_ ? "0s" : format_duration(eta)) << "\033[K";
-    return s.str();
-  }
-
-  void redraw_loop() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    while (!stopped_) {
-      *out_ << "\r" << status_line() << std::flush;
-      wake_.wait_for(lock, std::chrono::seconds(1));
-    }
-  }
-
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::ofstream log_;
-  std::ostream* out_;
-  bool live_;
-  std::int64_t total_;
-  int trials_;
-  Clock::time_point started_;
-  std::int64_t at_start_;
-  std::atomic<std::int64_t> iterations_{0};
-  std::atomic<int> running_{0}, done_{0}, failed_{0};
-  bool stopped_ = false;
-  std::thread monitor_;
-};
 
 struct WorkItem {
   const Experiment* experiment = nullptr;
@@ -230,8 +50,8 @@ std::mutex& hdf5_mutex() {
 class TrialRunner {
  public:
   TrialRunner(const std::string& dir, const Manifest& manifest, const RunOptions& options,
-              Progress& progress, const std::optional<InjectedFailure>& failure)
-      : dir_(dir), manifest_(manifest), options_(options), progress_(progress), failure_(failure) {}
+              Progress& progress)
+      : dir_(dir), manifest_(manifest), options_(options), progress_(progress) {}
 
   TrialResult run(const WorkItem& item) const {
     const Experiment& e = *item.experiment;
@@ -337,11 +157,7 @@ class TrialRunner {
       const std::int64_t before = trial->iteration();
       const TestPoint* point = trial->advance(options_.stop_granularity);
       progress_.add_iterations(trial->iteration() - before);
-      if (failure_ && failure_->experiment == e.name && failure_->trial == item.trial &&
-          trial->iteration() >= failure_->iteration) {
-        throw std::runtime_error("injected failure (XCSFARM_FAIL_AT) at iteration " +
-                                 std::to_string(trial->iteration()));
-      }
+      if (options_.after_learning) options_.after_learning(e.name, item.trial, trial->iteration());
       if (point == nullptr) continue;
       status.reach = point->result.reach_share;
       progress_.line(name + " test " + std::to_string(point->iteration) + "/" +
@@ -379,7 +195,6 @@ class TrialRunner {
   const Manifest& manifest_;
   const RunOptions& options_;
   Progress& progress_;
-  const std::optional<InjectedFailure>& failure_;
 };
 
 // What the workers of the study run in flight share. Workers reach it through an atomic, not
@@ -412,291 +227,7 @@ void work_loop() {
   pool->finished.fetch_add(1, std::memory_order_release);
 }
 
-nlohmann::json pointer_value(const nlohmann::json& j, const std::string& pointer) {
-  try {
-    return j.at(nlohmann::json::json_pointer(pointer));
-  } catch (const std::exception&) {
-    return nullptr;
-  }
-}
-
-// Every lock file of a stored study that a live process holds.
-std::optional<std::pair<std::string, LockHolder>> any_held_lock(const fs::path& trials_dir) {
-  std::error_code ec;
-  if (!fs::exists(trials_dir, ec)) return std::nullopt;
-  for (const auto& entry : fs::recursive_directory_iterator(trials_dir, ec)) {
-    if (entry.path().extension() != ".lock") continue;
-    if (auto h = FileLock::holder(entry.path().string()))
-      return std::make_pair(entry.path().string(), *h);
-  }
-  return std::nullopt;
-}
-
-// Removes a temporary file a killed run left behind (no error when there is none).
-void remove_leftover(const std::string& path) {
-  std::error_code ec;
-  if (fs::remove(path, ec) || !ec) return;
-  throw std::runtime_error("cannot remove the leftover temporary file " + path + ": " +
-                           ec.message());
-}
-
-std::string holder_text(const LockHolder& h) {
-  return "process " + std::to_string(h.pid) + (h.host.empty() ? "" : " on " + h.host);
-}
-
 }  // namespace
-
-std::string trial_name(const std::string& experiment, int trial) {
-  char digits[16];
-  std::snprintf(digits, sizeof digits, "%03d", trial);
-  return experiment + "/trial-" + digits;
-}
-
-std::string trial_path(const std::string& study_dir, const std::string& experiment, int trial,
-                       const std::string& suffix) {
-  char digits[16];
-  std::snprintf(digits, sizeof digits, "%03d", trial);
-  return (fs::path(study_dir) / "trials" / experiment / (std::string("trial-") + digits + suffix))
-      .string();
-}
-
-nlohmann::json study_identity(const Manifest& manifest) {
-  nlohmann::json experiments = nlohmann::json::array();
-  for (const Experiment& e : manifest.experiments) {
-    experiments.push_back({{"name", e.name}, {"hash", e.hash}, {"config", e.resolved}});
-  }
-  return {{"schema_version", kStudySchema},
-          {"study", manifest.study},
-          {"seed", manifest.seed},
-          {"trials", manifest.trials},
-          {"experiments", experiments},
-          {"manifest", manifest.source},
-          {"engine_version", version_string()}};
-}
-
-Manifest load_study(const std::string& study_dir) {
-  const std::string path = (fs::path(study_dir) / "study.json").string();
-  if (!fs::exists(path)) {
-    throw InputError(path, "is missing: " + study_dir +
-                               " is not a study directory (xcsf-arm run "
-                               "creates one)");
-  }
-  const nlohmann::json j = read_json_file(path, "study");
-  std::vector<InputProblem> problems;
-  if (!j.is_object() || j.value("schema_version", 0) != kStudySchema) {
-    throw InputError(path, "is not a study file of schema version " + std::to_string(kStudySchema));
-  }
-  Manifest m;
-  try {
-    m.study = j.at("study").get<std::string>();
-    m.seed = j.at("seed").get<std::uint64_t>();
-    m.trials = j.at("trials").get<int>();
-    m.source = j.at("manifest");
-    for (const auto& e : j.at("experiments")) {
-      Experiment x;
-      x.name = e.at("name").get<std::string>();
-      x.resolved = e.at("config");
-      x.hash = e.at("hash").get<std::string>();
-      if (config_hash(x.resolved) != x.hash) {
-        throw InputError(path, "experiment \"" + x.name +
-                                   "\": its configuration does not match "
-                                   "its stored hash (the file was edited or is corrupt)");
-      }
-      x.config = trial_config_from_json(x.resolved, "/experiments/" + x.name + "/config");
-      m.experiments.push_back(std::move(x));
-    }
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw InputError(path, std::string("is malformed: ") + e.what());
-  }
-  return m;
-}
-
-std::vector<std::string> study_differences(const nlohmann::json& stored,
-                                           const nlohmann::json& current) {
-  std::vector<std::string> out;
-  for (const char* key : {"study", "seed", "trials"}) {
-    if (stored.value(key, nlohmann::json()) != current.value(key, nlohmann::json())) {
-      out.push_back(std::string(key) + ": the study has " +
-                    stored.value(key, nlohmann::json()).dump() + ", the manifest " +
-                    current.value(key, nlohmann::json()).dump());
-    }
-  }
-  std::map<std::string, nlohmann::json> before, after;
-  for (const auto& e : stored.value("experiments", nlohmann::json::array())) {
-    before[e.value("name", "")] = e.value("config", nlohmann::json());
-  }
-  for (const auto& e : current.value("experiments", nlohmann::json::array())) {
-    after[e.value("name", "")] = e.value("config", nlohmann::json());
-  }
-  for (const auto& [name, config] : before) {
-    const auto it = after.find(name);
-    if (it == after.end()) {
-      out.push_back("experiment \"" + name + "\": in the study, not in the manifest");
-      continue;
-    }
-    if (config == it->second) continue;
-    const nlohmann::json patch = nlohmann::json::diff(config, it->second);
-    std::string changes;
-    int shown = 0;
-    for (const auto& op : patch) {
-      const std::string path = op.value("path", "");
-      if (shown++ == 4) {
-        changes += ", ...";
-        break;
-      }
-      changes += (changes.empty() ? "" : ", ") + path + " (" + pointer_value(config, path).dump() +
-                 " -> " + pointer_value(it->second, path).dump() + ")";
-    }
-    out.push_back("experiment \"" + name + "\": configuration changed at " + changes);
-  }
-  for (const auto& [name, config] : after) {
-    if (before.count(name) == 0) {
-      out.push_back("experiment \"" + name + "\": in the manifest, not in the study");
-    }
-  }
-  return out;
-}
-
-std::string trial_state_name(TrialState state) {
-  return state_names().at(state);
-}
-
-nlohmann::json to_json(const TrialStatus& s) {
-  nlohmann::json j = {{"state", trial_state_name(s.state)},
-                      {"attempts", s.attempts},
-                      {"iteration", s.iteration},
-                      {"iterations", s.iterations},
-                      {"seconds", s.seconds},
-                      {"message", s.message},
-                      {"pid", s.pid},
-                      {"host", s.host},
-                      {"updated", utc_now()}};
-  j["reach"] = s.reach ? nlohmann::json(*s.reach) : nlohmann::json(nullptr);
-  return j;
-}
-
-TrialStatus trial_status_from_json(const nlohmann::json& j) {
-  TrialStatus s;
-  const std::string state = j.at("state").get<std::string>();
-  bool known = false;
-  for (const auto& [value, name] : state_names()) {
-    if (name == state) {
-      s.state = value;
-      known = true;
-    }
-  }
-  if (!known) throw std::runtime_error("unknown trial state \"" + state + "\"");
-  s.attempts = j.at("attempts").get<int>();
-  s.iteration = j.at("iteration").get<std::int64_t>();
-  s.iterations = j.at("iterations").get<std::int64_t>();
-  s.seconds = j.at("seconds").get<double>();
-  s.message = j.at("message").get<std::string>();
-  s.pid = j.at("pid").get<long>();
-  s.host = j.at("host").get<std::string>();
-  if (j.contains("reach") && j["reach"].is_number()) s.reach = j["reach"].get<double>();
-  return s;
-}
-
-std::vector<TrialView> study_status(const std::string& study_dir, const Manifest& manifest) {
-  std::vector<TrialView> out;
-  for (const Experiment& e : manifest.experiments) {
-    for (int t = 0; t < manifest.trials; ++t) {
-      TrialView v{e.name, t, {}};
-      v.status =
-          read_status(trial_path(study_dir, e.name, t, ".status.json")).value_or(TrialStatus{});
-      if (v.status.iterations == 0) v.status.iterations = e.config.iterations;
-      if (fs::exists(trial_path(study_dir, e.name, t, ".h5"))) {
-        v.status.state = TrialState::kDone;
-      } else if (v.status.state == TrialState::kRunning &&
-                 !FileLock::holder(trial_path(study_dir, e.name, t, ".lock"))) {
-        v.status.state = TrialState::kInterrupted;
-        v.status.message = "its run stopped without finishing it (killed?); run again to resume";
-      } else if (v.status.state == TrialState::kDone) {
-        v.status.state = TrialState::kPending;  // the status says done but the file is missing
-        v.status.message = "its result file is missing; run again to recompute it";
-      }
-      out.push_back(std::move(v));
-    }
-  }
-  return out;
-}
-
-FileLock claim_study(const Manifest& manifest, const std::string& dir, bool restart,
-                     std::string* version_note) {
-  const fs::path root(dir);
-  const std::string study_file = (root / "study.json").string();
-  const nlohmann::json identity = study_identity(manifest);
-  std::error_code ec;
-  fs::create_directories(root, ec);
-  if (ec)
-    throw std::runtime_error("cannot create the study directory " + dir + ": " + ec.message());
-  FileLock study_lock = FileLock::acquire((root / "study.lock").string());
-  bool fresh = !fs::exists(study_file);
-  if (!fresh) {
-    nlohmann::json stored;
-    try {
-      stored = nlohmann::json::parse(read_file(study_file));
-    } catch (const std::exception& e) {
-      throw std::runtime_error("cannot read " + study_file + ": " + e.what() +
-                               " (use --restart to start the study over)");
-    }
-    const std::vector<std::string> differences = study_differences(stored, identity);
-    if (!differences.empty() && !restart) {
-      std::vector<InputProblem> problems;
-      for (const std::string& d : differences) problems.push_back({study_file, d});
-      problems.push_back({dir,
-                          "holds a study started from another manifest: use --restart to "
-                          "discard it and start over, or --out for another directory"});
-      throw InputError(std::move(problems));
-    }
-    if (restart) {
-      if (auto held = any_held_lock(root / "trials")) {
-        throw std::runtime_error("cannot restart " + dir + ": " + holder_text(held->second) +
-                                 " is running it (" + held->first + ")");
-      }
-      fs::remove_all(root / "trials");
-      fs::remove(root / "results.h5");
-      fresh = true;
-    } else if (version_note != nullptr && stored.value("engine_version", "") != version_string()) {
-      *version_note = "note: the study was started by engine " +
-                      stored.value("engine_version", std::string("?")) + "; this run is " +
-                      version_string() + " (results mix both if they differ)";
-    }
-  }
-  if (fresh) {
-    write_file_atomically(study_file, identity.dump(2) + "\n");
-    write_file_atomically((root / "manifest.json").string(), manifest.source.dump(2) + "\n");
-  }
-  return study_lock;
-}
-
-std::vector<const Experiment*> select_experiments(const Manifest& manifest,
-                                                  const std::vector<std::string>& names,
-                                                  const std::string& where) {
-  std::vector<const Experiment*> out;
-  if (names.empty()) {
-    for (const Experiment& e : manifest.experiments) out.push_back(&e);
-    return out;
-  }
-  std::vector<InputProblem> problems;
-  for (const Experiment& e : manifest.experiments) {
-    if (std::find(names.begin(), names.end(), e.name) != names.end()) out.push_back(&e);
-  }
-  for (const std::string& name : names) {
-    const bool known = std::any_of(manifest.experiments.begin(), manifest.experiments.end(),
-                                   [&](const Experiment& e) { return e.name == name; });
-    if (!known) {
-      std::string list;
-      for (const Experiment& e : manifest.experiments) list += (list.empty() ? "" : ", ") + e.name;
-      problems.push_back({where, "study " + manifest.study + " has no experiment \"" + name +
-                                     "\" (its experiments: " + list + ")"});
-    }
-  }
-  if (!problems.empty()) throw InputError(std::move(problems));
-  return out;
-}
 
 RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   for (int t : options.trials) {
@@ -708,7 +239,6 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   }
   if (options.checkpoint_every < 1) throw InputError("--checkpoint-every", "must be at least 1");
   if (options.jobs < 0) throw InputError("--jobs", "must be at least 1 (or 0 for all cores)");
-  const std::optional<InjectedFailure> failure = injected_failure();
 
   RunSummary summary;
   const std::string dir =
@@ -795,8 +325,8 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   }
 
   const int jobs = options.jobs > 0 ? options.jobs : tbb::info::default_concurrency();
-  Progress progress((root / "run.log").string(), options, total, done_iterations,
-                    summary.selected - summary.skipped);
+  Progress progress((root / "run.log").string(), options.quiet ? nullptr : options.progress,
+                    options.live, total, done_iterations, summary.selected - summary.skipped);
   {
     std::ostringstream s;
     s << "run of study " << manifest.study << " in " << dir << " (engine " << version_string()
@@ -812,7 +342,7 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
 
   std::vector<TrialResult> results(work.size());
   if (!work.empty()) {
-    const TrialRunner runner(dir, manifest, options, progress, failure);
+    const TrialRunner runner(dir, manifest, options, progress);
     WorkerPool pool{&work, &results, &runner};
     const int workers = std::min<int>(jobs, static_cast<int>(work.size()));
     std::lock_guard<std::mutex> one_study(g_pool_mutex);
@@ -879,28 +409,6 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   progress.line(s.str());
   progress.stop();
   return summary;
-}
-
-void request_stop(int signal_number) noexcept {
-  int expected = 0;
-  g_stop_signal.compare_exchange_strong(expected, signal_number == 0 ? SIGTERM : signal_number);
-}
-
-int stop_signal() noexcept {
-  return g_stop_signal.load();
-}
-
-void clear_stop() noexcept {
-  g_stop_signal.store(0);
-}
-
-void install_stop_handlers() {
-  struct sigaction action {};
-  action.sa_handler = [](int signal_number) { request_stop(signal_number); };
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = 0;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
 }
 
 std::vector<int> parse_trial_list(const std::string& text, const std::string& where) {

@@ -1,103 +1,22 @@
 #pragma once
-// Running a study (DESIGN.md sections 1 and 6): every trial of every experiment of a manifest, in
+// Running a study (docs/USER_GUIDE.md): every trial of every experiment of a manifest, in
 // parallel in a TBB task arena, each trial checkpointing so an interrupted study resumes where it
-// stopped, bit-identically; finished trials leave their own HDF5 file and, when the whole study is
-// done, results.h5 is written from them.
-//
-// The study directory (docs/RESULTS.md):
-//   study.json                     the study's identity: the manifest as given, every experiment's
-//                                  resolved configuration and hash, the engine version
-//   manifest.json                  a copy of the manifest as given
-//   run.log                        one line per test point, finished trial, failure and run
-//   study.lock                     held briefly while study.json or results.h5 are written
-//   slurm/                         xcsf-arm slurm's job scripts and their logs (engine/slurm.hpp)
-//   trials/<experiment>/trial-NNN.h5           a finished trial (its presence marks completion)
-//                       trial-NNN.ckpt         the trial's last checkpoint (removed once done)
-//                       trial-NNN.ckpt.prev    the one before it, the fallback (removed once done)
-//                       trial-NNN.*.bad        a damaged checkpoint or trial file, set aside
-//                       trial-NNN.status.json  pending | running | done | failed, attempts
-//                       trial-NNN.lock         held by the process running the trial
-//   results.h5                     every trial of every experiment, with quartiles over trials
+// stopped, bit-identically; finished trials leave their own HDF5 file (engine/trial_file.hpp) and,
+// when the whole study is done, results.h5 is written from them (engine/results.hpp). The study
+// directory: engine/study_dir.hpp.
 
-#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
-#include <nlohmann/json.hpp>
-#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "engine/files.hpp"
 #include "engine/manifest.hpp"
+#include "engine/stop.hpp"
+#include "engine/study_dir.hpp"
 
 namespace xcsfarm::engine {
-
-// ---- the study directory ----------------------------------------------------------------------
-
-// "<experiment>/trial-NNN" (NNN zero-padded to at least 3 digits), as messages name a trial.
-std::string trial_name(const std::string& experiment, int trial);
-
-// `<study_dir>/trials/<experiment>/trial-NNN<suffix>` (NNN zero-padded to at least 3 digits).
-std::string trial_path(const std::string& study_dir, const std::string& experiment, int trial,
-                       const std::string& suffix);
-
-// The study's identity as stored in study.json: what a resumed run must match.
-nlohmann::json study_identity(const Manifest& manifest);
-
-// Reads study.json of `study_dir` back into a manifest (from the stored resolved configurations,
-// so arm files need not exist any more). Throws InputError naming the file when it is missing,
-// unreadable or of another schema version.
-Manifest load_study(const std::string& study_dir);
-
-// What differs between a stored study identity and a manifest's, one line per difference (empty
-// when they match): the seed, the number of trials, experiments added or removed, and for a
-// changed experiment the JSON pointers of its changed settings with both values.
-std::vector<std::string> study_differences(const nlohmann::json& stored,
-                                           const nlohmann::json& current);
-
-enum class TrialState { kPending, kRunning, kDone, kFailed, kInterrupted };
-std::string trial_state_name(TrialState state);
-
-// One trial's status file, written atomically at every checkpoint and state change.
-struct TrialStatus {
-  TrialState state = TrialState::kPending;
-  int attempts = 0;             // runs that started this trial
-  std::int64_t iteration = 0;   // learning iterations done (at the last checkpoint or finish)
-  std::int64_t iterations = 0;  // the trial's total
-  double seconds = 0.0;         // compute time of the checkpointed progress, over all attempts
-  std::optional<double> reach;  // the reach share at the last test point
-  std::string message;          // the failure's message, or how the trial was interrupted
-  long pid = 0;                 // the process that last ran it
-  std::string host;
-};
-
-nlohmann::json to_json(const TrialStatus& status);
-TrialStatus trial_status_from_json(const nlohmann::json& j);
-
-// The status of every trial of a study, as the status command shows it: a trial whose status file
-// says running but whose lock no live process holds is reported as interrupted.
-struct TrialView {
-  std::string experiment;
-  int trial = 0;
-  TrialStatus status;
-};
-std::vector<TrialView> study_status(const std::string& study_dir, const Manifest& manifest);
-
-// Creates the study directory or checks it: under the study lock, writes study.json and
-// manifest.json for a new study, or compares the stored identity with `manifest`'s (InputError
-// listing the differences unless `restart`, which discards the stored trials and results unless a
-// live process runs one of them). Returns the study lock, still held; a stored study of another
-// engine version puts a note in `version_note` (when given).
-FileLock claim_study(const Manifest& manifest, const std::string& dir, bool restart,
-                     std::string* version_note = nullptr);
-
-// The experiments of `manifest` named in `names`, in the manifest's order (all when `names` is
-// empty); an unknown name is an InputError at `where` that lists the study's experiments.
-std::vector<const Experiment*> select_experiments(const Manifest& manifest,
-                                                  const std::vector<std::string>& names,
-                                                  const std::string& where);
-
-// ---- running --------------------------------------------------------------------------------
 
 struct RunOptions {
   std::string out_dir;                   // the study directory; default results/<study>
@@ -114,6 +33,11 @@ struct RunOptions {
   bool quiet = false;                   // no progress or log lines on `progress`
   bool live = false;                 // a live progress line (for a terminal) instead of log lines
   std::ostream* progress = nullptr;  // where progress goes (the CLI: stderr)
+  // A test seam: called after every stretch of learning (at most stop_granularity iterations) of
+  // a trial, with the experiment's name, the trial index and the iterations learnt so far; what
+  // it throws fails that trial as any other failure would. Empty in normal runs.
+  std::function<void(const std::string& experiment, int trial, std::int64_t iteration)>
+      after_learning;
 };
 
 struct RunSummary {
@@ -134,15 +58,6 @@ struct RunSummary {
 // marked failed and the others go on. On a stop request (request_stop(), e.g. from SIGINT or
 // SIGTERM) running trials checkpoint and the call returns with them counted as interrupted.
 RunSummary run_study(const Manifest& manifest, const RunOptions& options);
-
-// Asks every running study to stop at its next check (async-signal-safe: it only stores a flag).
-void request_stop(int signal_number) noexcept;
-// The signal that requested the stop, 0 when none.
-int stop_signal() noexcept;
-// Clears a stop request (for tests and for long-lived callers).
-void clear_stop() noexcept;
-// Installs handlers for SIGINT and SIGTERM that call request_stop().
-void install_stop_handlers();
 
 // Parses a trial selection: comma-separated indices and inclusive ranges, e.g. "0,3,5-9".
 // Throws InputError naming `where` for anything else.

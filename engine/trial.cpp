@@ -10,7 +10,7 @@
 #include "arm/task_space.hpp"
 #include "core/binary_io.hpp"
 #include "core/check.hpp"
-#include "learners/checksum.hpp"
+#include "core/checksum.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -20,37 +20,30 @@ Rng stream(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0, std::uint64
   return Rng(seq);
 }
 
-learners::XcsfOptions trial_xcsf_options(const TrialConfig& config) {
-  learners::XcsfOptions options = config.xcsf;
-  // The learning curve's error and learning share are XCSF's own window statistics.
-  options.stats_window = static_cast<int>(std::min<std::int64_t>(config.record_interval, 1 << 30));
-  return options;
-}
-
 }  // namespace
 
-Rows receptive_field_extents(const learners::PopulationExport& population) {
-  const int n = population.condition_dim;
-  const auto count = population.shapes.rows();
-  Rows extents(count, n);
-  for (Eigen::Index k = 0; k < count; ++k) {
-    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
-        shape(population.shapes.row(k).data(), n, n);
+void add_receptive_field_extents(ReceptiveFields& population) {
+  const FieldColumn* shapes = population.column("shapes");
+  if (shapes == nullptr || shapes->shape.size() != 2) return;
+  const auto n = static_cast<Eigen::Index>(shapes->shape[0]);
+  std::vector<double> extents(static_cast<std::size_t>(population.count * n));
+  for (Eigen::Index k = 0; k < population.count; ++k) {
+    const Eigen::Map<const Rows> shape(shapes->reals.data() + k * n * n, n, n);
     const Eigen::MatrixXd covariance = Eigen::MatrixXd(shape).inverse();
-    for (int j = 0; j < n; ++j) {
-      extents(k, j) = std::min(1.0, 2.0 * std::sqrt(std::max(0.0, covariance(j, j))));
+    for (Eigen::Index j = 0; j < n; ++j) {
+      extents[static_cast<std::size_t>(k * n + j)] =
+          std::min(1.0, 2.0 * std::sqrt(std::max(0.0, covariance(j, j))));
     }
   }
-  return extents;
+  FieldColumn& column = population.add_reals("extents", {static_cast<std::size_t>(n)});
+  column.reals = std::move(extents);
 }
 
 Trial::Trial(TrialConfig config)
-    : config_([&] {
-        config.xcsf = trial_xcsf_options(config);
-        return std::move(config);
-      }()),
+    : config_(std::move(config)),
       model_(std::make_unique<arm::ArmModel>(config_.arm)),
       learner_(make_learner(*model_, config_)),
+      workspace_(learner_->make_workspace()),
       controller_(*model_, config_.controller),
       centre_(arm::SecondaryTask::centre(*model_, config_.null_space_gain)),
       noise_(*model_, config_.noise),
@@ -82,18 +75,15 @@ void Trial::learning_step() {
     draw_goal();
   }
   ++goal_steps_;
-  // local_models, predict and learn at q_, sharing the learner's matching.
-  learner_->begin_step(q_);
-  learner_->step_local_models(models_);
-  const arm::JointVector command = controller_.command(
-      models_, arm::task_difference(config_.task_space, goal_, xi), q_, centre_);
-  arm::execute(*model_, q_, command, &noise_, &rng_, step_);
+  // The control step leaves the learner looking at q_: the prediction and the sample follow.
+  control_step(plant(), *learner_, *workspace_, centre_, q_, xi, goal_, &noise_, &rng_, models_,
+               step_);
   Eigen::Vector3d xi_next;
   arm::task_kinematics(*model_, config_.task_space, step_.posture, xi_next, nullptr);
   const Eigen::Vector3d observed = arm::task_difference(config_.task_space, xi_next, xi);
-  const Eigen::Vector3d predicted = learner_->step_predict(step_.executed);
+  const Eigen::Vector3d predicted = learner_->predict(*workspace_, step_.executed);
   error_sum_ += (predicted - observed).cwiseAbs().mean();
-  learned_ += learner_->step_learn(step_.executed, observed, rng_) ? 1 : 0;
+  learned_ += learner_->learn(*workspace_, step_.executed, observed, rng_) ? 1 : 0;
   ++window_;
   q_ = step_.posture;
   ++iteration_;
@@ -112,12 +102,11 @@ void Trial::learn(std::int64_t iterations) {
 }
 
 TestPoint Trial::test() const {
-  const TestContext context{*model_, config_.task_space, controller_,
-                            centre_, config_.noise,      config_.test};
+  const EvaluationContext context{plant(), centre_, config_.noise, config_.test};
   return {iteration_, run_offline_test(context, *learner_, tasks_, config_.seed)};
 }
 
-MovementTrace Trial::movement() {
+MovementTrace Trial::movement() const {
   const MovementOptions& m = config_.movement;
   MovementTrace trace;
   trace.switch_at = m.switch_at;
@@ -136,7 +125,7 @@ MovementTrace Trial::movement() {
   trace.egocentric.resize(m.steps, 3);
   trace.distance.resize(static_cast<std::size_t>(m.steps));
   LocalModelSet models(3, n);
-  const std::unique_ptr<KinematicsLearner::PathCache> path = learner_->make_path_cache();
+  const std::unique_ptr<LearnerWorkspace> ws = learner_->make_workspace();
   arm::MotorStep step;
   for (int t = 0; t < m.steps; ++t) {
     Eigen::Vector3d xi, cartesian;
@@ -148,11 +137,8 @@ MovementTrace Trial::movement() {
     const double distance = (cartesian - m.goal).norm();
     trace.distance[static_cast<std::size_t>(t)] = distance;
     if (trace.reached_at < 0 && distance < tolerance) trace.reached_at = t;
-    learner_->local_models_along_path(q, models, path.get());
-    const arm::JointVector command =
-        controller_.command(models, arm::task_difference(config_.task_space, goal, xi), q,
-                            t < m.switch_at ? centre_ : preferred);
-    arm::execute(*model_, q, command, m.noise ? &noise : nullptr, &rng, step);
+    control_step(plant(), *learner_, *ws, t < m.switch_at ? centre_ : preferred, q, xi, goal,
+                 m.noise ? &noise : nullptr, &rng, models, step);
     q = step.posture;
   }
   return trace;
@@ -160,10 +146,9 @@ MovementTrace Trial::movement() {
 
 void Trial::finish(TrialRecords& records) const {
   records.curve = curve_;
-  if (const learners::Xcsf* xcsf = learner_->xcsf(); xcsf != nullptr) {
-    records.population = xcsf->export_population();
-    records.extents = receptive_field_extents(records.population);
-  }
+  records.population = learner_->receptive_fields();
+  add_receptive_field_extents(records.population);
+  records.population.sort_by_name();
 }
 
 const TestPoint& Trial::advance() {
@@ -207,8 +192,7 @@ TrialRecords Trial::run(const std::function<void(const TestPoint&)>& on_test) {
 namespace {
 
 constexpr char kTrialMagic[8] = {'X', 'A', 'R', 'M', 'T', 'R', 'L', '\0'};
-// Format 2: records written field by field (format 1 copied CurvePoint whole, padding included,
-// so two saves of one state could differ in their padding bytes).
+// The records are written column by column (engine/records.hpp), each as its own type.
 constexpr std::uint32_t kTrialFormat = 2;
 
 template <typename T>
@@ -224,6 +208,19 @@ void restore_state(T& object, const std::string& text, const BinaryReader& reade
   std::istringstream in(text);
   in >> object;
   if (in.fail()) reader.fail("a random engine or distribution state does not parse");
+}
+
+// A record's columns in their order, each as its own type (int as 32 bits).
+template <typename Record>
+void put_record(BinaryWriter& w, const Record& record) {
+  for_each_column(record, [&](const auto& value, const RecordColumn&) { w.put(value); });
+}
+
+template <typename Record>
+void get_record(BinaryReader& r, Record& record) {
+  for_each_column(record, [&](auto& value, const RecordColumn&) {
+    value = r.get<std::remove_cvref_t<decltype(value)>>();
+  });
 }
 
 }  // namespace
@@ -244,31 +241,16 @@ std::string Trial::save() const {
   w.put_bytes(stream_state(noise_.distribution()));
   w.put_bytes(stream_state(unit_));
   w.put<std::uint64_t>(curve_.size());
-  for (const CurvePoint& c : curve_) {
-    w.put<std::int64_t>(c.iteration);
-    w.put<std::int32_t>(c.macro);
-    w.put<std::int64_t>(c.micro);
-    w.put<double>(c.mean_error);
-    w.put<double>(c.learning_share);
-  }
+  for (const CurvePoint& c : curve_) put_record(w, c);
   w.put<std::uint64_t>(tests_.size());
-  for (const TestPoint& t : tests_) {
-    w.put<std::int64_t>(t.iteration);
-    w.put<std::int32_t>(t.result.tasks);
-    w.put<std::int32_t>(t.result.reached);
-    w.put<double>(t.result.reach_share);
-    w.put<double>(t.result.path_efficiency);
-    w.put<double>(t.result.path_efficiency_all);
-    w.put<double>(t.result.mean_steps);
-  }
-  const learners::Xcsf* xcsf = learner_->xcsf();
-  w.put_bytes(xcsf != nullptr ? xcsf->save_to_string() : std::string());
+  for (const TestPoint& t : tests_) put_record(w, t);
+  w.put_bytes(learner_->save());
 
   std::string image(kTrialMagic, sizeof kTrialMagic);
   const std::uint32_t format = kTrialFormat;
   image.append(reinterpret_cast<const char*>(&format), sizeof format);
   image += w.bytes();
-  const std::uint64_t checksum = learners::fnv1a64(w.bytes());
+  const std::uint64_t checksum = fnv1a64(w.bytes());
   image.append(reinterpret_cast<const char*>(&checksum), sizeof checksum);
   return image;
 }
@@ -291,7 +273,7 @@ std::unique_ptr<Trial> Trial::restore(TrialConfig config, const std::string& ima
                                  image.size() - kHeader - sizeof(std::uint64_t));
   std::uint64_t checksum = 0;
   std::memcpy(&checksum, image.data() + image.size() - sizeof checksum, sizeof checksum);
-  if (learners::fnv1a64(payload) != checksum) header.fail("checksum mismatch");
+  if (fnv1a64(payload) != checksum) header.fail("checksum mismatch");
 
   auto trial = std::make_unique<Trial>(std::move(config));
   Trial& t = *trial;
@@ -314,35 +296,16 @@ std::unique_ptr<Trial> Trial::restore(TrialConfig config, const std::string& ima
     r.fail("more learning-curve points than iterations");
   }
   t.curve_.resize(curve_count);
-  for (CurvePoint& c : t.curve_) {
-    c.iteration = r.get<std::int64_t>();
-    c.macro = r.get<std::int32_t>();
-    c.micro = r.get<std::int64_t>();
-    c.mean_error = r.get<double>();
-    c.learning_share = r.get<double>();
-  }
+  for (CurvePoint& c : t.curve_) get_record(r, c);
   const auto test_count = r.get<std::uint64_t>();
   if (test_count > static_cast<std::uint64_t>(t.iteration_ / t.config_.test.interval)) {
     r.fail("more test points than iterations");
   }
   t.tests_.resize(test_count);
-  for (TestPoint& p : t.tests_) {
-    p.iteration = r.get<std::int64_t>();
-    p.result.tasks = r.get<std::int32_t>();
-    p.result.reached = r.get<std::int32_t>();
-    p.result.reach_share = r.get<double>();
-    p.result.path_efficiency = r.get<double>();
-    p.result.path_efficiency_all = r.get<double>();
-    p.result.mean_steps = r.get<double>();
-  }
+  for (TestPoint& p : t.tests_) get_record(r, p);
   const std::string learner = r.get_bytes();
-  if (t.config_.learner == LearnerKind::kXcsf) {
-    t.learner_ = std::make_unique<XcsfLearner>(*t.model_,
-                                               learners::Xcsf::restore_from_string(learner, source),
-                                               learner_output_scale(t.config_));
-  } else if (!learner.empty()) {
-    r.fail("holds a learner, but the configuration asks for the oracle");
-  }
+  t.learner_ = make_learner(*t.model_, t.config_, &learner, source);
+  t.workspace_ = t.learner_->make_workspace();
   if (!r.at_end()) r.fail("trailing bytes");
   return trial;
 }

@@ -12,8 +12,8 @@
 //
 // One learning iteration: (1) when the goal is reached (reach_distance x arm length) or its step
 // budget is spent, draw a new goal, the end effector of a posture uniform within the limits;
-// (2) ask the learner's local models at q for xi_dot = goal - xi (rho wrapped) under the centre
-// constraint; (3) execute with motor noise; (4) learn from (q, q_dot executed, xi_dot observed).
+// (2) one control step (engine/control_step.hpp) toward it under the centre constraint; (3) learn
+// from the sample (q, q_dot executed, xi_dot observed).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -24,52 +24,19 @@
 
 #include "arm/controller.hpp"
 #include "arm/motor.hpp"
+#include "engine/evaluation.hpp"
 #include "engine/learner.hpp"
-#include "engine/offline_test.hpp"
+#include "engine/records.hpp"
 #include "engine/trial_config.hpp"
 
 namespace xcsfarm::engine {
 
-using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-struct TestPoint {
-  std::int64_t iteration = 0;
-  TestResult result;
-};
-
-// One learning-curve point: the state after `iteration` iterations and the means over the
-// record_interval iterations before it.
-struct CurvePoint {
-  std::int64_t iteration = 0;
-  int macro = 0;
-  std::int64_t micro = 0;
-  double mean_error = 0.0;      // mean absolute prediction error (task units per step)
-  double learning_share = 0.0;  // share of iterations that triggered learning
-};
-
-struct MovementTrace {
-  Rows q;                        // steps x dof, rad
-  Rows cartesian;                // steps x 3, m
-  Rows egocentric;               // steps x 3
-  std::vector<double> distance;  // Cartesian distance to the goal, m
-  int switch_at = 0;
-  int reached_at = -1;  // first step within the success distance, -1 when never
-};
-
-struct TrialRecords {
-  std::vector<TestPoint> tests;
-  std::vector<CurvePoint> curve;
-  learners::PopulationExport population;  // empty for the oracle
-  Rows extents;                           // fields x dof (paper Fig. 8), empty for the oracle
-  MovementTrace movement;                 // empty unless movement.enabled
-  double seconds = 0.0;
-};
-
-// Normalised extent of every receptive field along each joint (paper Fig. 8): twice the half-width
-// of the ellipsoid's bounding box along that axis, in units of the joint's range (the condition
-// space is [0, 1] per joint), capped at 1. For the shape D = A^T A the half-width along axis j is
-// sqrt((D^-1)_jj).
-Rows receptive_field_extents(const learners::PopulationExport& population);
+// Appends to `population` its receptive fields' normalised extents along each joint (paper Fig.
+// 8), the column `extents` (K x n): twice the half-width of each field's bounding box along that
+// axis, in units of the joint's range (the condition space is [0, 1] per joint), capped at 1. For
+// the shape D (the column `shapes`) the half-width along axis j is sqrt((D^-1)_jj). Nothing when
+// the population has no shapes.
+void add_receptive_field_extents(ReceptiveFields& population);
 
 class Trial {
  public:
@@ -97,7 +64,7 @@ class Trial {
   // restored from it with the same configuration continues bit-identically.
   std::string save() const;
   // Throws InputError naming `source` when the image is truncated, corrupt, of another format
-  // version, or was saved under a configuration with another seed or arm.
+  // version, or was saved under a configuration with another seed, arm or learner.
   static std::unique_ptr<Trial> restore(TrialConfig config, const std::string& image,
                                         const std::string& source);
 
@@ -109,16 +76,18 @@ class Trial {
   // Lower-level steps, in the order run() uses them.
   void learn(std::int64_t iterations);       // that many learning iterations (recording the curve)
   TestPoint test() const;                    // an offline test at the current iteration
-  MovementTrace movement();                  // the single movement on the current learner
-  void finish(TrialRecords& records) const;  // population and extents
+  MovementTrace movement() const;            // the single movement on the current learner
+  void finish(TrialRecords& records) const;  // the learning curve, population and extents
 
  private:
   void learning_step();
   void draw_goal();
+  Plant plant() const { return {*model_, config_.task_space, controller_}; }
 
   TrialConfig config_;
   std::unique_ptr<arm::ArmModel> model_;
   std::unique_ptr<KinematicsLearner> learner_;
+  std::unique_ptr<LearnerWorkspace> workspace_;  // of the learning steps
   arm::Controller controller_;
   arm::SecondaryTask centre_;
   arm::MotorNoise noise_;

@@ -2,6 +2,7 @@
 add_library(xcsfarm_learners
   ellipsoid.cpp
   xcsf.cpp
+  xcsf_matching.cpp
   xcsf_io.cpp
   xcsf_options.cpp)
 add_library(xcsfarm::learners ALIAS xcsfarm_learners)

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -25,15 +24,9 @@ double uniform(Rng& rng, double lo, double hi) {
 }
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-constexpr double kCoverFitness = 0.01;     // DESIGN.md section 4
+constexpr double kCoverFitness = 0.01;     // docs/DESIGN.md section 4
 constexpr double kOffspringFitness = 0.1;  // offspring fitness = 0.1 * parent fitness per micro
 constexpr double kMaxAngleStep = std::numbers::pi / 4.0;
-
-// A geometry version no learner has used before (MatchTracker's staleness check).
-std::uint64_t next_geometry_version() {
-  static std::atomic<std::uint64_t> counter{0};
-  return counter.fetch_add(1, std::memory_order_relaxed) + 1;
-}
 
 double wrap_angle(double a) {
   a = std::fmod(a, kTwoPi);
@@ -80,26 +73,11 @@ Xcsf::Xcsf(const XcsfDims& dims, const XcsfOptions& options, std::int64_t total_
   // Covering adds one field and the GA two before deletion restores the bound.
   capacity_ = static_cast<std::int64_t>(options.max_population) + 4;
   reserve_storage();
-  geometry_version_ = next_geometry_version();
-  window_error_.assign(static_cast<std::size_t>(options_.stats_window), 0.0);
-  window_learned_.assign(static_cast<std::size_t>(options_.stats_window), 0);
-  system_.assign(m_, 0.0);
-  error_.assign(m_, 0.0);
-  input_.assign(q_, 0.0);
-  v_phi_.assign(q_, 0.0);
-  point_.assign(n_, 0.0);
   // (1 - tau)^k for every possible numerosity k (at most N): the chance that none of a field's k
   // micro-classifiers enters a tournament.
   stay_out_.resize(static_cast<std::size_t>(options.max_population) + 1);
   for (std::size_t k = 0; k < stay_out_.size(); ++k) {
     stay_out_[k] = std::pow(1.0 - options.tau, static_cast<double>(k));
-  }
-  for (Child& c : children_) {
-    c.geometry.assign(geo_stride_, 0.0);
-    c.genome.assign(gen_stride_, 0.0);
-    c.weights.assign(w_stride_, 0.0);
-    c.gain.assign(v_stride_, 0.0);
-    c.rotation.assign(n_ * n_, 0.0);
   }
 }
 
@@ -110,397 +88,46 @@ void Xcsf::reserve_storage() {
   weights_.reserve(cap * w_stride_);
   gains_.reserve(cap * v_stride_);
   stats_.reserve(cap);
-  match_.reserve(cap);
-  step_d2_.reserve(cap);
-  step_x_.setZero(n_);
-  match_predictions_.reserve(cap * m_);
-  scratch_.reserve(cap);
-  block_sums_.reserve(cap / 64 + 1);
-  // Padded by one register of eight lanes: the dense kernel reads whole registers.
-  box_centre_.assign(cap * n_ + 8, 0.0);
-  box_half_.assign(cap * n_, 0.0);
-  box_radius2_.assign(cap, 0.0);
-  box_lipschitz_.assign(cap, 0.0);
-  box_shape_.assign(cap * n_ * n_ + 8, 0.0);
+  index_.reset(n_, capacity_);
+}
+
+XcsfWorkspace::XcsfWorkspace(const Xcsf& learner) {
+  learner.prepare(*this);
+}
+
+void Xcsf::prepare(XcsfWorkspace& w) const {
+  if (w.n_ == n_ && w.m_ == m_ && w.q_ == q_ && w.capacity_ >= capacity_) return;
+  const auto cap = static_cast<std::size_t>(capacity_);
+  w.n_ = n_;
+  w.m_ = m_;
+  w.q_ = q_;
+  w.capacity_ = capacity_;
+  w.x_.setZero(n_);
+  w.match_.reserve(cap);
+  w.d2_.reserve(cap);
+  w.match_predictions_.reserve(cap * m_);
+  w.scratch_.reserve(cap);
+  w.block_sums_.reserve(cap / 64 + 1);
+  w.system_.assign(m_, 0.0);
+  w.errors_.assign(m_, 0.0);
+  w.input_.assign(q_, 0.0);
+  w.v_phi_.assign(q_, 0.0);
+  w.point_.assign(n_, 0.0);
+  for (Child& c : w.children_) {
+    c.geometry.assign(geo_stride_, 0.0);
+    c.genome.assign(gen_stride_, 0.0);
+    c.weights.assign(w_stride_, 0.0);
+    c.gain.assign(v_stride_, 0.0);
+    c.rotation.assign(n_ * n_, 0.0);
+  }
+  w.open_ = false;
 }
 
 // ---- matching and prediction -------------------------------------------------------------------
 
-double Xcsf::match_distance_of(int i, const double* x) const {
-  return match_distance(n_, centre(i), half_widths(i), shape(i), x);
-}
-
-namespace {
-
-// |A (x - c)|^2 for N = n (N > 0: unrolled fixed size; 0: any n), stopping as soon as the partial
-// sum reaches 1 (then any value >= 1 is returned).
-template <int N>
-double partial_distance(int n_dynamic, const double* centre, const double* shape, const double* x) {
-  if constexpr (N == 0) {
-    return bounded_distance(n_dynamic, centre, shape, x, 1.0);
-  } else {
-    double diff[N];
-    for (int j = 0; j < N; ++j) diff[j] = x[j] - centre[j];
-    double sum = 0.0;
-    for (int k = 0; k < N; ++k) {
-      const double* row = shape + k * N;
-      double dot = 0.0;
-      for (int j = 0; j < N; ++j) dot += row[j] * diff[j];
-      sum += dot * dot;
-      if (sum >= 1.0) return sum;
-    }
-    return sum;
-  }
-}
-
-}  // namespace
-
-namespace {
-
-// The matching kernels on the structure-of-arrays copies of a block of `len` fields (coordinate j
-// of field t's centre at centre[j * stride + t], likewise its half-widths; entry e of its A,
-// row-major, at shape[e * stride + t]). Vectorised across fields, they are built for AVX-512, AVX2
-// and the x86-64 baseline and chosen at load time by the CPU (target_clones). None may contract
-// a * b + c into a fused multiply-add (the build passes -ffp-contract=off), so every variant
-// computes the same bits (core/target_clones.hpp).
-
-// Bounding box: worst[t] = max_j |x_j - c_tj| - h_tj; with kSphere also radial[t] = |x - c_t|^2.
-// N = 0: any number of dimensions, n_dynamic.
-template <int N, bool kSphere>
-[[gnu::always_inline]] inline void box_test_impl(const double* x, const double* centre,
-                                                 const double* half, std::size_t stride, int len,
-                                                 double* worst, double* radial, int n_dynamic = N) {
-  const int n = N > 0 ? N : n_dynamic;
-  {
-    const double xj = x[0];
-    for (int t = 0; t < len; ++t) {
-      const double d = xj - centre[t];
-      worst[t] = std::abs(d) - half[t];
-      if constexpr (kSphere) radial[t] = d * d;
-    }
-  }
-  for (int j = 1; j < n; ++j) {
-    const double* c = centre + j * stride;
-    const double* h = half + j * stride;
-    const double xj = x[j];
-    for (int t = 0; t < len; ++t) {
-      const double d = xj - c[t];
-      worst[t] = std::max(worst[t], std::abs(d) - h[t]);
-      if constexpr (kSphere) radial[t] += d * d;
-    }
-  }
-}
-
-// sum[t] = |A_t (x - c_t)|^2 in partial_distance()'s order of operations for each field, eight
-// fields at a time held in registers. Reads up to len rounded up to 8 (the arrays are padded).
-template <int N>
-[[gnu::always_inline]] inline void dense_distances_impl(const double* x, const double* centre,
-                                                        const double* shape, std::size_t stride,
-                                                        int len, double* sum) {
-  constexpr int kLanes = 8;
-  for (int t0 = 0; t0 < len; t0 += kLanes) {
-    double diff[N][kLanes];
-    for (int j = 0; j < N; ++j) {
-      const double* c = centre + j * stride + t0;
-      for (int u = 0; u < kLanes; ++u) diff[j][u] = x[j] - c[u];
-    }
-    double acc[kLanes] = {};
-    for (int k = 0; k < N; ++k) {
-      double dot[kLanes] = {};
-      for (int j = 0; j < N; ++j) {
-        const double* a = shape + (k * N + j) * stride + t0;
-        for (int u = 0; u < kLanes; ++u) dot[u] += a[u] * diff[j][u];
-      }
-      for (int u = 0; u < kLanes; ++u) acc[u] += dot[u] * dot[u];
-    }
-    for (int u = 0; u < kLanes; ++u) sum[t0 + u] = acc[u];
-  }
-}
-
-#define XCSFARM_KERNELS(N)                                                                       \
-  XCSFARM_CLONES void box_test_##N(const double* x, const double* centre, const double* half,    \
-                                   std::size_t stride, int len, double* worst, double* radial) { \
-    box_test_impl<N, (N >= 4)>(x, centre, half, stride, len, worst, radial);                     \
-  }                                                                                              \
-  XCSFARM_CLONES void dense_distances_##N(const double* x, const double* centre,                 \
-                                          const double* shape, std::size_t stride, int len,      \
-                                          double* sum) {                                         \
-    dense_distances_impl<N>(x, centre, shape, stride, len, sum);                                 \
-  }
-XCSFARM_KERNELS(1)
-XCSFARM_KERNELS(2)
-XCSFARM_KERNELS(3)
-XCSFARM_KERNELS(4)
-XCSFARM_KERNELS(5)
-XCSFARM_KERNELS(6)
-XCSFARM_KERNELS(7)
-#undef XCSFARM_KERNELS
-
-// The fixed-size kernels by N (1..7).
-template <int N>
-void box_test(const double* x, const double* centre, const double* half, std::size_t stride,
-              int len, double* worst, double* radial) {
-  static_assert(N >= 1 && N <= 7);
-  constexpr void (*kernels[])(const double*, const double*, const double*, std::size_t, int,
-                              double*, double*) = {box_test_1, box_test_2, box_test_3, box_test_4,
-                                                   box_test_5, box_test_6, box_test_7};
-  kernels[N - 1](x, centre, half, stride, len, worst, radial);
-}
-
-template <int N>
-void dense_distances(const double* x, const double* centre, const double* shape, std::size_t stride,
-                     int len, double* sum) {
-  static_assert(N >= 1 && N <= 7);
-  constexpr void (*kernels[])(const double*, const double*, const double*, std::size_t, int,
-                              double*) = {dense_distances_1, dense_distances_2, dense_distances_3,
-                                          dense_distances_4, dense_distances_5, dense_distances_6,
-                                          dense_distances_7};
-  kernels[N - 1](x, centre, shape, stride, len, sum);
-}
-
-}  // namespace
-
-// Calls f(i, d2) for every field i whose ellipsoid contains x (d2 = d^2 < 1), in index order.
-// Blocks of fields first pass the bounding-box (and, from 4-D on, bounding-sphere) test on the
-// structure-of-arrays copies of centre and half-widths (branch-free, vectorised: the largest |x_j -
-// c_j| - h_j over j must be <= 0, exactly the per-coordinate test of match_distance()), then the
-// exact distance with early exit.
-template <int N, typename F>
-void Xcsf::match_fixed(const double* x, F&& f) const {
-  constexpr int kBlock = 256;
-  // From 4-D on, the bounding sphere (radius = the longest semi-axis) cuts most of the box's
-  // corners; in 2-D it would cost more than it saves.
-  constexpr bool kSphere = N == 0 || N >= 4;
-  alignas(64) double worst[kBlock];
-  alignas(64) double radial[kSphere ? kBlock : 1];
-  const int n = N > 0 ? N : n_;
-  const int fields = macro_size();
-  const auto cap = static_cast<std::size_t>(capacity_);
-  for (int b = 0; b < fields; b += kBlock) {
-    const int len = std::min(kBlock, fields - b);
-    if constexpr (N > 0) {
-      box_test<N>(x, box_centre_.data() + b, box_half_.data() + b, cap, len, worst, radial);
-    } else {
-      box_test_impl<0, true>(x, box_centre_.data() + b, box_half_.data() + b, cap, len, worst,
-                             radial, n);
-    }
-    // Branch-free compaction of the candidates, then the exact test.
-    int candidates[kBlock];
-    int count = 0;
-    if constexpr (kSphere) {
-      const double* r2 = box_radius2_.data() + b;
-      for (int t = 0; t < len; ++t) {
-        candidates[count] = t;
-        count += ((worst[t] <= 0.0) & (radial[t] <= r2[t])) ? 1 : 0;
-      }
-    } else {
-      for (int t = 0; t < len; ++t) {
-        candidates[count] = t;
-        count += worst[t] <= 0.0 ? 1 : 0;
-      }
-    }
-    if constexpr (N > 0) {
-      if (4 * count > len) {
-        // Many candidates (large fields, as early in learning and with overgeneral populations):
-        // the exact distance of every field of the block, vectorised across fields on the
-        // structure-of-arrays copy of the shapes. Each field's sum is formed in the same order as
-        // partial_distance()'s (which stops early only once it is >= 1, and the sum only grows),
-        // and the predicate is the same, so the fields and distances are identical.
-        alignas(64) double sum[kBlock];
-        dense_distances<N>(x, box_centre_.data() + b, box_shape_.data() + b, cap, len, sum);
-        for (int c = 0; c < count; ++c) {
-          const int t = candidates[c];
-          if (sum[t] < 1.0) f(b + t, sum[t]);
-        }
-        continue;
-      }
-    }
-    if constexpr (kSphere) {
-      // Branch-free again on the first row of A (the shortest axis), which rules out most of the
-      // remaining candidates in high dimensions.
-      int kept = 0;
-      for (int c = 0; c < count; ++c) {
-        const int i = b + candidates[c];
-        const double* ce = centre(i);
-        const double* row = shape(i);
-        double dot = 0.0;
-        for (int j = 0; j < n; ++j) dot += row[j] * (x[j] - ce[j]);
-        candidates[kept] = candidates[c];
-        kept += dot * dot < 1.0 ? 1 : 0;
-      }
-      count = kept;
-    }
-    for (int c = 0; c < count; ++c) {
-      const int i = b + candidates[c];
-      const double d = partial_distance<N>(n, centre(i), shape(i), x);
-      if (d < 1.0) f(i, d);
-    }
-  }
-}
-
-template <typename F>
-void Xcsf::for_each_match(const double* x, F&& f) const {
-  switch (n_) {
-    case 1:
-      return match_fixed<1>(x, f);
-    case 2:
-      return match_fixed<2>(x, f);
-    case 3:
-      return match_fixed<3>(x, f);
-    case 4:
-      return match_fixed<4>(x, f);
-    case 5:
-      return match_fixed<5>(x, f);
-    case 6:
-      return match_fixed<6>(x, f);
-    case 7:
-      return match_fixed<7>(x, f);
-    default:
-      return match_fixed<0>(x, f);
-  }
-}
-
-// Binds `t` to this learner's current fields (every field to be examined) unless it is bound
-// already, and advances its path to x.
-void Xcsf::bind_tracker(const double* x, MatchTracker& t) const {
-  const auto cap = static_cast<std::size_t>(capacity_);
-  if (t.owner_ == this && t.version_ == geometry_version_ && t.clear_.size() == cap) {
-    double step2 = 0.0;
-    for (int j = 0; j < n_; ++j) {
-      const double d = x[j] - t.x_[static_cast<std::size_t>(j)];
-      step2 += d * d;
-    }
-    const double path = t.path_ + std::sqrt(step2);
-    if (std::isfinite(path)) {
-      t.path_ = path;
-      std::copy(x, x + n_, t.x_.begin());
-      return;
-    }
-  }
-  // Unbound, stale, or a non-finite input or path: start afresh.
-  t.owner_ = this;
-  t.version_ = geometry_version_;
-  t.path_ = 0.0;
-  t.x_.assign(x, x + n_);
-  t.clear_.assign(cap, -HUGE_VAL);
-}
-
-// for_each_match() through a tracker. The fields whose clearance the path has used up are
-// examined in full (box, bounding sphere, d^2 in bounded_distance()'s order) and called with
-// match_fixed()'s predicate; each field that does not match gets a new clearance: how far x can
-// move before the field could match, the larger of the distance to its bounding box and
-// (d - 1) / ||A||_2, shrunk by margins far above rounding. A matching field is examined again at
-// the next pass.
-template <int N, typename F>
-void Xcsf::match_tracked_fixed(const double* x, MatchTracker& t, F&& f) const {
-  constexpr bool kSphere = N == 0 || N >= 4;
-  const int n = N > 0 ? N : n_;
-  bind_tracker(x, t);
-  const double path = t.path_;
-  const double* clear = t.clear_.data();
-  const double slack = 1e-12 * (1.0 + path);
-  const int fields = macro_size();
-  const auto cap = static_cast<std::size_t>(capacity_);
-  // Field i's verdict from its box excess, radial distance and d^2 (as computed by
-  // match_fixed()'s kernels or its scalar code, which agree bit for bit).
-  const auto settle = [&](int i, double worst, double radial, double d2) {
-    const bool inside_sphere = !kSphere || radial <= box_radius2_[static_cast<std::size_t>(i)];
-    if (worst <= 0.0 && inside_sphere && d2 < 1.0) {
-      t.clear_[static_cast<std::size_t>(i)] = path;
-      f(i, d2);
-      return;
-    }
-    double room = std::max(worst, (std::sqrt(d2) - 1.0) / box_lipschitz_[i]);
-    room = room * (1.0 - 1e-9) - slack;
-    t.clear_[static_cast<std::size_t>(i)] = room > 0.0 ? path + room : path;
-  };
-  constexpr int kBlock = 256;
-  int examined = 0;
-  for (int b = 0; b < fields; b += kBlock) {
-    const int len = std::min(kBlock, fields - b);
-    int candidates[kBlock];
-    int count = 0;
-    for (int u = 0; u < len; ++u) {
-      candidates[count] = u;
-      count += clear[b + u] <= path ? 1 : 0;
-    }
-    examined += count;
-    if constexpr (N > 0) {
-      if (4 * count > len) {
-        // Many fields to examine (overgeneral populations): the block's kernels, vectorised
-        // across fields, as in match_fixed().
-        alignas(64) double worst[kBlock], radial[kBlock], sum[kBlock];
-        box_test<N>(x, box_centre_.data() + b, box_half_.data() + b, cap, len, worst, radial);
-        dense_distances<N>(x, box_centre_.data() + b, box_shape_.data() + b, cap, len, sum);
-        for (int c = 0; c < count; ++c) {
-          const int u = candidates[c];
-          settle(b + u, worst[u], kSphere ? radial[u] : 0.0, sum[u]);
-        }
-        continue;
-      }
-    }
-    for (int c = 0; c < count; ++c) {
-      const int i = b + candidates[c];
-      const double* ce = centre(i);
-      const double* h = half_widths(i);
-      double worst = -HUGE_VAL, radial = 0.0;
-      for (int j = 0; j < n; ++j) {
-        const double d = x[j] - ce[j];
-        worst = std::max(worst, std::abs(d) - h[j]);
-        radial += d * d;
-      }
-      settle(i, worst, radial, squared_distance(n, ce, shape(i), x));
-    }
-  }
-  t.examined_ = examined;
-}
-
-template <typename F>
-void Xcsf::for_each_match_tracked(const double* x, MatchTracker& t, F&& f) const {
-  switch (n_) {
-    case 1:
-      return match_tracked_fixed<1>(x, t, f);
-    case 2:
-      return match_tracked_fixed<2>(x, t, f);
-    case 3:
-      return match_tracked_fixed<3>(x, t, f);
-    case 4:
-      return match_tracked_fixed<4>(x, t, f);
-    case 5:
-      return match_tracked_fixed<5>(x, t, f);
-    case 6:
-      return match_tracked_fixed<6>(x, t, f);
-    case 7:
-      return match_tracked_fixed<7>(x, t, f);
-    default:
-      return match_tracked_fixed<0>(x, t, f);
-  }
-}
-
-// Keeps the structure-of-arrays bounding-box copies of field i in step with its geometry.
-void Xcsf::sync_box(int i) {
-  const auto cap = static_cast<std::size_t>(capacity_);
-  for (int j = 0; j < n_; ++j) {
-    box_centre_[j * cap + i] = centre(i)[j];
-    box_half_[j * cap + i] = half_widths(i)[j];
-  }
-  for (int e = 0; e < n_ * n_; ++e) box_shape_[e * cap + i] = shape(i)[e];
-  // The ellipsoid lies in the ball of its longest semi-axis; the margin keeps rounding from
-  // rejecting a point the exact test accepts.
-  const double longest = *std::max_element(stretches(i), stretches(i) + n_);
-  box_radius2_[i] = longest * longest * (1.0 + 1e-9);
-  const double shortest = *std::min_element(stretches(i), stretches(i) + n_);
-  box_lipschitz_[i] = (1.0 + 1e-9) / shortest;
-  geometry_version_ = next_geometry_version();
-  // begin_step()'s tracker follows every change: field i is examined afresh at the next step.
-  if (step_tracker_.owner_ == this) {
-    step_tracker_.version_ = geometry_version_;
-    step_tracker_.clear_[static_cast<std::size_t>(i)] = -HUGE_VAL;
-  }
-}
-
-void Xcsf::rebuild_boxes() {
-  for (int i = 0; i < macro_size(); ++i) sync_box(i);
+// Keeps the matching index's copies of field i in step with its geometry.
+void Xcsf::sync_box(int i, MatchTracker* keep) {
+  index_.update(i, centre(i), half_widths(i), shape(i), stretches(i), keep);
 }
 
 int Xcsf::closest(const double* x) const {
@@ -546,18 +173,27 @@ void Xcsf::field_accumulate(int i, const double* x, const double* phi, double we
   }
 }
 
-int Xcsf::accumulate_matching(const double* x, const double* phi, bool weighted, double* out,
-                              double& weight_sum) const {
+bool Xcsf::closest_matching() const {
+  return condensing_ && options_.condensation_closest > 0 && macro_size() > 0;
+}
+
+// During condensation the learner matches by closest classifiers; it predicts as it learns.
+void Xcsf::predict_closest(const double* x, const double* phi, double* out) const {
+  std::array<int, kMaxCondensationClosest> set;
+  const int count = closest_set(x, set.data());
   for (int o = 0; o < m_; ++o) out[o] = 0.0;
-  weight_sum = 0.0;
-  int matched = 0;
-  for_each_match(x, [&](int i, double) {
-    const double weight = weighted ? stats_[i].fitness : 1.0;
-    field_accumulate(i, x, phi, weight, out);
-    weight_sum += weight;
-    ++matched;
-  });
-  return matched;
+  double fitness_sum = 0.0;
+  for (int a = 0; a < count; ++a) {
+    field_accumulate(set[a], x, phi, stats_[set[a]].fitness, out);
+    fitness_sum += stats_[set[a]].fitness;
+  }
+  if (fitness_sum > 0.0) {
+    for (int o = 0; o < m_; ++o) out[o] /= fitness_sum;
+    return;
+  }
+  for (int o = 0; o < m_; ++o) out[o] = 0.0;
+  for (int a = 0; a < count; ++a) field_accumulate(set[a], x, phi, 1.0, out);
+  for (int o = 0; o < m_; ++o) out[o] /= static_cast<double>(count);
 }
 
 void Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -568,27 +204,19 @@ void Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
   XCSFARM_CHECK(!separate || phi.size() == p_, "predict: phi has the wrong size");
   const double* px = x.data();
   const double* pphi = separate ? phi.data() : nullptr;
-  if (condensing_ && options_.condensation_closest > 0 && macro_size() > 0) {
-    // During condensation the learner matches by closest classifiers; predict as it learns.
-    std::array<int, kMaxCondensationClosest> set;
-    const int count = closest_set(px, set.data());
-    out.setZero();
-    double fitness_sum = 0.0;
-    for (int a = 0; a < count; ++a) {
-      field_accumulate(set[a], px, pphi, stats_[set[a]].fitness, out.data());
-      fitness_sum += stats_[set[a]].fitness;
-    }
-    if (fitness_sum > 0.0) {
-      out /= fitness_sum;
-    } else {
-      out.setZero();
-      for (int a = 0; a < count; ++a) field_accumulate(set[a], px, pphi, 1.0, out.data());
-      out /= static_cast<double>(count);
-    }
-    return;
-  }
+  if (closest_matching()) return predict_closest(px, pphi, out.data());
+  // The fitness- or equally weighted sum of the matching fields' predictions.
   predict_threshold(px, pphi, out.data(), [&](bool weighted, double* sum, double& weight_sum) {
-    return accumulate_matching(px, pphi, weighted, sum, weight_sum);
+    for (int o = 0; o < m_; ++o) sum[o] = 0.0;
+    weight_sum = 0.0;
+    int matched = 0;
+    for_each_match(px, [&](int i, double) {
+      const double weight = weighted ? stats_[i].fitness : 1.0;
+      field_accumulate(i, px, pphi, weight, sum);
+      weight_sum += weight;
+      ++matched;
+    });
+    return matched;
   });
 }
 
@@ -615,23 +243,11 @@ Eigen::VectorXd Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
   return out;
 }
 
-void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out) const {
-  local_models(x, out, nullptr, nullptr);
-}
-
 void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out,
                         const double* row_scale, const double* column_scale) const {
   XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
   local_models_with(x.data(), out, row_scale, column_scale,
                     [&](auto&& f) { for_each_match(x.data(), f); });
-}
-
-void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out,
-                        const double* row_scale, const double* column_scale,
-                        MatchTracker& tracker) const {
-  XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
-  local_models_with(x.data(), out, row_scale, column_scale,
-                    [&](auto&& f) { for_each_match_tracked(x.data(), tracker, f); });
 }
 
 // local_models() with `match(f)` calling f(i, d2) for every matching field in index order.
@@ -696,120 +312,106 @@ void Xcsf::copy_model(int i, double d2, LocalModelSet& out, const double* row_sc
   }
 }
 
-// ---- one goal-babbling iteration, matched once ------------------------------------------------
+// ---- matching once, along a path ----------------------------------------------------------------
 
-bool Xcsf::step_shares_matching() const {
-  // During condensation with closest-classifier matching, learn() and predict() use the closest
-  // set and the controller's view may fall back to it: those calls go their own way.
-  return !(condensing_ && options_.condensation_closest > 0 && macro_size() > 0);
-}
-
-void Xcsf::begin_step(const Eigen::Ref<const Eigen::VectorXd>& x) {
-  XCSFARM_CHECK(x.size() == n_, "begin_step: x has the wrong size");
-  step_x_ = x;
-  step_open_ = true;
-  match_.clear();
-  step_d2_.clear();
-  if (!step_shares_matching()) return;
-  for_each_match_tracked(step_x_.data(), step_tracker_, [&](int i, double d) {
-    match_.push_back(i);
-    step_d2_.push_back(d);
+void Xcsf::match(const Eigen::Ref<const Eigen::VectorXd>& x, XcsfWorkspace& w) const {
+  XCSFARM_CHECK(x.size() == n_, "match: x has the wrong size");
+  prepare(w);
+  w.x_ = x;
+  w.open_ = true;
+  w.match_.clear();
+  w.d2_.clear();
+  index_.for_each_match_tracked(w.x_.data(), field_geometry(), w.tracker_, [&](int i, double d) {
+    w.match_.push_back(i);
+    w.d2_.push_back(d);
   });
 }
 
-void Xcsf::step_local_models(LocalModelSet& out, const double* row_scale,
-                             const double* column_scale) const {
-  XCSFARM_CHECK(step_open_, "step_local_models: no begin_step()");
-  if (!step_shares_matching()) return local_models(step_x_, out, row_scale, column_scale);
-  XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
-  // As local_models(): outside condensation the fallback to the closest set only with
-  // control_fallback_always.
-  const std::int64_t experienced = control_experience();
-  const auto before = out.size();
-  for (std::size_t a = 0; a < match_.size(); ++a) {
-    if (stats_[match_[a]].experience >= experienced) {
-      copy_model(match_[a], step_d2_[a], out, row_scale, column_scale);
-    }
-  }
-  if (out.size() == before) append_closest_fallback(step_x_.data(), out, row_scale, column_scale);
+void Xcsf::local_models(const XcsfWorkspace& w, LocalModelSet& out, const double* row_scale,
+                        const double* column_scale) const {
+  XCSFARM_CHECK(w.open_, "local_models: no match()");
+  local_models_with(w.x_.data(), out, row_scale, column_scale, [&](auto&& f) {
+    for (std::size_t a = 0; a < w.match_.size(); ++a) f(w.match_[a], w.d2_[a]);
+  });
 }
 
-void Xcsf::step_predict(const Eigen::Ref<const Eigen::VectorXd>& phi,
-                        Eigen::Ref<Eigen::VectorXd> out) const {
-  XCSFARM_CHECK(step_open_, "step_predict: no begin_step()");
-  if (!step_shares_matching()) return predict(step_x_, phi, out);
+void Xcsf::predict(const XcsfWorkspace& w, const Eigen::Ref<const Eigen::VectorXd>& phi,
+                   Eigen::Ref<Eigen::VectorXd> out) const {
+  XCSFARM_CHECK(w.open_, "predict: no match()");
   XCSFARM_CHECK(out.size() == m_, "predict: wrong output size");
   const bool separate = dims_.prediction_input == PredictionInput::kSeparate;
   XCSFARM_CHECK(!separate || phi.size() == p_, "predict: phi has the wrong size");
-  const double* px = step_x_.data();
+  const double* px = w.x_.data();
   const double* pphi = separate ? phi.data() : nullptr;
-  // accumulate_matching() over the remembered match set (the same fields in the same order).
+  if (closest_matching()) return predict_closest(px, pphi, out.data());
+  // Over the remembered match set (the same fields in the same order as a full pass).
   predict_threshold(px, pphi, out.data(), [&](bool weighted, double* sum, double& weight_sum) {
     for (int o = 0; o < m_; ++o) sum[o] = 0.0;
     weight_sum = 0.0;
-    for (const int i : match_) {
+    for (const int i : w.match_) {
       const double weight = weighted ? stats_[i].fitness : 1.0;
       field_accumulate(i, px, pphi, weight, sum);
       weight_sum += weight;
     }
-    return static_cast<int>(match_.size());
+    return static_cast<int>(w.match_.size());
   });
-}
-
-bool Xcsf::learn_step(const Eigen::Ref<const Eigen::VectorXd>& phi,
-                      const Eigen::Ref<const Eigen::VectorXd>& y, Rng& rng) {
-  XCSFARM_CHECK(step_open_, "learn_step: no begin_step()");
-  step_open_ = false;
-  const bool separate = dims_.prediction_input == PredictionInput::kSeparate;
-  XCSFARM_CHECK(y.size() == m_, "learn: wrong output size");
-  XCSFARM_CHECK(!separate || phi.size() == p_, "learn: phi has the wrong size");
-  return learn_at(step_x_.data(), separate ? phi.data() : nullptr, y.data(), rng,
-                  step_shares_matching());
 }
 
 // ---- learning ----------------------------------------------------------------------------------
 
-bool Xcsf::learn(const Eigen::Ref<const Eigen::VectorXd>& x,
+bool Xcsf::learn(XcsfWorkspace& w, const Eigen::Ref<const Eigen::VectorXd>& phi,
+                 const Eigen::Ref<const Eigen::VectorXd>& y, Rng& rng) {
+  XCSFARM_CHECK(w.open_, "learn: no match()");
+  const bool separate = dims_.prediction_input == PredictionInput::kSeparate;
+  XCSFARM_CHECK(y.size() == m_, "learn: wrong output size");
+  XCSFARM_CHECK(!separate || phi.size() == p_, "learn: phi has the wrong size");
+  w.open_ = false;
+  return learn_at(w, separate ? phi.data() : nullptr, y.data(), rng, true);
+}
+
+bool Xcsf::learn(XcsfWorkspace& w, const Eigen::Ref<const Eigen::VectorXd>& x,
                  const Eigen::Ref<const Eigen::VectorXd>& phi,
                  const Eigen::Ref<const Eigen::VectorXd>& y, Rng& rng) {
   const bool separate = dims_.prediction_input == PredictionInput::kSeparate;
   XCSFARM_CHECK(x.size() == n_ && y.size() == m_, "learn: wrong input or output size");
   XCSFARM_CHECK(!separate || phi.size() == p_, "learn: phi has the wrong size");
-  step_open_ = false;
-  return learn_at(x.data(), separate ? phi.data() : nullptr, y.data(), rng, false);
+  prepare(w);
+  w.x_ = x;
+  w.open_ = false;
+  return learn_at(w, separate ? phi.data() : nullptr, y.data(), rng, false);
 }
 
-// `matched`: match_ already holds the threshold match set at x (begin_step()), unchanged since.
-bool Xcsf::learn_at(const double* px, const double* pphi, const double* y, Rng& rng, bool matched) {
+bool Xcsf::learn_at(XcsfWorkspace& w, const double* pphi, const double* y, Rng& rng, bool matched) {
+  const double* px = w.x_.data();
   ++iteration_;
   if (!condensing_ && condensation_iteration_ >= 0 && iteration_ > condensation_iteration_) {
     start_condensation();  // changes gains only: a remembered match set stays valid
   }
-  if (condensing_ && options_.condensation_closest > 0 && macro_size() > 0) {
-    form_closest_set(px);
+  if (closest_matching()) {
+    form_closest_set(w);
   } else {
-    if (!matched) form_match_set(px);
-    if (match_.empty() && condensing_ && macro_size() > 0) match_.push_back(closest(px));
+    if (!matched) form_match_set(w);
+    if (w.match_.empty() && condensing_ && macro_size() > 0) w.match_.push_back(closest(px));
   }
-  if (match_.empty()) cover(px, y, rng);
-  events_.match_set_sum += static_cast<std::int64_t>(match_.size());
+  if (w.match_.empty()) cover(w, y, rng);
+  events_.match_set_sum += static_cast<std::int64_t>(w.match_.size());
 
-  system_prediction(px, pphi, system_.data());
+  system_prediction(w, pphi);
   double error = 0.0;
-  for (int o = 0; o < m_; ++o) error += std::abs(system_[o] - y[o]);
+  for (int o = 0; o < m_; ++o) error += std::abs(w.system_[o] - y[o]);
   error /= m_;
+  w.error_ = error;
   const bool learned = !options_.learn_only_from_failures || error >= options_.eps0;
-  record(error, learned);
   if (!learned) return false;
   ++learning_iterations_;
-  update_match_set(px, pphi, y);
-  run_ga(px, rng);
+  update_match_set(w, pphi, y);
+  run_ga(w, rng);
   return true;
 }
 
-void Xcsf::form_match_set(const double* x) {
-  match_.clear();
-  for_each_match(x, [&](int i, double) { match_.push_back(i); });
+void Xcsf::form_match_set(XcsfWorkspace& w) const {
+  w.match_.clear();
+  for_each_match(w.x_.data(), [&](int i, double) { w.match_.push_back(i); });
 }
 
 // Closest-classifier matching (condensation): the fields nearest to x by d^2 (highest activity),
@@ -842,24 +444,24 @@ int Xcsf::closest_set(const double* x, int* out) const {
   return count;
 }
 
-void Xcsf::form_closest_set(const double* x) {
-  match_.resize(static_cast<std::size_t>(std::min(options_.condensation_closest, macro_size())));
-  match_.resize(static_cast<std::size_t>(closest_set(x, match_.data())));
+void Xcsf::form_closest_set(XcsfWorkspace& w) const {
+  w.match_.resize(static_cast<std::size_t>(std::min(options_.condensation_closest, macro_size())));
+  w.match_.resize(static_cast<std::size_t>(closest_set(w.x_.data(), w.match_.data())));
 }
 
-// Covering (DESIGN.md section 4): centre x, random stretches and angles, zero slopes and, with the
-// offset term, the offset set to the observed y (as the authors' Java XCSF initialises its RLS
-// prediction), so that a new field starts by predicting the sample it was made for.
-void Xcsf::cover(const double* x, const double* y, Rng& rng) {
+// Covering (docs/DESIGN.md section 4): centre x, random stretches and angles, zero slopes and,
+// with the offset term, the offset set to the observed y (as the authors' Java XCSF initialises
+// its RLS prediction), so that a new field starts by predicting the sample it was made for.
+void Xcsf::cover(XcsfWorkspace& w, const double* y, Rng& rng) {
   ++events_.covering_events;
-  Child& c = children_[0];
+  Child& c = w.children_[0];
   double* stretch = c.genome.data();
   double* angle = stretch + n_;
   for (int j = 0; j < n_; ++j) {
     stretch[j] = uniform(rng, options_.cover_stretch_min, options_.cover_stretch_max);
   }
   for (int a = 0; a < angle_count(n_); ++a) angle[a] = uniform(rng, 0.0, kTwoPi);
-  std::copy(x, x + n_, c.geometry.begin());
+  std::copy(w.x_.data(), w.x_.data() + n_, c.geometry.begin());
   shape_from_genome(n_, stretch, angle, c.geometry.data() + 2 * n_, c.geometry.data() + n_,
                     c.rotation.data());
   std::fill(c.weights.begin(), c.weights.end(), 0.0);
@@ -868,9 +470,9 @@ void Xcsf::cover(const double* x, const double* y, Rng& rng) {
   FieldStats s;
   s.fitness = kCoverFitness;
   s.time_stamp = iteration_;
-  make_room(1, rng);
-  append_field(c.geometry.data(), c.genome.data(), c.weights.data(), c.gain.data(), s);
-  match_.push_back(macro_size() - 1);
+  make_room(w, 1, rng);
+  append_field(c.geometry.data(), c.genome.data(), c.weights.data(), c.gain.data(), s, &w.tracker_);
+  w.match_.push_back(macro_size() - 1);
 }
 
 // kappa = 1 if eps <= eps0 (as the authors' Java XCSF), else alpha (eps0 / eps)^nu; an integral
@@ -892,13 +494,15 @@ void Xcsf::reset_gain(double* v) const {
   for (int k = 0; k < q_; ++k) v[k * q_ + k] = options_.rls_init;
 }
 
-void Xcsf::system_prediction(const double* x, const double* phi, double* out) {
-  match_predictions_.resize(match_.size() * m_);
+void Xcsf::system_prediction(XcsfWorkspace& w, const double* phi) const {
+  const double* x = w.x_.data();
+  double* out = w.system_.data();
+  w.match_predictions_.resize(w.match_.size() * m_);
   double fitness_sum = 0.0;
   for (int o = 0; o < m_; ++o) out[o] = 0.0;
-  for (std::size_t a = 0; a < match_.size(); ++a) {
-    const int i = match_[a];
-    double* p = match_predictions_.data() + a * m_;
+  for (std::size_t a = 0; a < w.match_.size(); ++a) {
+    const int i = w.match_[a];
+    double* p = w.match_predictions_.data() + a * m_;
     field_predict(i, x, phi, p);
     for (int o = 0; o < m_; ++o) out[o] += stats_[i].fitness * p[o];
     fitness_sum += stats_[i].fitness;
@@ -909,18 +513,18 @@ void Xcsf::system_prediction(const double* x, const double* phi, double* out) {
   }
   // All fitness zero: the plain mean.
   for (int o = 0; o < m_; ++o) out[o] = 0.0;
-  for (std::size_t a = 0; a < match_.size(); ++a) {
-    for (int o = 0; o < m_; ++o) out[o] += match_predictions_[a * m_ + o];
+  for (std::size_t a = 0; a < w.match_.size(); ++a) {
+    for (int o = 0; o < m_; ++o) out[o] += w.match_predictions_[a * m_ + o];
   }
-  for (int o = 0; o < m_; ++o) out[o] /= static_cast<double>(match_.size());
+  for (int o = 0; o < m_; ++o) out[o] /= static_cast<double>(w.match_.size());
 }
 
-void Xcsf::update_match_set(const double* x, const double* phi, const double* y) {
+void Xcsf::update_match_set(XcsfWorkspace& w, const double* phi, const double* y) {
   // Fixed-size paths for the classic 2-D problems (q = 3 with the offset, m = 1) and the arm's
   // 7-D velocity kinematics (q = 7, m = 3).
-  if (q_ == 3 && m_ == 1) return update_fields<3, 1>(x, phi, y);
-  if (q_ == 7 && m_ == 3) return update_fields<7, 3>(x, phi, y);
-  update_fields<0, 0>(x, phi, y);
+  if (q_ == 3 && m_ == 1) return update_fields<3, 1>(w, phi, y);
+  if (q_ == 7 && m_ == 3) return update_fields<7, 3>(w, phi, y);
+  update_fields<0, 0>(w, phi, y);
 }
 
 namespace {
@@ -937,35 +541,36 @@ XCSFARM_CLONES void rls_update_7x3(const double* phi, const double* error, doubl
 }  // namespace
 
 template <int Q, int M>
-void Xcsf::update_fields(const double* x, const double* phi, const double* y) {
+void Xcsf::update_fields(XcsfWorkspace& w, const double* phi, const double* y) {
   const int m = M > 0 ? M : m_;
+  const double* x = w.x_.data();
   double numerosity_sum = 0.0;
-  for (const int i : match_) numerosity_sum += static_cast<double>(stats_[i].numerosity);
-  scratch_.resize(match_.size());
+  for (const int i : w.match_) numerosity_sum += static_cast<double>(stats_[i].numerosity);
+  w.scratch_.resize(w.match_.size());
   double accuracy_sum = 0.0;
-  for (std::size_t a = 0; a < match_.size(); ++a) {
-    const int i = match_[a];
+  for (std::size_t a = 0; a < w.match_.size(); ++a) {
+    const int i = w.match_[a];
     FieldStats& s = stats_[i];
-    const double* p = match_predictions_.data() + a * m;
+    const double* p = w.match_predictions_.data() + a * m;
     double abs_error = 0.0;
     for (int o = 0; o < m; ++o) {
-      error_[o] = y[o] - p[o];
-      abs_error += std::abs(error_[o]);
+      w.errors_[o] = y[o] - p[o];
+      abs_error += std::abs(w.errors_[o]);
     }
     ++s.experience;
-    field_input(i, x, phi, input_.data());
+    field_input(i, x, phi, w.input_.data());
     if constexpr (Q == 7 && M == 3) {
-      rls_update_7x3(input_.data(), error_.data(), options_.rls_lambda, weights(i), gain(i),
-                     v_phi_.data());
+      rls_update_7x3(w.input_.data(), w.errors_.data(), options_.rls_lambda, weights(i), gain(i),
+                     w.v_phi_.data());
     } else {
-      rls_update<Q, M>(q_, m_, input_.data(), error_.data(), options_.rls_lambda, weights(i),
-                       gain(i), v_phi_.data());
+      rls_update<Q, M>(q_, m_, w.input_.data(), w.errors_.data(), options_.rls_lambda, weights(i),
+                       gain(i), w.v_phi_.data());
     }
     if (!options_.a_priori_error) {
       // The a-posteriori error: with the prediction after the update (see XcsfOptions).
-      linear_predict<Q, M>(q_, m_, weights(i), input_.data(), error_.data());
+      linear_predict<Q, M>(q_, m_, weights(i), w.input_.data(), w.errors_.data());
       abs_error = 0.0;
-      for (int o = 0; o < m; ++o) abs_error += std::abs(y[o] - error_[o]);
+      for (int o = 0; o < m; ++o) abs_error += std::abs(y[o] - w.errors_[o]);
     }
     // Moyenne adaptive modifiee: plain averages for the first 1/beta samples.
     abs_error /= m;
@@ -973,52 +578,52 @@ void Xcsf::update_fields(const double* x, const double* phi, const double* y) {
     s.error += rate * (abs_error - s.error);
     s.set_size += rate * (numerosity_sum - s.set_size);
     const double kappa = accuracy(s.error);
-    scratch_[a] = kappa * static_cast<double>(s.numerosity);
-    accuracy_sum += scratch_[a];
+    w.scratch_[a] = kappa * static_cast<double>(s.numerosity);
+    accuracy_sum += w.scratch_[a];
   }
   if (accuracy_sum <= 0.0) return;
-  for (std::size_t a = 0; a < match_.size(); ++a) {
-    FieldStats& s = stats_[match_[a]];
-    s.fitness += options_.beta * (scratch_[a] / accuracy_sum - s.fitness);
+  for (std::size_t a = 0; a < w.match_.size(); ++a) {
+    FieldStats& s = stats_[w.match_[a]];
+    s.fitness += options_.beta * (w.scratch_[a] / accuracy_sum - s.fitness);
   }
 }
 
 // ---- genetic algorithm -------------------------------------------------------------------------
 
-void Xcsf::run_ga(const double* x, Rng& rng) {
+void Xcsf::run_ga(XcsfWorkspace& w, Rng& rng) {
   double stamp_sum = 0.0, numerosity_sum = 0.0;
-  for (const int i : match_) {
+  for (const int i : w.match_) {
     const auto num = static_cast<double>(stats_[i].numerosity);
     stamp_sum += static_cast<double>(stats_[i].time_stamp) * num;
     numerosity_sum += num;
   }
   if (static_cast<double>(iteration_) - stamp_sum / numerosity_sum <= options_.theta_ga) return;
-  for (const int i : match_) stats_[i].time_stamp = iteration_;
+  for (const int i : w.match_) stats_[i].time_stamp = iteration_;
   ++events_.ga_events;
 
-  init_child(children_[0], select_parent(rng));
-  init_child(children_[1], select_parent(rng));
+  init_child(w.children_[0], select_parent(w, rng));
+  init_child(w.children_[1], select_parent(w, rng));
   if (!condensing_) {
-    if (uniform(rng) < options_.chi) crossover(children_[0], children_[1], rng);
-    mutate(children_[0], rng);
-    mutate(children_[1], rng);
+    if (uniform(rng) < options_.chi) crossover(w.children_[0], w.children_[1], rng);
+    mutate(w.children_[0], rng);
+    mutate(w.children_[1], rng);
   }
   // As in the authors' implementation, room is made before insertion, so offspring survive it.
-  make_room(2, rng);
-  for (Child& c : children_) {
+  make_room(w, 2, rng);
+  for (Child& c : w.children_) {
     finish_child(c);
-    place_child(c, x, rng);
+    place_child(w, c, rng);
   }
 }
 
 // Tournament selection: every micro-classifier enters with probability tau, so a field of
 // numerosity k enters with 1 - (1 - tau)^k; the entrant with the highest fitness per
 // micro-classifier wins. Repeats when nobody entered.
-int Xcsf::select_parent(Rng& rng) const {
+int Xcsf::select_parent(const XcsfWorkspace& w, Rng& rng) const {
   while (true) {
     int best = -1;
     double best_fitness = 0.0;
-    for (const int i : match_) {
+    for (const int i : w.match_) {
       const FieldStats& s = stats_[i];
       const double enter = 1.0 - stay_out_[static_cast<std::size_t>(s.numerosity)];
       if (uniform(rng) >= enter) continue;
@@ -1032,7 +637,7 @@ int Xcsf::select_parent(Rng& rng) const {
   }
 }
 
-void Xcsf::init_child(Child& child, int parent) {
+void Xcsf::init_child(Child& child, int parent) const {
   child.parent = parent;
   std::copy_n(centre(parent), geo_stride_, child.geometry.begin());
   std::copy_n(stretches(parent), gen_stride_, child.genome.begin());
@@ -1056,7 +661,7 @@ void Xcsf::init_child(Child& child, int parent) {
 
 // Uniform crossover of centre, stretches and angles; both offspring get the parents' mean
 // weights, error and fitness.
-void Xcsf::crossover(Child& a, Child& b, Rng& rng) {
+void Xcsf::crossover(Child& a, Child& b, Rng& rng) const {
   for (int j = 0; j < n_; ++j) {
     if (uniform(rng) < 0.5) std::swap(a.geometry[j], b.geometry[j]);
   }
@@ -1078,7 +683,7 @@ void Xcsf::crossover(Child& a, Child& b, Rng& rng) {
 // ellipsoid's own transform R S applied to u, u_k ~ U[-1, 1) for each mutated centre allele k
 // (else 0), clamped to [0, 1]; a stretch is multiplied by U[1, 2) or U[0.5, 1); an angle moves by
 // +-U(0, pi/4), wrapped to [0, 2 pi).
-void Xcsf::mutate(Child& child, Rng& rng) {
+void Xcsf::mutate(Child& child, Rng& rng) const {
   double* c = child.geometry.data();
   double* stretch = child.genome.data();
   double* angle = stretch + n_;
@@ -1114,7 +719,7 @@ void Xcsf::shift_offset(Child& child, double sign) const {
   }
 }
 
-void Xcsf::finish_child(Child& child) {
+void Xcsf::finish_child(Child& child) const {
   shift_offset(child, 1.0);
   const double* stretch = child.genome.data();
   shape_from_genome(n_, stretch, stretch + n_, child.geometry.data() + 2 * n_,
@@ -1126,18 +731,18 @@ bool Xcsf::can_subsume(int i) const {
   return static_cast<double>(s.experience) > options_.theta_sub && s.error < options_.eps0;
 }
 
-bool Xcsf::subsumes(int i, const Child& child) {
+bool Xcsf::subsumes(int i, const Child& child, double* scratch) const {
   return can_subsume(i) && contains(n_, centre(i), shape(i), child.geometry.data(),
-                                    child.genome.data(), child.rotation.data(), point_.data());
+                                    child.genome.data(), child.rotation.data(), scratch);
 }
 
-int Xcsf::find_identical(const Child& child, bool in_match_set) const {
+int Xcsf::find_identical(const XcsfWorkspace& w, const Child& child, bool in_match_set) const {
   const auto identical = [&](int i) {
     return std::equal(child.geometry.begin(), child.geometry.begin() + n_, centre(i)) &&
            std::equal(child.genome.begin(), child.genome.end(), stretches(i));
   };
   if (in_match_set) {
-    for (const int i : match_) {
+    for (const int i : w.match_) {
       if (identical(i)) return i;
     }
     return -1;
@@ -1145,7 +750,7 @@ int Xcsf::find_identical(const Child& child, bool in_match_set) const {
   // The first centre coordinate from the contiguous structure-of-arrays copy rules most out.
   const double first = child.geometry[0];
   for (int i = 0; i < macro_size(); ++i) {
-    if (box_centre_[i] == first && identical(i)) return i;
+    if (index_.first_centre(i) == first && identical(i)) return i;
   }
   return -1;
 }
@@ -1154,21 +759,22 @@ int Xcsf::find_identical(const Child& child, bool in_match_set) const {
 // else by a random match-set field that can. Otherwise insertion: an identical condition (in the
 // match set when the offspring matches x, else in the population) gains a micro-classifier, or
 // the offspring is added as a new field.
-void Xcsf::place_child(const Child& child, const double* x, Rng& rng) {
+void Xcsf::place_child(XcsfWorkspace& w, const Child& child, Rng& rng) {
   const bool matches = match_distance(n_, child.geometry.data(), child.geometry.data() + n_,
-                                      child.geometry.data() + 2 * n_, x) < 1.0;
+                                      child.geometry.data() + 2 * n_, w.x_.data()) < 1.0;
+  double* scratch = w.point_.data();
   int host = -1;
   if (matches) {
-    for (const Child& c : children_) {
-      if (host < 0 && c.parent >= 0 && subsumes(c.parent, child)) host = c.parent;
+    for (const Child& c : w.children_) {
+      if (host < 0 && c.parent >= 0 && subsumes(c.parent, child, scratch)) host = c.parent;
     }
     if (host < 0) {
       int candidates = 0;
-      for (const int i : match_) candidates += subsumes(i, child) ? 1 : 0;
+      for (const int i : w.match_) candidates += subsumes(i, child, scratch) ? 1 : 0;
       if (candidates > 0) {
         int pick = static_cast<int>(uniform(rng) * candidates);
-        for (const int i : match_) {
-          if (subsumes(i, child) && pick-- == 0) {
+        for (const int i : w.match_) {
+          if (subsumes(i, child, scratch) && pick-- == 0) {
             host = i;
             break;
           }
@@ -1179,7 +785,7 @@ void Xcsf::place_child(const Child& child, const double* x, Rng& rng) {
   if (host >= 0) {
     ++events_.offspring_subsumed;
   } else {
-    host = find_identical(child, matches);
+    host = find_identical(w, child, matches);
     if (host >= 0) ++events_.offspring_merged;
   }
   if (host >= 0) {
@@ -1189,11 +795,11 @@ void Xcsf::place_child(const Child& child, const double* x, Rng& rng) {
   }
   ++events_.offspring_inserted;
   append_field(child.geometry.data(), child.genome.data(), child.weights.data(), child.gain.data(),
-               child.stats);
+               child.stats, &w.tracker_);
 }
 
 void Xcsf::append_field(const double* geometry, const double* genome, const double* w,
-                        const double* v, const FieldStats& stats) {
+                        const double* v, const FieldStats& stats, MatchTracker* keep) {
   XCSFARM_CHECK(macro_size() < capacity_, "population storage overflow");
   geometry_.insert(geometry_.end(), geometry, geometry + geo_stride_);
   genome_.insert(genome_.end(), genome, genome + gen_stride_);
@@ -1201,7 +807,7 @@ void Xcsf::append_field(const double* geometry, const double* genome, const doub
   gains_.insert(gains_.end(), v, v + v_stride_);
   stats_.push_back(stats);
   micro_ += stats.numerosity;
-  sync_box(macro_size() - 1);
+  sync_box(macro_size() - 1, keep);
 }
 
 // Deletion by vote (roulette over micro-classifiers): vote = set_size * numerosity, times
@@ -1209,7 +815,7 @@ void Xcsf::append_field(const double* geometry, const double* genome, const doub
 // fitness per micro-classifier is below delta * mean_fitness. As in the authors' Java XCSF, one
 // roulette wheel serves all the deletions of one call; a field that loses a micro-classifier gets
 // its vote recomputed, and fields left empty are removed at the end.
-void Xcsf::make_room(int count, Rng& rng) {
+void Xcsf::make_room(XcsfWorkspace& w, int count, Rng& rng) {
   std::int64_t excess = micro_ + count - options_.max_population;
   if (excess <= 0 || micro_ <= 0) return;
   constexpr int kBlock = 64;
@@ -1235,14 +841,16 @@ void Xcsf::make_room(int count, Rng& rng) {
     }
     return vote;
   };
-  scratch_.resize(stats_.size());
-  for (int k = 0; k < fields; ++k) scratch_[k] = vote_of(stats_[k]);
+  std::vector<double>& scratch = w.scratch_;
+  std::vector<double>& block_sums = w.block_sums_;
+  scratch.resize(stats_.size());
+  for (int k = 0; k < fields; ++k) scratch[k] = vote_of(stats_[k]);
   // The wheel: sums of blocks of kBlock fields.
   const int blocks = (fields + kBlock - 1) / kBlock;
-  block_sums_.resize(static_cast<std::size_t>(blocks));
+  block_sums.resize(static_cast<std::size_t>(blocks));
   for (int b = 0; b < blocks; ++b) {
     const int end = std::min(fields, (b + 1) * kBlock);
-    const double* v = scratch_.data();
+    const double* v = scratch.data();
     double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0;
     int k = b * kBlock;
     for (; k + 4 <= end; k += 4) {
@@ -1252,26 +860,26 @@ void Xcsf::make_room(int count, Rng& rng) {
       q3 += v[k + 3];
     }
     for (; k < end; ++k) q0 += v[k];
-    block_sums_[b] = (q0 + q1) + (q2 + q3);
+    block_sums[b] = (q0 + q1) + (q2 + q3);
   }
   bool emptied = false;
   for (; excess > 0 && micro_ > 0; --excess) {
     double vote_sum = 0.0;
-    for (int b = 0; b < blocks; ++b) vote_sum += block_sums_[b];
+    for (int b = 0; b < blocks; ++b) vote_sum += block_sums[b];
     const double pick = uniform(rng) * vote_sum;
     int block = blocks - 1;
     double running = 0.0;
     for (int b = 0; b < blocks; ++b) {
-      if (running + block_sums_[b] > pick) {
+      if (running + block_sums[b] > pick) {
         block = b;
         break;
       }
-      running += block_sums_[b];
+      running += block_sums[b];
     }
     const int end = std::min(fields, (block + 1) * kBlock);
     int victim = -1;
     for (int k = block * kBlock; k < end; ++k) {
-      running += scratch_[k];
+      running += scratch[k];
       if (running > pick) {
         victim = k;
         break;
@@ -1279,7 +887,7 @@ void Xcsf::make_room(int count, Rng& rng) {
     }
     // Rounding may leave the pick just past the block's end: then the last field with a vote.
     for (int k = end - 1; victim < 0 && k >= block * kBlock; --k) {
-      if (scratch_[k] > 0.0) victim = k;
+      if (scratch[k] > 0.0) victim = k;
     }
     for (int k = fields - 1; victim < 0 && k >= 0; --k) {
       if (stats_[k].numerosity > 0) victim = k;
@@ -1288,20 +896,19 @@ void Xcsf::make_room(int count, Rng& rng) {
     FieldStats& s = stats_[victim];
     const double vote = --s.numerosity > 0 ? vote_of(s) : 0.0;
     emptied = emptied || s.numerosity == 0;
-    block_sums_[block] += vote - scratch_[victim];
-    scratch_[victim] = vote;
+    block_sums[block] += vote - scratch[victim];
+    scratch[victim] = vote;
   }
   if (!emptied) return;
   for (int k = fields - 1; k >= 0; --k) {
-    if (stats_[k].numerosity == 0) remove_field(k);
+    if (stats_[k].numerosity == 0) remove_field(w, k);
   }
 }
 
 // Moves the last field into slot i and fixes the match set's indices.
-void Xcsf::remove_field(int i) {
+void Xcsf::remove_field(XcsfWorkspace& w, int i) {
   const int last = macro_size() - 1;
-  geometry_version_ = next_geometry_version();
-  if (step_tracker_.owner_ == this) step_tracker_.version_ = geometry_version_;
+  index_.touch(&w.tracker_);
   if (i != last) {
     std::copy_n(geometry_.begin() + last * geo_stride_, geo_stride_,
                 geometry_.begin() + i * geo_stride_);
@@ -1310,18 +917,18 @@ void Xcsf::remove_field(int i) {
     std::copy_n(weights_.begin() + last * w_stride_, w_stride_, weights_.begin() + i * w_stride_);
     std::copy_n(gains_.begin() + last * v_stride_, v_stride_, gains_.begin() + i * v_stride_);
     stats_[i] = stats_[last];
-    sync_box(i);
+    sync_box(i, &w.tracker_);
   }
   geometry_.resize(geometry_.size() - geo_stride_);
   genome_.resize(genome_.size() - gen_stride_);
   weights_.resize(weights_.size() - w_stride_);
   gains_.resize(gains_.size() - v_stride_);
   stats_.pop_back();
-  std::erase(match_, i);
-  for (int& index : match_) {
+  std::erase(w.match_, i);
+  for (int& index : w.match_) {
     if (index == last) index = i;
   }
-  for (Child& c : children_) {
+  for (Child& c : w.children_) {
     if (c.parent == i) {
       c.parent = -1;
     } else if (c.parent == last) {
@@ -1342,11 +949,15 @@ void Xcsf::start_condensation() {
 
 // ---- statistics and export ---------------------------------------------------------------------
 
-void Xcsf::record(double error, bool learned) {
-  window_error_[window_next_] = error;
-  window_learned_[window_next_] = learned ? 1 : 0;
-  window_next_ = (window_next_ + 1) % options_.stats_window;
-  window_count_ = std::min<std::int64_t>(window_count_ + 1, options_.stats_window);
+nlohmann::json evolution_json(const XcsfStatistics& s) {
+  return {{"covering_events", s.covering_events},
+          {"ga_events", s.ga_events},
+          {"offspring_subsumed", s.offspring_subsumed},
+          {"offspring_merged", s.offspring_merged},
+          {"offspring_inserted", s.offspring_inserted},
+          {"mean_match_set", s.iterations > 0 ? static_cast<double>(s.match_set_sum) /
+                                                    static_cast<double>(s.iterations)
+                                              : 0.0}};
 }
 
 XcsfStatistics Xcsf::statistics() const {
@@ -1359,48 +970,52 @@ XcsfStatistics Xcsf::statistics() const {
   s.learning_share =
       iteration_ > 0 ? static_cast<double>(learning_iterations_) / static_cast<double>(iteration_)
                      : 0.0;
-  double error_sum = 0.0, learned_sum = 0.0;
-  for (std::int64_t k = 0; k < window_count_; ++k) {
-    error_sum += window_error_[k];
-    learned_sum += window_learned_[k];
-  }
-  if (window_count_ > 0) {
-    s.recent_mae = error_sum / static_cast<double>(window_count_);
-    s.recent_learning_share = learned_sum / static_cast<double>(window_count_);
-  }
   s.condensing = condensing_;
   return s;
 }
 
-PopulationExport Xcsf::export_population() const {
-  PopulationExport e;
+ReceptiveFields Xcsf::export_population() const {
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  ReceptiveFields e;
   const int k = macro_size();
-  e.condition_dim = n_;
-  e.prediction_dim = p_;
-  e.output_dim = m_;
-  e.offset = options_.offset;
-  e.centres.resize(k, n_);
-  e.stretches.resize(k, n_);
-  e.angles.resize(k, angle_count(n_));
-  e.shapes.resize(k, n_ * n_);
-  e.jacobians.resize(k, m_ * p_);
-  e.offsets.resize(k, options_.offset ? m_ : 0);
+  const auto n = static_cast<std::size_t>(n_), m = static_cast<std::size_t>(m_),
+             p = static_cast<std::size_t>(p_);
+  e.count = k;
+  e.attributes = {{"condition_dim", n_},
+                  {"prediction_dim", p_},
+                  {"output_dim", m_},
+                  {"offset", options_.offset ? 1 : 0}};
+  e.columns.reserve(11);  // the references below stay valid
+  FieldColumn& centres = e.add_reals("centres", {n});
+  FieldColumn& stretch = e.add_reals("stretches", {n});
+  FieldColumn& angle = e.add_reals("angles", {static_cast<std::size_t>(angle_count(n_))});
+  FieldColumn& shapes = e.add_reals("shapes", {n, n});
+  FieldColumn& jacobians = e.add_reals("jacobians", {m, p});
+  FieldColumn& offsets = e.add_reals("offsets", {options_.offset ? m : 0});
+  FieldColumn& numerosity = e.add_integers("numerosity");
+  FieldColumn& experience = e.add_integers("experience");
+  FieldColumn& fitness = e.add_reals("fitness", {});
+  FieldColumn& error = e.add_reals("error", {});
+  FieldColumn& set_size = e.add_reals("set_size", {});
   for (int i = 0; i < k; ++i) {
-    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    const auto f = static_cast<std::size_t>(i);
     const Eigen::Map<const RowMajor> a(shape(i), n_, n_);
     const Eigen::Map<const Eigen::MatrixXd> w(weights(i), m_, q_);
-    e.centres.row(i) = Eigen::Map<const Eigen::RowVectorXd>(centre(i), n_);
-    e.stretches.row(i) = Eigen::Map<const Eigen::RowVectorXd>(stretches(i), n_);
-    e.angles.row(i) = Eigen::Map<const Eigen::RowVectorXd>(angles(i), angle_count(n_));
-    Eigen::Map<RowMajor>(e.shapes.row(i).data(), n_, n_) = a.transpose() * a;
-    Eigen::Map<RowMajor>(e.jacobians.row(i).data(), m_, p_) = w.leftCols(p_);
-    if (options_.offset) e.offsets.row(i) = w.col(p_).transpose();
+    std::copy_n(centre(i), n, centres.reals.begin() + f * n);
+    std::copy_n(stretches(i), n, stretch.reals.begin() + f * n);
+    std::copy_n(angles(i), angle.entries_per_field(),
+                angle.reals.begin() + f * angle.entries_per_field());
+    Eigen::Map<RowMajor>(shapes.reals.data() + f * n * n, n_, n_) = a.transpose() * a;
+    Eigen::Map<RowMajor>(jacobians.reals.data() + f * m * p, m_, p_) = w.leftCols(p_);
+    if (options_.offset) {
+      for (int o = 0; o < m_; ++o) offsets.reals[f * m + o] = w(o, p_);
+    }
     const FieldStats& s = stats_[i];
-    e.numerosity.push_back(s.numerosity);
-    e.experience.push_back(s.experience);
-    e.fitness.push_back(s.fitness);
-    e.error.push_back(s.error);
-    e.set_size.push_back(s.set_size);
+    numerosity.integers[f] = s.numerosity;
+    experience.integers[f] = s.experience;
+    fitness.reals[f] = s.fitness;
+    error.reals[f] = s.error;
+    set_size.reals[f] = s.set_size;
   }
   return e;
 }

@@ -3,28 +3,65 @@
 //   8 bytes  magic "XCSFLRN\0"
 //   u32      format version (kFormatVersion)
 //   i32 x 4  n, p, m, prediction input
-//   options  every XcsfOptions field in declaration order (f64, i32 and u8 for the bool)
+//   options  u64 length, then the options as JSON text (to_json(XcsfOptions): doubles are written
+//            in the shortest form that reads back exactly; a key that a later engine adds is
+//            absent here and reads as its default)
 //   counters i64 iteration, learning iterations, the six XcsfEventCounts
 //            (covering ... match_set_sum), condensation iteration, micro; u8 condensing
-//   window   i64 next, count; f64 x stats_window errors; u8 x stats_window learned flags
 //   fields   i64 K; f64 geometry (K x geo), genome, weights, gains; per field 3 f64 + 3 i64
 //   u64      FNV-1a 64 of every byte before it
+//
+// Format 5, written by the engine before the options were data, is read too: its options are
+// binary fields in a fixed order (kFormat5Options) and a statistics window follows the counters.
 
 #include <cstring>
 #include <istream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
 #include <type_traits>
 
-#include "learners/checksum.hpp"
+#include "core/checksum.hpp"
 #include "learners/xcsf.hpp"
 
 namespace xcsfarm::learners {
 namespace {
 
 constexpr char kMagic[8] = {'X', 'C', 'S', 'F', 'L', 'R', 'N', '\0'};
-constexpr std::uint32_t kFormatVersion = 5;
+constexpr std::uint32_t kFormatVersion = 6;
+constexpr std::uint32_t kFormat5 = 5;
+
+// Format 5's options: every field as it wrote them, in its order; 'i' i32, 'd' f64, 'b' u8.
+struct LegacyOption {
+  const char* key;
+  char type;
+};
+constexpr LegacyOption kFormat5Options[] = {{"max_population", 'i'},
+                                            {"eps0", 'd'},
+                                            {"alpha", 'd'},
+                                            {"nu", 'd'},
+                                            {"beta", 'd'},
+                                            {"delta", 'd'},
+                                            {"chi", 'd'},
+                                            {"mu", 'd'},
+                                            {"tau", 'd'},
+                                            {"theta_ga", 'd'},
+                                            {"theta_del", 'd'},
+                                            {"theta_sub", 'd'},
+                                            {"condensation_start", 'd'},
+                                            {"rls_init", 'd'},
+                                            {"rls_lambda", 'd'},
+                                            {"learn_only_from_failures", 'b'},
+                                            {"offset", 'b'},
+                                            {"cover_stretch_min", 'd'},
+                                            {"cover_stretch_max", 'd'},
+                                            {"stats_window", 'i'},
+                                            {"condensation_closest", 'i'},
+                                            {"a_priori_error", 'b'},
+                                            {"offspring_gain_reset", 'b'},
+                                            {"condensation_gain_boost", 'b'},
+                                            {"control_fallback_always", 'b'}};
 
 // The event counts in checkpoint order.
 constexpr std::int64_t XcsfEventCounts::*kEventCounts[] = {
@@ -67,6 +104,16 @@ class Reader {
     std::memcpy(v.data(), bytes_.data() + pos_, count * sizeof(double));
     pos_ += count * sizeof(double);
   }
+  std::string get_text(std::uint64_t size) {
+    need(size);
+    std::string out(bytes_.data() + pos_, size);
+    pos_ += size;
+    return out;
+  }
+  void skip(std::size_t size) {
+    need(size);
+    pos_ += size;
+  }
   void need(std::size_t size) const {
     if (size > end_ - pos_) fail("is truncated");
   }
@@ -85,43 +132,43 @@ class Reader {
 class Xcsf::Io {
  public:
   static void write_options(Writer& w, const XcsfOptions& o) {
-    w.put<std::int32_t>(o.max_population);
-    for (const double v :
-         {o.eps0, o.alpha, o.nu, o.beta, o.delta, o.chi, o.mu, o.tau, o.theta_ga, o.theta_del,
-          o.theta_sub, o.condensation_start, o.rls_init, o.rls_lambda}) {
-      w.put(v);
-    }
-    w.put<std::uint8_t>(o.learn_only_from_failures ? 1 : 0);
-    w.put<std::uint8_t>(o.offset ? 1 : 0);
-    w.put(o.cover_stretch_min);
-    w.put(o.cover_stretch_max);
-    w.put<std::int32_t>(o.stats_window);
-    w.put<std::int32_t>(o.condensation_closest);
-    w.put<std::uint8_t>(o.a_priori_error ? 1 : 0);
-    w.put<std::uint8_t>(o.offspring_gain_reset ? 1 : 0);
-    w.put<std::uint8_t>(o.condensation_gain_boost ? 1 : 0);
-    w.put<std::uint8_t>(o.control_fallback_always ? 1 : 0);
+    const std::string text = to_json(o).dump();
+    w.put<std::uint64_t>(text.size());
+    w.raw(text.data(), text.size());
   }
 
   static XcsfOptions read_options(Reader& r) {
-    XcsfOptions o;
-    o.max_population = r.get<std::int32_t>();
-    for (double* v :
-         {&o.eps0, &o.alpha, &o.nu, &o.beta, &o.delta, &o.chi, &o.mu, &o.tau, &o.theta_ga,
-          &o.theta_del, &o.theta_sub, &o.condensation_start, &o.rls_init, &o.rls_lambda}) {
-      *v = r.get<double>();
+    const auto size = r.get<std::uint64_t>();
+    const std::string text = r.get_text(size);
+    try {
+      return xcsf_options_from_json(nlohmann::json::parse(text), "/options");
+    } catch (const std::exception& e) {
+      r.fail(std::string("has unreadable options: ") + e.what());
     }
-    o.learn_only_from_failures = r.get<std::uint8_t>() != 0;
-    o.offset = r.get<std::uint8_t>() != 0;
-    o.cover_stretch_min = r.get<double>();
-    o.cover_stretch_max = r.get<double>();
-    o.stats_window = r.get<std::int32_t>();
-    o.condensation_closest = r.get<std::int32_t>();
-    o.a_priori_error = r.get<std::uint8_t>() != 0;
-    o.offspring_gain_reset = r.get<std::uint8_t>() != 0;
-    o.condensation_gain_boost = r.get<std::uint8_t>() != 0;
-    o.control_fallback_always = r.get<std::uint8_t>() != 0;
-    return o;
+  }
+
+  // Format 5's options and its statistics window (skipped: nothing reads it any more).
+  static XcsfOptions read_format5_options(Reader& r, std::int64_t* window) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const LegacyOption& option : kFormat5Options) {
+      switch (option.type) {
+        case 'i':
+          j[option.key] = r.get<std::int32_t>();
+          break;
+        case 'd':
+          j[option.key] = r.get<double>();
+          break;
+        default:
+          j[option.key] = r.get<std::uint8_t>() != 0;
+      }
+    }
+    *window = j["stats_window"].get<std::int64_t>();
+    if (*window < 1) r.fail("has an invalid statistics window");
+    try {
+      return xcsf_options_from_json(j, "/options");
+    } catch (const InputError& e) {
+      r.fail(std::string("has invalid options: ") + e.what());
+    }
   }
 
   static std::string save(const Xcsf& x) {
@@ -139,10 +186,6 @@ class Xcsf::Io {
     w.put(x.condensation_iteration_);
     w.put(x.micro_);
     w.put<std::uint8_t>(x.condensing_ ? 1 : 0);
-    w.put(x.window_next_);
-    w.put(x.window_count_);
-    w.put_doubles(x.window_error_);
-    w.raw(reinterpret_cast<const char*>(x.window_learned_.data()), x.window_learned_.size());
     w.put<std::int64_t>(x.macro_size());
     w.put_doubles(x.geometry_);
     w.put_doubles(x.genome_);
@@ -156,7 +199,7 @@ class Xcsf::Io {
       w.put(s.experience);
       w.put(s.time_stamp);
     }
-    w.put(fnv1a64(w.bytes()));
+    w.put(::xcsfarm::fnv1a64(w.bytes()));
     return std::move(w.bytes());
   }
 
@@ -172,11 +215,12 @@ class Xcsf::Io {
     Reader r(bytes, body, source);
     r.get<std::uint64_t>();  // magic
     const auto version = r.get<std::uint32_t>();
-    if (version != kFormatVersion) {
-      r.fail("has format version " + std::to_string(version) + ", this build reads " +
-             std::to_string(kFormatVersion));
+    if (version != kFormatVersion && version != kFormat5) {
+      r.fail("has format version " + std::to_string(version) + ", this build reads versions " +
+             std::to_string(kFormat5) + " and " + std::to_string(kFormatVersion) +
+             " (an image from a newer engine: run it with that engine)");
     }
-    if (fnv1a64(std::string_view(bytes.data(), body)) != stored) {
+    if (::xcsfarm::fnv1a64(std::string_view(bytes.data(), body)) != stored) {
       r.fail("checksum mismatch (the file is corrupt)");
     }
     XcsfDims dims;
@@ -186,7 +230,9 @@ class Xcsf::Io {
     const auto input = r.get<std::int32_t>();
     if (input < 0 || input > 1) r.fail("has an unknown prediction input kind");
     dims.prediction_input = static_cast<PredictionInput>(input);
-    const XcsfOptions options = read_options(r);
+    std::int64_t window = 0;
+    const XcsfOptions options =
+        version == kFormat5 ? read_format5_options(r, &window) : read_options(r);
     Xcsf x(dims, options);
     x.iteration_ = r.get<std::int64_t>();
     x.learning_iterations_ = r.get<std::int64_t>();
@@ -197,11 +243,13 @@ class Xcsf::Io {
     x.condensation_iteration_ = r.get<std::int64_t>();
     x.micro_ = r.get<std::int64_t>();
     x.condensing_ = r.get<std::uint8_t>() != 0;
-    x.window_next_ = r.get<std::int64_t>();
-    x.window_count_ = r.get<std::int64_t>();
-    const auto window = static_cast<std::size_t>(options.stats_window);
-    r.get_doubles(x.window_error_, window);
-    for (std::size_t k = 0; k < window; ++k) x.window_learned_[k] = r.get<std::uint8_t>();
+    if (version == kFormat5) {
+      const auto next = r.get<std::int64_t>(), count = r.get<std::int64_t>();
+      if (next < 0 || next >= window || count < 0 || count > window) {
+        r.fail("has inconsistent counters");
+      }
+      r.skip(static_cast<std::size_t>(window) * (sizeof(double) + 1));
+    }
     const auto k = r.get<std::int64_t>();
     if (k < 0 || k > x.capacity_) r.fail("has an invalid population size");
     const auto fields = static_cast<std::size_t>(k);
@@ -222,11 +270,8 @@ class Xcsf::Io {
       micro += s.numerosity;
     }
     if (!r.at_end()) r.fail("has trailing bytes");
-    x.rebuild_boxes();
-    if (micro != x.micro_ || x.window_next_ < 0 || x.window_next_ >= options.stats_window ||
-        x.window_count_ < 0 || x.window_count_ > options.stats_window) {
-      r.fail("has inconsistent counters");
-    }
+    for (int i = 0; i < x.macro_size(); ++i) x.sync_box(i, nullptr);
+    if (micro != x.micro_) r.fail("has inconsistent counters");
     return x;
   }
 };

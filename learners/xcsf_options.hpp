@@ -41,7 +41,6 @@ struct XcsfOptions {
   double cover_stretch_min = 0.01;
   double cover_stretch_max = 1.0;
   int condensation_closest = 20;  // at most kMaxCondensationClosest
-  int stats_window = 1000;
   // Experimental switches: alternatives measured against the defaults (docs/REPRODUCTION.md).
   bool offset = false;
   bool a_priori_error = false;
@@ -76,7 +75,7 @@ struct Described<learners::XcsfOptions> {
   template <typename Self, typename Visit>
   static void fields(Self& o, Visit&& visit) {
     constexpr FieldGroup paper = FieldGroup::kPaper, protocol = FieldGroup::kProtocol,
-                         engine = FieldGroup::kEngine, experimental = FieldGroup::kExperimental;
+                         experimental = FieldGroup::kExperimental;
     visit(o.max_population,
           Field("max_population", paper,
                 "N: the most micro-classifiers (numerosity sum) the population may hold; the "
@@ -163,11 +162,6 @@ struct Described<learners::XcsfOptions> {
                 "whether they match or not; 0 keeps threshold matching")
               .unit("micro-classifiers")
               .in_closed(0, learners::kMaxCondensationClosest));
-    visit(o.stats_window, Field("stats_window", engine,
-                                "number of recent learn() calls over which the learner's "
-                                "statistics average the error and learning share")
-                              .unit("iterations")
-                              .at_least(1));
     visit(o.offset, Field("offset", experimental,
                           "each linear model has a constant offset term besides the Jacobian; "
                           "`xcsf-arm fit` turns it on for classic XCSF on centred inputs")
@@ -193,6 +187,12 @@ struct Described<learners::XcsfOptions> {
                 "to the experienced fields of the closest-classifier set at every iteration; "
                 "false, the default, only during condensation, when covering has stopped"));
   }
+
+  static constexpr RetiredKey kRetired[] = {
+      {"stats_window",
+       "a trial's learning curve averages over record_interval, and `xcsf-arm fit` reports its "
+       "training error over the last 1,000 samples"},
+  };
 
   static constexpr CrossRule<Options> kCrossRules[] = {
       {"cover_stretch_max", "must be at least cover_stretch_min",

@@ -1,18 +1,25 @@
-# End-to-end tests of the xcsf-arm command line: they run the real binary.
+# The command line with the seam of tests that make a trial fail (xcsf_arm_testing.cpp).
+add_executable(xcsf-arm-testing xcsf_arm_testing.cpp)
+target_link_libraries(xcsf-arm-testing PRIVATE xcsfarm::cli)
+
+# End-to-end tests of the xcsf-arm command line: they run the real binary (and, where a trial must
+# fail, xcsf-arm-testing).
 add_executable(cli_test arm_command_test.cpp engine_commands_test.cpp slurm_command_test.cpp)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(cli_test PRIVATE
-  XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>" XCSFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(cli_test xcsf-arm)
+  XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>" XCSFARM_CLI_TESTING="$<TARGET_FILE:xcsf-arm-testing>"
+  XCSFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_test xcsf-arm xcsf-arm-testing)
 gtest_discover_tests(cli_test)
 
 # The study commands end to end (run, resume, status, merge, export; kills and signals).
 add_executable(study_cli_test study_commands_test.cpp)
 target_link_libraries(study_cli_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(study_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(study_cli_test PRIVATE XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>")
-add_dependencies(study_cli_test xcsf-arm)
+target_compile_definitions(study_cli_test PRIVATE XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>"
+  XCSFARM_CLI_TESTING="$<TARGET_FILE:xcsf-arm-testing>")
+add_dependencies(study_cli_test xcsf-arm xcsf-arm-testing)
 if(XCSFARM_SANITIZE)
   target_compile_definitions(study_cli_test PRIVATE XCSFARM_SANITIZED=1)
 endif()

@@ -40,17 +40,26 @@ inline CliResult run_shell(const std::string& command, const std::string& err_pa
 }
 
 // `args` is passed to /bin/sh after the binary's path, so quote as in a shell; `env` (e.g.
-// "NAME=value") precedes the binary.
-inline CliResult run_cli(const std::string& args, const std::string& env = "") {
+// "NAME=value") precedes the binary, which is `binary` (default xcsf-arm itself).
+inline CliResult run_cli(const std::string& args, const std::string& env = "",
+                         const std::string& binary = XCSFARM_CLI) {
   static int counter = 0;
   const std::string err_path = ::testing::TempDir() + "/cli_stderr_" + std::to_string(getpid()) +
                                "_" + std::to_string(++counter) + ".txt";
   const std::string command =
-      env + (env.empty() ? "" : " ") + "'" + XCSFARM_CLI + "' " + args + " 2>'" + err_path + "'";
+      env + (env.empty() ? "" : " ") + "'" + binary + "' " + args + " 2>'" + err_path + "'";
   CliResult result = run_shell(command, err_path);
   std::remove(err_path.c_str());
   return result;
 }
+
+#ifdef XCSFARM_CLI_TESTING
+// xcsf-arm with the failure seam: XCSFARM_FAIL_AT=<experiment>/<trial>@<iteration> in `env` makes
+// that trial fail (tests/cli/xcsf_arm_testing.cpp).
+inline CliResult run_cli_testing(const std::string& args, const std::string& env) {
+  return run_cli(args, env, XCSFARM_CLI_TESTING);
+}
+#endif
 
 // Test processes run in parallel: every temporary name carries the process id.
 inline std::string write_temp(const std::string& name, const std::string& text) {

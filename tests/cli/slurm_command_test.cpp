@@ -140,10 +140,11 @@ TEST(SlurmCommand, WaitExitsOneNamingTheTrialsThatAreNotDone) {
   const std::string dir = scratch("notdone");
   const std::string m = dir + "/m.json";
   std::ofstream(m) << kManifest;
-  // The array runs, but trial cart/1 throws part-way (the engine's test hook); the merge runs.
+  // The array runs, but trial cart/1 throws part-way (the failure seam of xcsf-arm-testing, whose
+  // scripts run it again); the merge runs.
   const std::string env = fake_sbatch(dir, kRunningSbatch) + " XCSFARM_FAIL_AT=cart/1@1000";
   const CliResult r =
-      run_cli("slurm " + q(m) + " --out " + q(dir + "/study") + " --submit --wait", env);
+      run_cli_testing("slurm " + q(m) + " --out " + q(dir + "/study") + " --submit --wait", env);
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("1 trial(s) are not done (run this command again to resubmit them)"),
             std::string::npos)

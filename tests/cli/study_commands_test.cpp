@@ -353,8 +353,8 @@ TEST(RunCommand, SigtermCheckpointsAndSaysHowToResume) {
 TEST(RunCommand, AFailingTrialIsIsolatedAndRerunnable) {
   const std::string dir = scratch("failing");
   const std::string m = manifest(dir, kTiny), out = dir + "/study";
-  const CliResult r = run_cli("run '" + m + "' --out '" + out + "' -q --jobs 2",
-                              "XCSFARM_FAIL_AT=task_space-cartesian/1@2000");
+  const CliResult r = run_cli_testing("run '" + m + "' --out '" + out + "' -q --jobs 2",
+                                      "XCSFARM_FAIL_AT=task_space-cartesian/1@2000");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("1 trial(s) failed:\n  task_space-cartesian/trial-001: injected failure"),
             std::string::npos)

@@ -1,6 +1,6 @@
 add_executable(engine_test
   trial_config_test.cpp
-  offline_test_test.cpp
+  evaluation_test.cpp
   trial_test.cpp
   checkpoint_test.cpp
   manifest_test.cpp

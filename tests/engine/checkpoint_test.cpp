@@ -32,8 +32,7 @@ TEST(Checkpoint, RestoredTrialContinuesBitIdentically) {
     EXPECT_EQ(resumed->save(), image) << "stop " << stop;
     const TrialRecords records = resumed->run();
     expect_identical(records, expected);
-    EXPECT_EQ(resumed->learner().xcsf()->save_to_string(),
-              straight.learner().xcsf()->save_to_string());
+    EXPECT_EQ(resumed->learner().save(), straight.learner().save());
   }
 }
 

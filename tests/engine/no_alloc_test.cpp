@@ -27,8 +27,7 @@ TEST(NoAllocation, TrialLearningIterations) {
     trial.learn(5'999);  // crosses the condensation start at 18,000
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(xcsfarm::testing::heap_allocations() - before, 0) << arm::task_space_name(space);
-    ASSERT_NE(trial.learner().xcsf(), nullptr);
-    EXPECT_TRUE(trial.learner().xcsf()->condensing());
+    EXPECT_EQ(trial.learner().report()["condensing"], true);
   }
 }
 

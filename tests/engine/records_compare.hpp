@@ -21,9 +21,7 @@ inline void expect_identical(const TrialRecords& a, const TrialRecords& b) {
     EXPECT_EQ(a.curve[i].mean_error, b.curve[i].mean_error);
     EXPECT_EQ(a.curve[i].learning_share, b.curve[i].learning_share);
   }
-  EXPECT_EQ(a.population.centres, b.population.centres);
-  EXPECT_EQ(a.population.jacobians, b.population.jacobians);
-  EXPECT_EQ(a.extents, b.extents);
+  EXPECT_TRUE(a.population == b.population);
 }
 
 }  // namespace xcsfarm::engine

@@ -1,5 +1,3 @@
-#include "engine/results_h5.hpp"
-
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -21,9 +19,12 @@
 #include <string_view>
 #include <vector>
 
+#include "core/checksum.hpp"
 #include "core/errors.hpp"
 #include "engine/files.hpp"
-#include "learners/checksum.hpp"
+#include "engine/results.hpp"
+#include "engine/trial.hpp"
+#include "engine/trial_file.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -119,23 +120,18 @@ void expect_bit_identical(const TrialRecords& a, const TrialRecords& b) {
     expect_same_bits(a.curve[i].mean_error, b.curve[i].mean_error, "mean_error");
     expect_same_bits(a.curve[i].learning_share, b.curve[i].learning_share, "learning_share");
   }
-  const learners::PopulationExport &p = a.population, &q = b.population;
-  EXPECT_EQ(p.condition_dim, q.condition_dim);
-  EXPECT_EQ(p.prediction_dim, q.prediction_dim);
-  EXPECT_EQ(p.output_dim, q.output_dim);
-  EXPECT_EQ(p.offset, q.offset);
-  expect_same_bits(p.centres, q.centres, "centres");
-  expect_same_bits(p.stretches, q.stretches, "stretches");
-  expect_same_bits(p.angles, q.angles, "angles");
-  expect_same_bits(p.shapes, q.shapes, "shapes");
-  expect_same_bits(p.jacobians, q.jacobians, "jacobians");
-  expect_same_bits(p.offsets, q.offsets, "offsets");
-  expect_same_bits(p.numerosity, q.numerosity, "numerosity");
-  expect_same_bits(p.experience, q.experience, "experience");
-  expect_same_bits(p.fitness, q.fitness, "fitness");
-  expect_same_bits(p.error, q.error, "error");
-  expect_same_bits(p.set_size, q.set_size, "set_size");
-  expect_same_bits(a.extents, b.extents, "extents");
+  const ReceptiveFields &p = a.population, &q = b.population;
+  EXPECT_EQ(p.count, q.count);
+  EXPECT_EQ(p.attributes, q.attributes);
+  ASSERT_EQ(p.columns.size(), q.columns.size());
+  for (std::size_t c = 0; c < p.columns.size(); ++c) {
+    const FieldColumn &x = p.columns[c], &y = q.columns[c];
+    EXPECT_EQ(x.name, y.name);
+    EXPECT_EQ(x.shape, y.shape) << x.name;
+    EXPECT_EQ(x.integer, y.integer) << x.name;
+    expect_same_bits(x.reals, y.reals, x.name);
+    expect_same_bits(x.integers, y.integers, x.name);
+  }
   expect_same_bits(a.movement.q, b.movement.q, "movement q");
   expect_same_bits(a.movement.cartesian, b.movement.cartesian, "movement cartesian");
   expect_same_bits(a.movement.egocentric, b.movement.egocentric, "movement egocentric");
@@ -185,9 +181,8 @@ long long read_int_attribute(const std::string& file, const std::string& name) {
 void reseal(const std::string& file) {
   std::string bytes = read_file(file);
   char text[64];
-  std::snprintf(
-      text, sizeof text, "xcsf-arm fnv1a64 %016llx\n",
-      static_cast<unsigned long long>(learners::fnv1a64(std::string_view(bytes).substr(512))));
+  std::snprintf(text, sizeof text, "xcsf-arm fnv1a64 %016llx\n",
+                static_cast<unsigned long long>(fnv1a64(std::string_view(bytes).substr(512))));
   bytes.replace(0, std::strlen(text), text);
   std::ofstream(file, std::ios::binary) << bytes;
 }
@@ -297,10 +292,10 @@ TEST_F(ResultsH5, TrialFilesRoundTripBitIdentically) {
     const std::string file = trial_result_path(dir_.string(), name, 1);
     write_trial_file(file, manifest(), experiment(name), 1, records(name, 1));
     EXPECT_TRUE(fs::exists(file));
-    expect_bit_identical(read_trial_file(file, experiment(name)), records(name, 1));
+    expect_bit_identical(read_trial_file(file, experiment(name)).records, records(name, 1));
   }
-  EXPECT_EQ(records("oracle", 1).population.centres.rows(), 0);
-  EXPECT_GT(records("xcsf", 1).population.centres.rows(), 0);
+  EXPECT_EQ(records("oracle", 1).population.count, 0);
+  EXPECT_GT(records("xcsf", 1).population.count, 0);
   EXPECT_GT(records("xcsf", 1).movement.q.rows(), 0);
   EXPECT_TRUE(leftovers().empty());
 }
@@ -320,16 +315,12 @@ TEST_F(ResultsH5, H5diffSeesOnlyWhatIsOutsideTiming) {
   EXPECT_EQ(h5diff(path("a.h5"), path("c.h5")), 1);         // one ulp of one value differs
   // h5diff skips empty datasets; the sizes stated as attributes still tell the files apart.
   TrialRecords empty = records("xcsf", 0);
-  learners::PopulationExport& p = empty.population;
-  for (Rows* m : {&p.centres, &p.stretches, &p.angles, &p.shapes, &p.jacobians, &p.offsets}) {
-    m->resize(0, m->cols());
+  ReceptiveFields& p = empty.population;
+  p.count = 0;
+  for (FieldColumn& c : p.columns) {
+    c.reals.clear();
+    c.integers.clear();
   }
-  p.numerosity.clear();
-  p.experience.clear();
-  p.fitness.clear();
-  p.error.clear();
-  p.set_size.clear();
-  empty.extents.resize(0, empty.extents.cols());
   write_trial_file(path("d.h5"), manifest(), experiment("xcsf"), 0, empty);
   EXPECT_EQ(h5diff(path("a.h5"), path("d.h5")), 1);
 }
@@ -357,8 +348,8 @@ TEST_F(ResultsH5, FullMergeHoldsEverySeriesAndItsQuantiles) {
   const H5Array macro = read_doubles(out, "/experiments/xcsf/macro");
   EXPECT_EQ(macro.dims, (std::vector<hsize_t>{3, 4}));
   EXPECT_EQ(read_doubles(out, "/experiments/oracle/reach").dims, (std::vector<hsize_t>{3, 1}));
-  EXPECT_EQ(read_doubles(out, "/experiments/oracle/populations/trial-002/centres").dims,
-            (std::vector<hsize_t>{0, 0}));
+  EXPECT_EQ(read_doubles(out, "/experiments/xcsf/populations/trial-002/centres").dims,
+            (std::vector<hsize_t>{static_cast<hsize_t>(records("xcsf", 2).population.count), 7}));
   EXPECT_EQ(read_doubles(out, "/experiments/xcsf/movement/trial-001/q").dims,
             (std::vector<hsize_t>{40, 7}));
   EXPECT_TRUE(leftovers().empty());
@@ -445,9 +436,14 @@ TEST_F(ResultsH5, DamagedAndForeignFilesAreRefusedWithTheirPath) {
     return error_of([&] { read_trial_file(p, e); });
   };
   Experiment changed = experiment("xcsf");
-  changed.hash = "0123456789abcdef";
+  changed.resolved["xcsf"]["max_population"] = 51;
+  changed.hash = config_hash(changed.resolved);
   EXPECT_NE(read(file, changed).find(file), std::string::npos);
   EXPECT_NE(read(file, changed).find("hash"), std::string::npos);
+  // Another hash for the same configuration (an earlier engine's resolved form) is the same.
+  Experiment rehashed = experiment("xcsf");
+  rehashed.hash = "0123456789abcdef";
+  EXPECT_EQ(read(file, rehashed), "");
   EXPECT_NE(read(file, experiment("oracle")).find("experiment 'xcsf'"), std::string::npos);
   EXPECT_EQ(read(file, experiment("xcsf")), "");
 
@@ -510,7 +506,7 @@ TEST_F(ResultsH5, FlippedBytesAnywhereAreDetectedOrChangeNothing) {
     write_file_atomically(path("damaged.h5"), damaged);
     TrialRecords read;
     try {
-      read = read_trial_file(path("damaged.h5"), experiment("xcsf"));
+      read = read_trial_file(path("damaged.h5"), experiment("xcsf")).records;
     } catch (const std::exception& e) {
       EXPECT_NE(std::string(e.what()).find(path("damaged.h5")), std::string::npos) << e.what();
       ++detected;

@@ -10,8 +10,9 @@
 
 #include "core/errors.hpp"
 #include "engine/files.hpp"
-#include "engine/results_h5.hpp"
+#include "engine/results.hpp"
 #include "engine/trial.hpp"
+#include "engine/trial_file.hpp"
 #include "tests/engine/records_compare.hpp"
 
 namespace xcsfarm::engine {
@@ -50,7 +51,7 @@ RunOptions quiet(const std::string& dir, int jobs = 1) {
 
 TrialRecords records_of(const std::string& dir, const Manifest& m, int experiment, int trial) {
   const Experiment& e = m.experiments[static_cast<std::size_t>(experiment)];
-  return read_trial_file(trial_path(dir, e.name, trial, ".h5"), e);
+  return read_trial_file(trial_path(dir, e.name, trial, ".h5"), e).records;
 }
 
 // Every trial of `m` in study directory `a` equals the same trial in `b` (expect_identical
@@ -346,9 +347,13 @@ TEST(Study, ADamagedTrialFileIsSetAsideAndTheTrialRerun) {
 TEST(Study, AFailingTrialIsIsolated) {
   const Manifest m = tiny_manifest();
   const std::string dir = scratch("failing");
-  ::setenv("XCSFARM_FAIL_AT", "task_space-egocentric/1@2000", 1);
-  const RunSummary s = run_study(m, quiet(dir, 2));
-  ::unsetenv("XCSFARM_FAIL_AT");
+  RunOptions failing = quiet(dir, 2);
+  failing.after_learning = [](const std::string& experiment, int trial, std::int64_t iteration) {
+    if (experiment == "task_space-egocentric" && trial == 1 && iteration >= 2000) {
+      throw std::runtime_error("injected failure at iteration " + std::to_string(iteration));
+    }
+  };
+  const RunSummary s = run_study(m, failing);
   EXPECT_EQ(s.done, 3);
   ASSERT_EQ(s.failed.size(), 1u);
   EXPECT_EQ(s.failed[0].first, "task_space-egocentric/trial-001");

@@ -22,7 +22,7 @@ TrialConfig small_config(std::uint64_t seed) {
 }
 
 std::string learner_image(const Trial& trial) {
-  return trial.learner().xcsf()->save_to_string();
+  return trial.learner().save();
 }
 
 TEST(Trial, OfflineTestChangesNothingAndRepeats) {
@@ -48,9 +48,7 @@ TEST(Trial, SameSeedSameRecordsDifferentSeedsDiffer) {
     differs = a.curve[i].mean_error != c.curve[i].mean_error;
   }
   EXPECT_TRUE(differs);
-  EXPECT_NE(a.population.centres.rows() == c.population.centres.rows() &&
-                a.population.centres == c.population.centres,
-            true);
+  EXPECT_FALSE(a.population == c.population);
 }
 
 // A short trial learns. Measured (N = 300, 100 tasks, no condensation, seeds 1-8): the reach share
@@ -98,8 +96,10 @@ TEST(Trial, RecordsTheLearningCurveAndTestPoints) {
     EXPECT_LE(p.learning_share, 1.0);
     EXPECT_GE(p.mean_error, 0.0);
   }
-  EXPECT_EQ(r.extents.rows(), r.population.centres.rows());
-  EXPECT_EQ(r.extents.cols(), 7);
+  const FieldColumn* extents = r.population.column("extents");
+  ASSERT_NE(extents, nullptr);
+  EXPECT_EQ(extents->shape, std::vector<std::size_t>{7});
+  EXPECT_EQ(extents->reals.size(), 7 * static_cast<std::size_t>(r.population.count));
 }
 
 TEST(Trial, OracleTrialReachesEverything) {
@@ -107,7 +107,8 @@ TEST(Trial, OracleTrialReachesEverything) {
   c.learner = LearnerKind::kOracle;
   const TrialRecords r = Trial(c).run();
   EXPECT_GE(r.tests.back().result.reach_share, 0.99);
-  EXPECT_EQ(r.population.centres.rows(), 0);
+  EXPECT_EQ(r.population.count, 0);
+  EXPECT_TRUE(r.population.columns.empty());
 }
 
 TEST(Trial, MovementIsRecorded) {
@@ -124,20 +125,22 @@ TEST(Trial, MovementIsRecorded) {
   EXPECT_LT(r.movement.q(999, 5), -1.2);  // q6 moved toward -1.4 after the switch
 }
 
-learners::PopulationExport one_field(const Eigen::MatrixXd& a) {
-  learners::PopulationExport p;
-  const int n = static_cast<int>(a.cols());
-  p.condition_dim = n;
-  p.shapes.resize(1, n * n);
-  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d =
-      a.transpose() * a;
-  for (int k = 0; k < n * n; ++k) p.shapes(0, k) = d.data()[k];
-  return p;
+// The extents (1 x n) of one field of shape D = A^T A.
+Rows extents_of(const Eigen::MatrixXd& a) {
+  ReceptiveFields p;
+  p.count = 1;
+  const auto n = static_cast<std::size_t>(a.cols());
+  FieldColumn& shapes = p.add_reals("shapes", {n, n});
+  const Rows d = a.transpose() * a;
+  std::copy(d.data(), d.data() + d.size(), shapes.reals.begin());
+  add_receptive_field_extents(p);
+  const FieldColumn* extents = p.column("extents");
+  return Eigen::Map<const Rows>(extents->reals.data(), 1, static_cast<Eigen::Index>(n));
 }
 
 TEST(Extents, AxisAlignedEllipsoidIsTwiceItsStretches) {
   const Eigen::Vector3d stretches(0.1, 0.3, 0.8);
-  const Rows e = receptive_field_extents(one_field(stretches.cwiseInverse().asDiagonal()));
+  const Rows e = extents_of(stretches.cwiseInverse().asDiagonal());
   EXPECT_NEAR(e(0, 0), 0.2, 1e-12);
   EXPECT_NEAR(e(0, 1), 0.6, 1e-12);
   EXPECT_DOUBLE_EQ(e(0, 2), 1.0);  // 1.6 capped at 1
@@ -150,7 +153,7 @@ TEST(Extents, RotatedEllipsoidMatchesItsSampledBoundingBox) {
   const Eigen::Vector2d s(0.3, 0.05);
   // x - c = R S u with |u| = 1 on the surface; A = S^-1 R^T.
   const Eigen::Matrix2d a = s.cwiseInverse().asDiagonal() * r.transpose();
-  const Rows e = receptive_field_extents(one_field(a));
+  const Rows e = extents_of(a);
   Eigen::Vector2d box = Eigen::Vector2d::Zero();
   for (int k = 0; k < 100'000; ++k) {
     const double t = 2 * std::numbers::pi * k / 100'000.0;

@@ -31,23 +31,31 @@ TEST(NoAllocation, LearningPredictionAndControllerView) {
     o.eps0 = 1e-4;
     o.offset = offset;
     Xcsf learner({7, 7, 3}, o, 8000);
+    XcsfWorkspace ws(learner), path(learner);
     Rng rng(1);
     Eigen::VectorXd x(7), phi(7), y(3), out(3);
     LocalModelSet models(3, 7);
     models.reserve(o.max_population + 4);
     for (int t = 0; t < 4000; ++t) {
       sample(rng, x, phi, y);
-      learner.learn(x, phi, y, rng);
+      learner.learn(ws, x, phi, y, rng);
     }
     ASSERT_EQ(learner.micro_size(), 300);
+    learner.match(x, path);  // the tracker takes its room on its first use
     const long before = xcsfarm::testing::heap_allocations();
     Eigen::internal::set_is_malloc_allowed(false);
     for (int t = 0; t < 4000; ++t) {  // crosses the condensation start at 7200
       sample(rng, x, phi, y);
-      learner.learn(x, phi, y, rng);
+      learner.learn(ws, x, phi, y, rng);
       learner.predict(x, phi, out);
       models.clear();
       learner.local_models(x, models);
+      // Matched once, incrementally from the previous input.
+      learner.match(x, path);
+      models.clear();
+      learner.local_models(path, models);
+      learner.predict(path, phi, out);
+      learner.learn(path, phi, y, rng);
     }
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(xcsfarm::testing::heap_allocations() - before, 0) << "offset " << offset;

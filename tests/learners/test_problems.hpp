@@ -1,14 +1,59 @@
 #pragma once
 // Test problems for the learner: the crossed-ridge function of the XCSF literature and a learner
-// trained on it.
+// trained on it; and helpers that read a population export as the matrices of old.
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "core/random.hpp"
 #include "learners/xcsf.hpp"
 
 namespace xcsfarm::learners::testing {
+
+using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// One sample learnt at x, matched afresh (learners/xcsf.hpp), with a workspace kept per thread:
+// for tests that do not follow a path.
+template <typename X, typename P, typename Y>
+bool learn(Xcsf& learner, const X& x, const P& phi, const Y& y, Rng& rng) {
+  thread_local XcsfWorkspace workspace;
+  return learner.learn(workspace, x, phi, y, rng);
+}
+
+// A population export (ReceptiveFields) as matrices: one row per field, an entry per column.
+struct Population {
+  Rows centres, stretches, angles, shapes, jacobians, offsets;
+  std::vector<std::int64_t> numerosity, experience;
+  std::vector<double> fitness, error, set_size;
+};
+
+inline Rows column_rows(const ReceptiveFields& p, const char* name) {
+  const FieldColumn* c = p.column(name);
+  const auto width = static_cast<Eigen::Index>(c->entries_per_field());
+  Rows out(p.count, width);
+  for (Eigen::Index i = 0; i < out.size(); ++i)
+    out.data()[i] = c->reals[static_cast<std::size_t>(i)];
+  return out;
+}
+
+inline Population population(const Xcsf& learner) {
+  const ReceptiveFields p = learner.export_population();
+  Population out;
+  out.centres = column_rows(p, "centres");
+  out.stretches = column_rows(p, "stretches");
+  out.angles = column_rows(p, "angles");
+  out.shapes = column_rows(p, "shapes");
+  out.jacobians = column_rows(p, "jacobians");
+  out.offsets = column_rows(p, "offsets");
+  out.numerosity = p.column("numerosity")->integers;
+  out.experience = p.column("experience")->integers;
+  out.fitness = p.column("fitness")->reals;
+  out.error = p.column("error")->reals;
+  out.set_size = p.column("set_size")->reals;
+  return out;
+}
 
 // f(x, y) = max(exp(-10 (2x-1)^2), exp(-50 (2y-1)^2), 1.25 exp(-5 ((2x-1)^2 + (2y-1)^2))).
 inline double crossed_ridge(double x, double y) {
@@ -45,7 +90,7 @@ inline void train_crossed_ridge(Xcsf& learner, long iterations, Rng& rng) {
   for (long t = 0; t < iterations; ++t) {
     x << uniform01(rng), uniform01(rng);
     y[0] = crossed_ridge(x[0], x[1]);
-    learner.learn(x, none, y, rng);
+    learn(learner, x, none, y, rng);
   }
 }
 

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "learners/checksum.hpp"
+#include "core/checksum.hpp"
 #include "tests/learners/test_problems.hpp"
 
 namespace xcsfarm::learners {
@@ -17,6 +17,9 @@ namespace {
 
 using testing::crossed_ridge_dims;
 using testing::crossed_ridge_options;
+using testing::learn;
+using testing::population;
+using testing::Population;
 using testing::train_crossed_ridge;
 using testing::uniform01;
 
@@ -41,7 +44,7 @@ TEST(Xcsf, LearnsAConstantJacobianIn7D) {
   Rng rng(21);
   for (int t = 0; t < 2000; ++t) {
     const Eigen::VectorXd phi = random_vector(7, rng, -1.0, 1.0);
-    learner.learn(random_vector(7, rng), phi, jacobian * phi, rng);
+    learn(learner, random_vector(7, rng), phi, jacobian * phi, rng);
   }
   LocalModelSet models(3, 7);
   int seen = 0;
@@ -75,22 +78,22 @@ TEST(Xcsf, CoveredButUntrainedFieldReachesTheControllerOnlyOnceExperienced) {
   const Eigen::Vector2d x(0.5, 0.5);
   LocalModelSet models(1, 2);
   // A zero motion is predicted exactly by the zero Jacobian: covering, but no learning.
-  EXPECT_FALSE(learner.learn(x, Eigen::Vector2d(0.3, -0.2), Eigen::VectorXd::Zero(1), rng));
+  EXPECT_FALSE(learn(learner, x, Eigen::Vector2d(0.3, -0.2), Eigen::VectorXd::Zero(1), rng));
   ASSERT_EQ(learner.macro_size(), 1);
   learner.local_models(x, models);
   EXPECT_TRUE(models.empty());
   EXPECT_EQ(learner.predict(x, Eigen::Vector2d(1.0, 1.0))[0], 0.0);
-  const PopulationExport before = learner.export_population();
+  const Population before = population(learner);
   EXPECT_EQ(before.experience[0], 0);
   EXPECT_EQ(before.jacobians.norm(), 0.0);
 
   const Eigen::RowVector2d jacobian(0.7, -0.4);
   for (int t = 1; t <= 6; ++t) {
     const Eigen::Vector2d phi = random_vector(2, rng, -1.0, 1.0);
-    EXPECT_TRUE(learner.learn(x, phi, jacobian * phi, rng));
+    EXPECT_TRUE(learn(learner, x, phi, jacobian * phi, rng));
     models.clear();
     learner.local_models(x, models);
-    EXPECT_EQ(learner.export_population().experience[0], t);
+    EXPECT_EQ(population(learner).experience[0], t);
     EXPECT_EQ(models.size(), t >= learner.control_experience() ? 1 : 0) << t;
   }
   EXPECT_LT((models.jacobian(0) - jacobian).norm(), 1e-3);
@@ -105,10 +108,10 @@ TEST(Xcsf, MicroPopulationNeverExceedsN) {
   for (int t = 0; t < 6000; ++t) {
     x << uniform01(rng), uniform01(rng);
     y[0] = testing::crossed_ridge(x[0], x[1]);
-    learner.learn(x, none, y, rng);
+    learn(learner, x, none, y, rng);
     ASSERT_LE(learner.micro_size(), 60) << t;
   }
-  const PopulationExport e = learner.export_population();
+  const Population e = population(learner);
   std::int64_t micro = 0;
   for (const auto n : e.numerosity) micro += n;
   EXPECT_EQ(micro, learner.micro_size());
@@ -129,7 +132,7 @@ TEST(Xcsf, SubsumptionByAccurateGeneralFieldsCompactsThePopulation) {
     for (int t = 0; t < 8000; ++t) {
       x << uniform01(rng), uniform01(rng);
       y[0] = 0.3 + 2.0 * x[0] - x[1];
-      learner.learn(x, none, y, rng);
+      learn(learner, x, none, y, rng);
     }
     return learner.macro_size();
   };
@@ -181,7 +184,7 @@ TEST(Xcsf, CondensationMatchesTheClosestFieldsInsteadOfCovering) {
   for (int t = 0; t < 2000; ++t) {
     x << testing::uniform01(rng), testing::uniform01(rng);
     y[0] = testing::crossed_ridge(x[0], x[1]);
-    learner.learn(x, none, y, rng);
+    learn(learner, x, none, y, rng);
     EXPECT_LE(learner.macro_size(), macro) << t;  // no covering
     macro = learner.macro_size();
   }
@@ -220,7 +223,7 @@ TEST(Xcsf, PredictionAndControllerViewDoNotChangeTheLearner) {
     const Eigen::VectorXd x = random_vector(3, rng);
     const Eigen::VectorXd phi = random_vector(2, rng, -1.0, 1.0);
     const Eigen::Vector2d y(std::sin(3 * x[0]) * phi[0] + phi[1], x[1] * phi[0] - phi[1]);
-    learner.learn(x, phi, y, rng);
+    learn(learner, x, phi, y, rng);
   }
   const std::uint64_t before = population_hash(learner);
   const Xcsf& view = learner;
@@ -232,7 +235,7 @@ TEST(Xcsf, PredictionAndControllerViewDoNotChangeTheLearner) {
     view.local_models(x, models);
   }
   (void)view.statistics();
-  (void)view.export_population();
+  (void)population(view);
   EXPECT_GT(models.size(), 0);
   EXPECT_EQ(population_hash(learner), before);
 }
@@ -243,9 +246,9 @@ TEST(Xcsf, ExportAgreesWithMatchingAndTheControllerView) {
   for (int t = 0; t < 2000; ++t) {
     const Eigen::VectorXd x = random_vector(2, rng);
     const Eigen::VectorXd phi = random_vector(3, rng, -1.0, 1.0);
-    learner.learn(x, phi, Eigen::Vector2d(x[0] * phi[0] + phi[2], phi[1]), rng);
+    learn(learner, x, phi, Eigen::Vector2d(x[0] * phi[0] + phi[2], phi[1]), rng);
   }
-  const PopulationExport e = learner.export_population();
+  const Population e = population(learner);
   ASSERT_EQ(e.centres.rows(), learner.macro_size());
   const Eigen::Vector2d x(0.4, 0.6);
   LocalModelSet models(2, 3);
@@ -279,10 +282,15 @@ TEST(Xcsf, StatisticsCountIterationsAndLearning) {
   EXPECT_GT(s.learning_iterations, 0);
   EXPECT_LE(s.learning_iterations, 3000);
   EXPECT_DOUBLE_EQ(s.learning_share, static_cast<double>(s.learning_iterations) / 3000.0);
-  EXPECT_GT(s.recent_mae, 0.0);
-  EXPECT_LT(s.recent_mae, 0.5);
-  EXPECT_GE(s.recent_learning_share, 0.0);
-  EXPECT_LE(s.recent_learning_share, 1.0);
+  // The workspace keeps the error of the sample it learnt last: the system prediction's (the
+  // same sum as predict()'s, formed in another order).
+  XcsfWorkspace ws(learner);
+  const Eigen::Vector2d x(0.3, 0.6);
+  const Eigen::VectorXd y = Eigen::VectorXd::Constant(1, testing::crossed_ridge(0.3, 0.6));
+  Eigen::VectorXd before(1);
+  learner.predict(x, Eigen::VectorXd(0), before);
+  learner.learn(ws, x, Eigen::VectorXd(0), y, rng);
+  EXPECT_NEAR(ws.error(), std::abs(before[0] - y[0]), 1e-12);
 }
 
 // The evolutionary event counts add up: every GA event places two offspring (subsumed, merged
@@ -304,7 +312,7 @@ TEST(Xcsf, EvolutionEventCountsAddUp) {
   for (int t = 0; t < 6000; ++t) {
     x << uniform01(rng), uniform01(rng);
     y[0] = 0.3 + 2.0 * x[0] - x[1];
-    linear.learn(x, none, y, rng);
+    learn(linear, x, none, y, rng);
   }
   const XcsfStatistics s = linear.statistics();
   check(s, linear.micro_size());
@@ -343,13 +351,13 @@ TEST(Xcsf, CondensationGainBoostOnlyActsWhenCondensationStarts) {
   train_crossed_ridge(with, 3600, rng_with);
   train_crossed_ridge(without, 3600, rng_without);
   ASSERT_FALSE(with.condensing());
-  const PopulationExport before = with.export_population();
-  EXPECT_EQ(before.jacobians, without.export_population().jacobians);
-  EXPECT_EQ(before.offsets, without.export_population().offsets);
+  const Population before = population(with);
+  EXPECT_EQ(before.jacobians, population(without).jacobians);
+  EXPECT_EQ(before.offsets, population(without).offsets);
   train_crossed_ridge(with, 50, rng_with);
   train_crossed_ridge(without, 50, rng_without);
   ASSERT_TRUE(with.condensing());
-  EXPECT_NE(with.export_population().offsets, without.export_population().offsets);
+  EXPECT_NE(population(with).offsets, population(without).offsets);
   std::istringstream in(without.save_to_string());
   EXPECT_FALSE(Xcsf::restore(in).options().condensation_gain_boost);
 }
@@ -368,9 +376,12 @@ TEST(Xcsf, InvalidDimensionsAndOptionsThrowInputError) {
 namespace xcsfarm::learners {
 namespace {
 
+using testing::learn;
+using testing::population;
+using testing::Population;
+
 // Every field's d^2 from x, with its index (2-D conditions).
-std::vector<std::pair<double, int>> field_distances(const PopulationExport& e,
-                                                    const Eigen::Vector2d& x) {
+std::vector<std::pair<double, int>> field_distances(const Population& e, const Eigen::Vector2d& x) {
   std::vector<std::pair<double, int>> by_distance;
   for (int i = 0; i < e.centres.rows(); ++i) {
     const Eigen::Vector2d d = x - e.centres.row(i).transpose();
@@ -383,7 +394,7 @@ std::vector<std::pair<double, int>> field_distances(const PopulationExport& e,
 
 // The learner's models at x are the experienced matching fields, in index order.
 void expect_experienced_matching_fields(const Xcsf& learner, const Eigen::Vector2d& x) {
-  const PopulationExport e = learner.export_population();
+  const Population e = population(learner);
   LocalModelSet models(1, 2);
   learner.local_models(x, models);
   int k = 0;
@@ -403,7 +414,7 @@ void expect_experienced_matching_fields(const Xcsf& learner, const Eigen::Vector
 // whole closest set for phi. `outside`: x lies outside every field.
 double expect_closest_set_fields(const Xcsf& learner, const Eigen::Vector2d& x,
                                  const Eigen::Vector2d& phi, int closest, bool outside = true) {
-  const PopulationExport e = learner.export_population();
+  const Population e = population(learner);
   std::vector<std::pair<double, int>> by_distance = field_distances(e, x);
   std::sort(by_distance.begin(), by_distance.end());
   LocalModelSet models(1, 2);
@@ -437,7 +448,7 @@ void train_bilinear(Xcsf& learner, int samples, Rng& rng) {
   for (int t = 0; t < samples; ++t) {
     const Eigen::VectorXd x = random_vector(2, rng);
     const Eigen::VectorXd phi = random_vector(2, rng, -1.0, 1.0);
-    learner.learn(x, phi, Eigen::VectorXd::Constant(1, x[0] * phi[0] - phi[1]), rng);
+    learn(learner, x, phi, Eigen::VectorXd::Constant(1, x[0] * phi[0] - phi[1]), rng);
   }
 }
 
@@ -480,9 +491,9 @@ TEST(Xcsf, ControlFallbackAlwaysFallsBackBeforeCondensation) {
   train_bilinear(with, 4000, rng_with);
   train_bilinear(without, 4000, rng_without);
   ASSERT_FALSE(with.condensing());
-  const PopulationExport e = with.export_population();
-  EXPECT_EQ(e.centres, without.export_population().centres);
-  EXPECT_EQ(e.jacobians, without.export_population().jacobians);
+  const Population e = population(with);
+  EXPECT_EQ(e.centres, population(without).centres);
+  EXPECT_EQ(e.jacobians, population(without).jacobians);
   expect_experienced_matching_fields(with, Eigen::Vector2d(0.3, 0.7));
   const Eigen::Vector2d x(9.0, -9.0), phi(0.4, -0.8);
   LocalModelSet none(1, 2);
@@ -494,9 +505,9 @@ TEST(Xcsf, ControlFallbackAlwaysFallsBackBeforeCondensation) {
   // A posture far outside: covering adds a field there, which matches but has one sample.
   const Eigen::Vector2d fresh(3.0, 3.0);
   Rng once_with(77), once_without(77);
-  with.learn(fresh, phi, Eigen::VectorXd::Constant(1, 0.3), once_with);
-  without.learn(fresh, phi, Eigen::VectorXd::Constant(1, 0.3), once_without);
-  const PopulationExport after = with.export_population();
+  learn(with, fresh, phi, Eigen::VectorXd::Constant(1, 0.3), once_with);
+  learn(without, fresh, phi, Eigen::VectorXd::Constant(1, 0.3), once_without);
+  const Population after = population(with);
   int young_matching = 0, old_matching = 0;
   for (const auto& [d2, i] : field_distances(after, fresh)) {
     if (d2 >= 1.0) continue;
@@ -536,9 +547,9 @@ TEST(Xcsf, APrioriAndAPosterioriErrorOnTheFirstSample) {
     o.a_priori_error = a_priori;
     Xcsf learner({2, 2, 1}, o);
     Rng rng(41);
-    ASSERT_TRUE(learner.learn(x, phi, y, rng));
+    ASSERT_TRUE(learn(learner, x, phi, y, rng));
     const double expected = a_priori ? 0.8 : 0.8 / (1.0 + o.rls_init * phi.squaredNorm());
-    EXPECT_NEAR(learner.export_population().error[0], expected, 1e-12) << a_priori;
+    EXPECT_NEAR(population(learner).error[0], expected, 1e-12) << a_priori;
   }
 }
 
@@ -568,9 +579,9 @@ TEST(Xcsf, DenseAndSparseMatchingAgreeWithAFieldByFieldTest) {
         const Eigen::VectorXd x = random_vector(n, rng);
         const Eigen::VectorXd phi = random_vector(n, rng, -1.0, 1.0);
         Eigen::Vector3d y(phi.sum(), x[0] * phi[0], std::sin(3 * x[n - 1]) * phi[n - 1]);
-        learner.learn(x, phi, y, rng);
+        learn(learner, x, phi, y, rng);
       }
-      const PopulationExport e = learner.export_population();
+      const Population e = population(learner);
       int compared = 0, matched_total = 0;
       for (int probe = 0; probe < 50; ++probe) {
         const Eigen::VectorXd x = random_vector(n, rng);
@@ -644,7 +655,7 @@ Xcsf varied_population(int n, int samples, std::uint64_t seed, bool fallback_alw
     const Eigen::VectorXd x = random_vector(n, rng);
     const Eigen::VectorXd phi = random_vector(n, rng, -1.0, 1.0);
     const Eigen::Vector3d y(phi.sum() * x[0], phi[1] * x[n - 1], std::cos(3 * x[0]) * phi[0]);
-    learner.learn(x, phi, y, rng);
+    learn(learner, x, phi, y, rng);
   }
   return learner;
 }
@@ -670,7 +681,7 @@ TEST(Xcsf, TrackedLocalModelsEqualTheFullPassAlongAWalk) {
     const double rows[3] = {0.5, 2.0, 1.0};
     std::vector<double> columns(static_cast<std::size_t>(n), 1.5);
     LocalModelSet full(3, n), tracked(3, n);
-    MatchTracker tracker;
+    XcsfWorkspace ws(learner);
     Rng rng(5);
     Eigen::VectorXd x = random_vector(n, rng);
     double examined = 0.0;
@@ -681,10 +692,11 @@ TEST(Xcsf, TrackedLocalModelsEqualTheFullPassAlongAWalk) {
       full.clear();
       tracked.clear();
       learner.local_models(x, full, rows, columns.data());
-      learner.local_models(x, tracked, rows, columns.data(), tracker);
+      learner.match(x, ws);
+      learner.local_models(ws, tracked, rows, columns.data());
       expect_same_models(full, tracked, t);
       if (HasFatalFailure()) return;
-      examined += tracker.examined();
+      examined += ws.tracker().examined();
       matched += full.size() > 0 ? 1 : 0;
     }
     EXPECT_GT(matched, steps / 4) << "the walk must meet fields, n = " << n;
@@ -697,7 +709,7 @@ TEST(Xcsf, TrackedLocalModelsEqualTheFullPassAlongAWalk) {
 TEST(Xcsf, TrackedLocalModelsWithTheFallbackEqualTheFullPass) {
   const Xcsf learner = varied_population(7, 4000, 47, true);
   LocalModelSet full(3, 7), tracked(3, 7);
-  MatchTracker tracker;
+  XcsfWorkspace ws(learner);
   Rng rng(6);
   Eigen::VectorXd x = random_vector(7, rng);
   int fallbacks = 0;
@@ -706,7 +718,8 @@ TEST(Xcsf, TrackedLocalModelsWithTheFallbackEqualTheFullPass) {
     full.clear();
     tracked.clear();
     learner.local_models(x, full, nullptr, nullptr);
-    learner.local_models(x, tracked, nullptr, nullptr, tracker);
+    learner.match(x, ws);
+    learner.local_models(ws, tracked, nullptr, nullptr);
     expect_same_models(full, tracked, t);
     if (HasFatalFailure()) return;
     if (full.size() > 0 && full.activity(0) <= std::exp(-1.0)) ++fallbacks;
@@ -718,7 +731,7 @@ TEST(Xcsf, TrackedLocalModelsWithTheFallbackEqualTheFullPass) {
 // another learner or a copy, and through non-finite inputs.
 TEST(Xcsf, TrackerFollowsChangesOfItsLearner) {
   Xcsf learner = varied_population(7, 2000, 3);
-  MatchTracker tracker;
+  XcsfWorkspace ws(learner);
   LocalModelSet full(3, 7), tracked(3, 7);
   Rng rng(8), data(9);
   Eigen::VectorXd x = random_vector(7, rng);
@@ -726,7 +739,8 @@ TEST(Xcsf, TrackerFollowsChangesOfItsLearner) {
     full.clear();
     tracked.clear();
     l.local_models(x, full, nullptr, nullptr);
-    l.local_models(x, tracked, nullptr, nullptr, tracker);
+    l.match(x, ws);
+    l.local_models(ws, tracked, nullptr, nullptr);
     expect_same_models(full, tracked, t);
   };
   for (int t = 0; t < 3000; ++t) {
@@ -736,7 +750,7 @@ TEST(Xcsf, TrackerFollowsChangesOfItsLearner) {
     if (t % 7 == 0) {
       // Learning near the walk: covering, offspring and deletions change the fields.
       const Eigen::VectorXd phi = random_vector(7, data, -1.0, 1.0);
-      learner.learn(x, phi, Eigen::Vector3d(phi[0], -phi[1], x[2] * phi[3]), data);
+      learn(learner, x, phi, Eigen::Vector3d(phi[0], -phi[1], x[2] * phi[3]), data);
     }
   }
   const Xcsf copy = learner;
@@ -746,13 +760,13 @@ TEST(Xcsf, TrackerFollowsChangesOfItsLearner) {
   compare(learner, -3);
   x = random_vector(7, rng);
   compare(learner, -4);
-  tracker.reset();
+  ws.forget_path();
   compare(learner, -5);
-  EXPECT_EQ(tracker.examined(), learner.macro_size());
+  EXPECT_EQ(ws.tracker().examined(), learner.macro_size());
 }
 
-TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
-  // Random inputs, and a walk of small steps (begin_step() matches incrementally).
+TEST(Xcsf, MatchedCallsEqualLocalModelsPredictAndLearn) {
+  // Random inputs, and a walk of small steps (match() matches incrementally).
   // With control_fallback_always the controller's view falls back before condensation too.
   struct Case {
     int closest;
@@ -772,6 +786,7 @@ TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
     // the usual large fields to give any field enough samples.
     if (c.fallback_always && c.walk) o.cover_stretch_max = 0.3;
     Xcsf separate({7, 7, 3}, o, 3000), stepped({7, 7, 3}, o, 3000);
+    XcsfWorkspace ws(stepped);
     int fallbacks_before_condensation = 0;  // views whose models all lie outside their fields
     Rng rng_a(11), rng_b(11), data(12);
     const double rows[3] = {0.5, 2.0, 1.0};
@@ -789,12 +804,12 @@ TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
         ++fallbacks_before_condensation;
       }
       separate.predict(x, phi, pa);
-      const bool la = separate.learn(x, phi, y, rng_a);
+      const bool la = learn(separate, x, phi, y, rng_a);
       b.clear();
-      stepped.begin_step(x);
-      stepped.step_local_models(b, rows, columns);
-      stepped.step_predict(phi, pb);
-      const bool lb = stepped.learn_step(phi, y, rng_b);
+      stepped.match(x, ws);
+      stepped.local_models(ws, b, rows, columns);
+      stepped.predict(ws, phi, pb);
+      const bool lb = stepped.learn(ws, phi, y, rng_b);
       ASSERT_EQ(a.size(), b.size()) << "iteration " << t;
       for (int k = 0; k < a.size(); ++k) {
         ASSERT_EQ(a.activity(k), b.activity(k));
@@ -814,13 +829,14 @@ TEST(Xcsf, StepApiEqualsLocalModelsPredictAndLearn) {
   }
   // Out of order is a programming error, caught.
   Xcsf learner({2, 2, 1}, XcsfOptions{});
+  XcsfWorkspace unmatched(learner);
   Rng rng(1);
   LocalModelSet models(1, 2);
-  EXPECT_THROW(learner.step_local_models(models), std::logic_error);
-  learner.begin_step(Eigen::Vector2d(0.5, 0.5));
-  learner.learn_step(Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, 0.3), rng);
+  EXPECT_THROW(learner.local_models(unmatched, models), std::logic_error);
+  learner.match(Eigen::Vector2d(0.5, 0.5), unmatched);
+  learner.learn(unmatched, Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, 0.3), rng);
   EXPECT_THROW(
-      learner.learn_step(Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, 0.3), rng),
+      learner.learn(unmatched, Eigen::Vector2d(0.1, 0.2), Eigen::VectorXd::Constant(1, 0.3), rng),
       std::logic_error);
 }
 

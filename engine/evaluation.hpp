@@ -1,7 +1,7 @@
 #pragma once
-// The offline reaching test (paper section 4.1): learning is frozen and T reaching tasks measure
-// the model. The task set is drawn once per trial from the test's own random stream, so it is the
-// same at every test point and drawing it does not disturb the learning stream.
+// The offline evaluation of paper section 4.1: learning is frozen and T reaching tasks measure
+// the model. The task set is drawn once per trial from the evaluation's own random stream, so it is
+// the same at every test point and drawing it does not disturb the learning stream.
 //
 // A task: a start posture uniform in the inner (1 - 2 start_margin) of every joint's range, and as
 // goal the end effector of the start posture moved by U(-goal_offset, goal_offset) x range per
@@ -21,8 +21,9 @@
 
 #include "arm/arm_model.hpp"
 #include "arm/controller.hpp"
-#include "arm/task_space.hpp"
+#include "engine/control_step.hpp"
 #include "engine/learner.hpp"
+#include "engine/records.hpp"
 #include "engine/trial_config.hpp"
 
 namespace xcsfarm::engine {
@@ -35,19 +36,8 @@ struct ReachingTask {
 std::vector<ReachingTask> make_test_tasks(const arm::ArmModel& model, const TestOptions& options,
                                           Rng& rng);
 
-struct TestResult {
-  int tasks = 0;
-  int reached = 0;
-  double reach_share = 0.0;          // reached / tasks
-  double path_efficiency = 0.0;      // mean over reached tasks (0 when none was reached)
-  double path_efficiency_all = 0.0;  // mean over all tasks, unreached counting 0
-  double mean_steps = 0.0;           // steps to success, mean over reached tasks
-};
-
-struct TestContext {
-  const arm::ArmModel& model;
-  arm::TaskSpace space;
-  const arm::Controller& controller;
+struct EvaluationContext {
+  Plant plant;
   const arm::SecondaryTask& secondary;  // the centre constraint
   arm::MotorNoiseOptions noise;         // used when options.noise
   const TestOptions& options;
@@ -57,7 +47,7 @@ struct TestContext {
 // seeded by (seed, 3, task index): the result does not depend on how tasks are scheduled, and every
 // test point of a trial sees the same noise on the same tasks (common random numbers), so test
 // points differ only by what was learnt.
-TestResult run_offline_test(const TestContext& context, const KinematicsLearner& learner,
+TestResult run_offline_test(const EvaluationContext& context, const KinematicsLearner& learner,
                             const std::vector<ReachingTask>& tasks, std::uint64_t seed);
 
 }  // namespace xcsfarm::engine

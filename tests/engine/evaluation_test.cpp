@@ -1,4 +1,4 @@
-#include "engine/offline_test.hpp"
+#include "engine/evaluation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -44,27 +44,44 @@ TEST(OfflineTest, OracleReachesNearlyEveryTask) {
   }
 }
 
-// A learner's local models without its path cache (make_path_cache() stays null).
-class WithoutPathCache : public KinematicsLearner {
+// A learner that looks at every posture afresh: a new workspace of the inner learner per look,
+// so that nothing carries over from the previous posture (for XCSF, a full matching pass).
+class LookingAfresh : public KinematicsLearner {
  public:
-  explicit WithoutPathCache(const KinematicsLearner& inner) : inner_(inner) {}
-  void local_models(const arm::JointVector& q, LocalModelSet& out) const override {
-    inner_.local_models(q, out);
+  explicit LookingAfresh(const KinematicsLearner& inner) : inner_(inner) {}
+
+  struct Workspace : LearnerWorkspace {
+    static constexpr char kTag = 0;
+    static constexpr const void* kKind = &kTag;
+    Workspace() : LearnerWorkspace(kKind) {}
+    std::unique_ptr<LearnerWorkspace> inner;
+  };
+  std::unique_ptr<LearnerWorkspace> make_workspace() const override {
+    return std::make_unique<Workspace>();
   }
-  Eigen::Vector3d predict(const arm::JointVector& q, const arm::JointVector& q_dot) const override {
-    return inner_.predict(q, q_dot);
+  void look_at(const arm::JointVector& q, LearnerWorkspace& ws) const override {
+    Workspace& w = workspace_as<Workspace>(ws);
+    w.inner = inner_.make_workspace();
+    inner_.look_at(q, *w.inner);
   }
-  bool learn(const arm::JointVector&, const arm::JointVector&, const Eigen::Vector3d&,
-             Rng&) override {
+  void models(const LearnerWorkspace& ws, LocalModelSet& out) const override {
+    inner_.models(*workspace_as<Workspace>(ws).inner, out);
+  }
+  Eigen::Vector3d predict(const LearnerWorkspace& ws,
+                          const arm::JointVector& q_dot) const override {
+    return inner_.predict(*workspace_as<Workspace>(ws).inner, q_dot);
+  }
+  bool learn(LearnerWorkspace&, const arm::JointVector&, const Eigen::Vector3d&, Rng&) override {
     return false;
   }
   LearnerStatistics statistics() const override { return inner_.statistics(); }
+  std::string save() const override { return inner_.save(); }
 
  private:
   const KinematicsLearner& inner_;
 };
 
-// XCSF matches incrementally along the test's movements (issue 6): the test gives the same
+// XCSF matches incrementally along the test's movements: the test gives the same
 // result as with a full matching pass at every step, in both spaces, before and during
 // condensation (where the controller may fall back to the closest set).
 TEST(OfflineTest, IncrementalMatchingChangesNothing) {
@@ -79,17 +96,17 @@ TEST(OfflineTest, IncrementalMatchingChangesNothing) {
     Trial trial(config);
     for (int phase = 0; phase < 2; ++phase) {
       trial.learn(6'000);
-      ASSERT_EQ(trial.learner().xcsf()->condensing(), phase == 1);
+      ASSERT_EQ(trial.learner().report()["condensing"], phase == 1);
       const arm::Controller controller(trial.model(), config.controller);
       const arm::SecondaryTask centre =
           arm::SecondaryTask::centre(trial.model(), config.null_space_gain);
-      const TestContext context{trial.model(), space,        controller,
-                                centre,        config.noise, config.test};
+      const EvaluationContext context{
+          {trial.model(), space, controller}, centre, config.noise, config.test};
       Rng task_rng(4);
       const std::vector<ReachingTask> tasks = make_test_tasks(trial.model(), config.test, task_rng);
       const TestResult a = run_offline_test(context, trial.learner(), tasks, config.seed);
       const TestResult b =
-          run_offline_test(context, WithoutPathCache(trial.learner()), tasks, config.seed);
+          run_offline_test(context, LookingAfresh(trial.learner()), tasks, config.seed);
       EXPECT_EQ(a.reached, b.reached);
       EXPECT_EQ(a.path_efficiency, b.path_efficiency);
       EXPECT_EQ(a.path_efficiency_all, b.path_efficiency_all);

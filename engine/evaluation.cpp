@@ -1,4 +1,4 @@
-#include "engine/offline_test.hpp"
+#include "engine/evaluation.hpp"
 
 #include <random>
 
@@ -35,14 +35,15 @@ struct TaskOutcome {
   double efficiency = 0.0;
 };
 
-TaskOutcome run_task(const TestContext& c, const KinematicsLearner& learner,
-                     const ReachingTask& task, Rng& rng, arm::MotorNoise& noise,
-                     LocalModelSet& models, KinematicsLearner::PathCache* path) {
-  const double tolerance = c.options.success_distance * c.model.length();
-  const Eigen::Vector3d goal = arm::to_task(c.model, c.space, task.goal_cartesian);
+TaskOutcome run_task(const EvaluationContext& c, const KinematicsLearner& learner,
+                     LearnerWorkspace& ws, const ReachingTask& task, Rng& rng,
+                     arm::MotorNoise& noise, LocalModelSet& models) {
+  const arm::ArmModel& model = c.plant.model;
+  const double tolerance = c.options.success_distance * model.length();
+  const Eigen::Vector3d goal = arm::to_task(model, c.plant.space, task.goal_cartesian);
   arm::JointVector q = task.start;
   Eigen::Vector3d xi, cartesian, next;
-  arm::task_kinematics(c.model, c.space, q, xi, nullptr, &cartesian);
+  arm::task_kinematics(model, c.plant.space, q, xi, nullptr, &cartesian);
   const Eigen::Vector3d start = cartesian;
   double travelled = 0.0;
   arm::MotorStep step;
@@ -52,12 +53,10 @@ TaskOutcome run_task(const TestContext& c, const KinematicsLearner& learner,
       return {true, t, efficiency};
     }
     if (t == c.options.max_steps) break;
-    learner.local_models_along_path(q, models, path);
-    const arm::JointVector command =
-        c.controller.command(models, arm::task_difference(c.space, goal, xi), q, c.secondary);
-    arm::execute(c.model, q, command, c.options.noise ? &noise : nullptr, &rng, step);
+    control_step(c.plant, learner, ws, c.secondary, q, xi, goal, c.options.noise ? &noise : nullptr,
+                 &rng, models, step);
     q = step.posture;
-    arm::task_kinematics(c.model, c.space, q, xi, nullptr, &next);
+    arm::task_kinematics(model, c.plant.space, q, xi, nullptr, &next);
     travelled += (next - cartesian).norm();
     cartesian = next;
   }
@@ -66,22 +65,22 @@ TaskOutcome run_task(const TestContext& c, const KinematicsLearner& learner,
 
 }  // namespace
 
-TestResult run_offline_test(const TestContext& context, const KinematicsLearner& learner,
+TestResult run_offline_test(const EvaluationContext& context, const KinematicsLearner& learner,
                             const std::vector<ReachingTask>& tasks, std::uint64_t seed) {
   TestResult result;
   result.tasks = static_cast<int>(tasks.size());
-  arm::MotorNoise noise(context.model, context.noise);
-  LocalModelSet models(3, context.model.dof());
-  // The tasks' postures form paths of small steps: the learner may match incrementally along
-  // them (issue 6; the models are the same bit for bit).
-  const std::unique_ptr<KinematicsLearner::PathCache> path = learner.make_path_cache();
+  const arm::ArmModel& model = context.plant.model;
+  arm::MotorNoise noise(model, context.noise);
+  LocalModelSet models(3, model.dof());
+  // The tasks' postures form paths of small steps: one workspace follows them all, so that the
+  // learner may look incrementally (the models are the same bit for bit).
+  const std::unique_ptr<LearnerWorkspace> ws = learner.make_workspace();
   double efficiency_sum = 0.0, steps_sum = 0.0;
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     std::seed_seq seq{seed, std::uint64_t{3}, static_cast<std::uint64_t>(i)};
     Rng rng(seq);
-    noise = arm::MotorNoise(context.model, context.noise);  // no cached normal draw carries over
-    const TaskOutcome outcome =
-        run_task(context, learner, tasks[i], rng, noise, models, path.get());
+    noise = arm::MotorNoise(model, context.noise);  // no cached normal draw carries over
+    const TaskOutcome outcome = run_task(context, learner, *ws, tasks[i], rng, noise, models);
     if (!outcome.reached) continue;
     ++result.reached;
     efficiency_sum += outcome.efficiency;

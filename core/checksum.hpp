@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string_view>
 
-namespace xcsfarm::learners {
+namespace xcsfarm {
 
 inline constexpr std::uint64_t kFnvOffsetBasis = 14695981039346656037ULL;
 inline constexpr std::uint64_t kFnvPrime = 1099511628211ULL;
@@ -18,4 +18,4 @@ constexpr std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t hash = kFn
   return hash;
 }
 
-}  // namespace xcsfarm::learners
+}  // namespace xcsfarm

@@ -1,0 +1,112 @@
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+#include "engine/hdf5.hpp"
+#include "engine/results.hpp"
+#include "engine/results_layout.hpp"
+#include "engine/trial_file.hpp"
+
+namespace xcsfarm::engine {
+
+using namespace h5;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+class CsvFile {
+ public:
+  explicit CsvFile(std::string path)
+      : path_(std::move(path)), file_(std::fopen(path_.c_str(), "w")) {
+    if (file_ == nullptr) {
+      throw std::runtime_error(path_ + ": cannot be written: " + std::strerror(errno));
+    }
+  }
+  CsvFile(const CsvFile&) = delete;
+  CsvFile& operator=(const CsvFile&) = delete;
+  ~CsvFile() {
+    if (file_ != nullptr) std::fclose(file_);
+  }
+  std::FILE* get() const { return file_; }
+  void close() {
+    const bool failed = std::ferror(file_) != 0;
+    const int status = std::fclose(std::exchange(file_, nullptr));
+    if (failed || status != 0) throw std::runtime_error(path_ + ": cannot be written");
+  }
+
+ private:
+  std::string path_;
+  std::FILE* file_;
+};
+
+void export_quantiles(const Group& g, const std::string& name, const std::string& path) {
+  const auto iterations = read_vector<std::int64_t>(g, "test_iterations");
+  const Rows q = read_rows(g, name + "_quantiles");
+  if (q.rows() != 5 || q.cols() != static_cast<Eigen::Index>(iterations.size())) {
+    g.fail(name + "_quantiles", "is not 5 x " + std::to_string(iterations.size()));
+  }
+  CsvFile csv(path);
+  std::fprintf(csv.get(), "iteration,min,q1,median,q3,max\n");
+  for (std::size_t j = 0; j < iterations.size(); ++j) {
+    const auto c = static_cast<Eigen::Index>(j);
+    std::fprintf(csv.get(), "%lld,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                 static_cast<long long>(iterations[j]), q(0, c), q(1, c), q(2, c), q(3, c),
+                 q(4, c));
+  }
+  csv.close();
+}
+
+void export_curve(const Group& g, const std::string& path) {
+  const auto iterations = read_vector<std::int64_t>(g, "curve_iterations");
+  const auto present = read_vector<std::uint8_t>(g, "present");
+  const auto rows = static_cast<Eigen::Index>(present.size());
+  const auto cols = static_cast<Eigen::Index>(iterations.size());
+  std::vector<std::string> names;
+  for_each_column(CurvePoint{}, [&](const auto&, const RecordColumn& column) {
+    if (std::string(column.name) != "iteration") names.push_back(column.name);
+  });
+  std::vector<Rows> series;
+  for (const std::string& name : names) {
+    series.push_back(read_rows(g, name));
+    if (series.back().rows() != rows || series.back().cols() != cols) {
+      g.fail(name, "is not " + std::to_string(rows) + " x " + std::to_string(cols));
+    }
+  }
+  CsvFile csv(path);
+  std::fprintf(csv.get(), "trial,iteration");
+  for (const std::string& name : names) std::fprintf(csv.get(), ",%s", name.c_str());
+  std::fprintf(csv.get(), "\n");
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    if (present[static_cast<std::size_t>(i)] == 0) continue;
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      std::fprintf(csv.get(), "%lld,%lld", static_cast<long long>(i),
+                   static_cast<long long>(iterations[static_cast<std::size_t>(j)]));
+      for (const Rows& s : series) std::fprintf(csv.get(), ",%.17g", s(i, j));
+      std::fprintf(csv.get(), "\n");
+    }
+  }
+  csv.close();
+}
+
+}  // namespace
+
+void export_csv(const std::string& results_path, const std::string& out_dir) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const Context ctx{results_path, true};
+  const Handle file = open_for_reading(ctx, kResultsFormat, kResultsSchemaVersion);
+  const Group experiments = Group::root(file.get(), ctx).open("experiments");
+  fs::create_directories(out_dir);
+  for (const std::string& name : experiments.members()) {
+    const Group g = experiments.open(name);
+    const fs::path base = fs::path(out_dir) / name;
+    for (const std::string& series : quantile_series()) {
+      export_quantiles(g, series, base.string() + "_" + series + ".csv");
+    }
+    export_curve(g, base.string() + "_curve.csv");
+  }
+}
+
+}  // namespace xcsfarm::engine

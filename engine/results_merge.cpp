@@ -1,0 +1,265 @@
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <type_traits>
+
+#include "core/check.hpp"
+#include "core/errors.hpp"
+#include "engine/hdf5.hpp"
+#include "engine/results.hpp"
+#include "engine/results_layout.hpp"
+#include "engine/trial_file.hpp"
+#include "engine/version.hpp"
+
+namespace xcsfarm::engine {
+
+using namespace h5;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr char kQuantileRows[] = "min,q1,median,q3,max";
+constexpr double kQuantileProbabilities[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The test and curve iterations the configuration implies (for an experiment without any trial
+// file): tests every test.interval, curve points every record_interval.
+std::vector<std::int64_t> multiples(std::int64_t step, std::int64_t last) {
+  std::vector<std::int64_t> out;
+  for (std::int64_t i = step; step > 0 && i <= last; i += step) out.push_back(i);
+  return out;
+}
+
+// The quantiles (rows of kQuantileProbabilities) over the present rows of `values` (trials x
+// points) at each point; NaN where no trial is present or a present value is NaN (as numpy).
+Rows quantiles_over_trials(const Rows& values, const std::vector<std::uint8_t>& present) {
+  Rows out(5, values.cols());
+  std::vector<double> column;
+  for (Eigen::Index j = 0; j < values.cols(); ++j) {
+    column.clear();
+    for (Eigen::Index i = 0; i < values.rows(); ++i) {
+      if (present[static_cast<std::size_t>(i)] != 0) column.push_back(values(i, j));
+    }
+    const bool undefined = column.empty() || std::any_of(column.begin(), column.end(),
+                                                         [](double v) { return std::isnan(v); });
+    std::sort(column.begin(), column.end());
+    for (int r = 0; r < 5; ++r) {
+      out(r, j) = undefined ? kNaN : type7_quantile(column, kQuantileProbabilities[r]);
+    }
+  }
+  return out;
+}
+
+// One experiment's trial files, read.
+struct ExperimentTrials {
+  std::vector<std::optional<TrialRecords>> trials;
+  std::vector<std::uint8_t> present;
+  std::vector<std::uint64_t> seeds;
+  std::vector<std::int64_t> test_iterations, curve_iterations;
+};
+
+// A trial file found at trial t's place must be trial t of this study, with its seed.
+void check_identity(const TrialFile& f, const std::string& path, const std::string& study, int t,
+                    std::uint64_t seed) {
+  if (f.study != study) {
+    throw InputError(path, "a trial of study '" + f.study + "', expected '" + study + "'");
+  }
+  if (f.trial != t || f.seed != seed) {
+    throw InputError(path, "holds trial " + std::to_string(f.trial) + " with seed " +
+                               std::to_string(f.seed) + ", expected trial " + std::to_string(t) +
+                               " with seed " + std::to_string(seed));
+  }
+}
+
+template <typename Record>
+std::vector<std::int64_t> iterations(const std::vector<Record>& records) {
+  std::vector<std::int64_t> out;
+  for (const Record& r : records) out.push_back(r.iteration);
+  return out;
+}
+
+ExperimentTrials read_experiment(const std::string& study_dir, const Manifest& manifest,
+                                 const Experiment& e, MergeReport& report) {
+  ExperimentTrials x;
+  std::string reference;  // the first present trial file
+  for (int t = 0; t < manifest.trials; ++t) {
+    x.seeds.push_back(trial_seed(manifest, e, t));
+    const std::string path = trial_result_path(study_dir, e.name, t);
+    std::error_code ec;
+    if (!fs::exists(path, ec)) {
+      x.trials.emplace_back();
+      x.present.push_back(0);
+      report.missing.emplace_back(e.name, t);
+      continue;
+    }
+    TrialFile f = read_trial_file(path, e);
+    check_identity(f, path, manifest.study, t, x.seeds.back());
+    const auto tests = iterations(f.records.tests);
+    const auto curve = iterations(f.records.curve);
+    if (reference.empty()) {
+      reference = path;
+      x.test_iterations = tests;
+      x.curve_iterations = curve;
+    } else if (tests != x.test_iterations || curve != x.curve_iterations) {
+      throw InputError(path, std::string(tests != x.test_iterations ? "/tests" : "/curve") +
+                                 "/iteration: other iterations than in " + reference);
+    }
+    x.trials.emplace_back(std::move(f.records));
+    x.present.push_back(1);
+    ++report.present;
+  }
+  if (reference.empty()) {
+    x.test_iterations = multiples(e.config.test.interval, e.config.iterations);
+    x.curve_iterations = multiples(e.config.record_interval, e.config.iterations);
+  }
+  return x;
+}
+
+// Column `index` of `record` as a double.
+template <typename Record>
+double column_as_double(const Record& record, std::size_t index) {
+  double out = 0.0;
+  std::size_t k = 0;
+  for_each_column(record, [&](const auto& value, const RecordColumn&) {
+    if (k++ == index) out = static_cast<double>(value);
+  });
+  return out;
+}
+
+// trials x points of column `index` of every present trial's records; NaN rows for missing
+// trials.
+template <typename Record>
+Rows per_trial(const ExperimentTrials& x, std::size_t points,
+               std::vector<Record> TrialRecords::*series, std::size_t index) {
+  Rows out = Rows::Constant(static_cast<Eigen::Index>(x.trials.size()),
+                            static_cast<Eigen::Index>(points), kNaN);
+  for (std::size_t i = 0; i < x.trials.size(); ++i) {
+    if (!x.trials[i]) continue;
+    const std::vector<Record>& items = (*x.trials[i]).*series;
+    for (std::size_t j = 0; j < points; ++j) {
+      out(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+          column_as_double(items[j], index);
+    }
+  }
+  return out;
+}
+
+void write_test_series(const Group& g, const std::string& name, const Rows& values,
+                       const std::vector<std::uint8_t>& present) {
+  write_rows(g, name, values);
+  const Rows q = quantiles_over_trials(values, present);
+  const Handle dataset =
+      write_array(g, name + "_quantiles", q.data(), {5, static_cast<hsize_t>(q.cols())});
+  write_attribute({dataset.get(), g.child(name + "_quantiles"), &g.context()}, "rows",
+                  std::string(kQuantileRows));
+}
+
+void write_experiment(const Group& g, const Experiment& e, const ExperimentTrials& x) {
+  write_attribute(g.object(), "config", e.resolved.dump());
+  write_attribute(g.object(), "config_hash", e.hash);
+  write_vector(g, "trial_seeds", x.seeds);
+  write_vector(g, "present", x.present);
+  const std::size_t t = x.test_iterations.size(), p = x.curve_iterations.size();
+  write_attribute(g.object(), "test_points", static_cast<std::int64_t>(t));
+  write_attribute(g.object(), "curve_points", static_cast<std::int64_t>(p));
+  write_vector(g, "test_iterations", x.test_iterations);
+  // Every real-valued test column, per trial and with its quantiles.
+  std::size_t index = 0;
+  for_each_column(TestPoint{}, [&](const auto& value, const RecordColumn& column) {
+    if constexpr (std::is_floating_point_v<std::remove_cvref_t<decltype(value)>>) {
+      write_test_series(g, column.name, per_trial(x, t, &TrialRecords::tests, index), x.present);
+    }
+    ++index;
+  });
+  write_vector(g, "curve_iterations", x.curve_iterations);
+  // Every curve column but the iteration, per trial.
+  index = 0;
+  for_each_column(CurvePoint{}, [&](const auto&, const RecordColumn& column) {
+    if (std::string(column.name) != "iteration") {
+      write_rows(g, column.name, per_trial(x, p, &TrialRecords::curve, index));
+    }
+    ++index;
+  });
+  const Group populations = g.create("populations");
+  bool movement = false;
+  for (std::size_t i = 0; i < x.trials.size(); ++i) {
+    if (!x.trials[i]) continue;
+    write_population(populations.create(trial_group_name(static_cast<int>(i))),
+                     x.trials[i]->population);
+    movement = movement || has_movement(x.trials[i]->movement);
+  }
+  if (!movement) return;
+  const Group traces = g.create("movement");
+  for (std::size_t i = 0; i < x.trials.size(); ++i) {
+    if (!x.trials[i] || !has_movement(x.trials[i]->movement)) continue;
+    write_movement(traces.create(trial_group_name(static_cast<int>(i))), x.trials[i]->movement);
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> quantile_series() {
+  std::vector<std::string> out;
+  for_each_column(TestPoint{}, [&](const auto& value, const RecordColumn& column) {
+    if constexpr (std::is_floating_point_v<std::remove_cvref_t<decltype(value)>>) {
+      out.push_back(column.name);
+    }
+  });
+  return out;
+}
+
+double type7_quantile(const std::vector<double>& sorted, double p) {
+  XCSFARM_CHECK(!sorted.empty(), "quantile of no values");
+  const double h = static_cast<double>(sorted.size() - 1) * p;
+  const double below = std::floor(h);
+  const auto i = static_cast<std::size_t>(below);
+  if (i + 1 >= sorted.size()) return sorted.back();
+  // numpy's _lerp: from the nearer end, so that t = 1 gives b exactly.
+  const double a = sorted[i], b = sorted[i + 1], t = h - below, d = b - a;
+  return t >= 0.5 ? b - d * (1.0 - t) : a + d * t;
+}
+
+MergeReport write_results(const std::string& study_dir, const Manifest& manifest,
+                          const std::string& out_path) {
+  MergeReport report;
+  report.expected = manifest.trials * static_cast<int>(manifest.experiments.size());
+  write_durably(out_path, [&](Group& root) {
+    const Group experiments = root.create("experiments");
+    const Group timing = root.create("timing");
+    nlohmann::json names = nlohmann::json::array();
+    for (const Experiment& e : manifest.experiments) {
+      const ExperimentTrials x = read_experiment(study_dir, manifest, e, report);
+      write_experiment(experiments.create(e.name), e, x);
+      std::vector<double> seconds(x.trials.size(), kNaN);
+      for (std::size_t i = 0; i < x.trials.size(); ++i) {
+        if (x.trials[i]) seconds[i] = x.trials[i]->seconds;
+      }
+      write_vector(timing.create(e.name), "seconds", seconds);
+      names.push_back(e.name);
+    }
+    const Object o = root.object();
+    write_attribute(o, "format", std::string(kResultsFormat));
+    write_attribute(o, "schema_version", std::int32_t{kResultsSchemaVersion});
+    write_attribute(o, "study", manifest.study);
+    write_attribute(o, "seed", manifest.seed);
+    write_attribute(o, "trials", std::int32_t{manifest.trials});
+    write_attribute(o, "experiments", names.dump());
+    write_attribute(o, "manifest", manifest.source.dump());
+    write_attribute(o, "engine_version", version_string());
+    write_attribute(o, "complete", std::int32_t{report.missing.empty() ? 1 : 0});
+  });
+  return report;
+}
+
+bool results_complete(const std::string& results_path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const Context ctx{results_path, true};
+  const Handle file = open_for_reading(ctx, kResultsFormat, kResultsSchemaVersion);
+  const Group root = Group::root(file.get(), ctx);
+  return read_attribute<std::int32_t>(root.object(), "complete") != 0;
+}
+
+}  // namespace xcsfarm::engine

@@ -1,0 +1,331 @@
+#include "engine/study_dir.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+#include "core/errors.hpp"
+#include "core/json_reader.hpp"
+#include "engine/files.hpp"
+#include "engine/progress.hpp"
+#include "engine/version.hpp"
+
+namespace xcsfarm::engine {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kStudySchema = 1;
+
+const std::map<TrialState, std::string>& state_names() {
+  static const std::map<TrialState, std::string> names = {
+      {TrialState::kPending, "pending"},
+      {TrialState::kRunning, "running"},
+      {TrialState::kDone, "done"},
+      {TrialState::kFailed, "failed"},
+      {TrialState::kInterrupted, "interrupted"}};
+  return names;
+}
+
+nlohmann::json pointer_value(const nlohmann::json& j, const std::string& pointer) {
+  try {
+    return j.at(nlohmann::json::json_pointer(pointer));
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+// Every lock file of a stored study that a live process holds.
+std::optional<std::pair<std::string, LockHolder>> any_held_lock(const fs::path& trials_dir) {
+  std::error_code ec;
+  if (!fs::exists(trials_dir, ec)) return std::nullopt;
+  for (const auto& entry : fs::recursive_directory_iterator(trials_dir, ec)) {
+    if (entry.path().extension() != ".lock") continue;
+    if (auto h = FileLock::holder(entry.path().string()))
+      return std::make_pair(entry.path().string(), *h);
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<TrialStatus> read_status(const std::string& path) {
+  if (!fs::exists(path)) return std::nullopt;
+  try {
+    return trial_status_from_json(nlohmann::json::parse(read_file(path)));
+  } catch (const std::exception&) {
+    return std::nullopt;  // written atomically, so only a foreign file gets here: start afresh
+  }
+}
+
+void write_status(const std::string& path, const TrialStatus& status) {
+  write_file_atomically(path, to_json(status).dump(2) + "\n");
+}
+
+// Removes a temporary file a killed run left behind (no error when there is none).
+void remove_leftover(const std::string& path) {
+  std::error_code ec;
+  if (fs::remove(path, ec) || !ec) return;
+  throw std::runtime_error("cannot remove the leftover temporary file " + path + ": " +
+                           ec.message());
+}
+
+std::string holder_text(const LockHolder& h) {
+  return "process " + std::to_string(h.pid) + (h.host.empty() ? "" : " on " + h.host);
+}
+
+std::string trial_name(const std::string& experiment, int trial) {
+  char digits[16];
+  std::snprintf(digits, sizeof digits, "%03d", trial);
+  return experiment + "/trial-" + digits;
+}
+
+std::string trial_path(const std::string& study_dir, const std::string& experiment, int trial,
+                       const std::string& suffix) {
+  char digits[16];
+  std::snprintf(digits, sizeof digits, "%03d", trial);
+  return (fs::path(study_dir) / "trials" / experiment / (std::string("trial-") + digits + suffix))
+      .string();
+}
+
+nlohmann::json study_identity(const Manifest& manifest) {
+  nlohmann::json experiments = nlohmann::json::array();
+  for (const Experiment& e : manifest.experiments) {
+    experiments.push_back({{"name", e.name}, {"hash", e.hash}, {"config", e.resolved}});
+  }
+  return {{"schema_version", kStudySchema},
+          {"study", manifest.study},
+          {"seed", manifest.seed},
+          {"trials", manifest.trials},
+          {"experiments", experiments},
+          {"manifest", manifest.source},
+          {"engine_version", version_string()}};
+}
+
+Manifest load_study(const std::string& study_dir) {
+  const std::string path = (fs::path(study_dir) / "study.json").string();
+  if (!fs::exists(path)) {
+    throw InputError(path, "is missing: " + study_dir +
+                               " is not a study directory (xcsf-arm run "
+                               "creates one)");
+  }
+  const nlohmann::json j = read_json_file(path, "study");
+  std::vector<InputProblem> problems;
+  if (!j.is_object() || j.value("schema_version", 0) != kStudySchema) {
+    throw InputError(path, "is not a study file of schema version " + std::to_string(kStudySchema));
+  }
+  Manifest m;
+  try {
+    m.study = j.at("study").get<std::string>();
+    m.seed = j.at("seed").get<std::uint64_t>();
+    m.trials = j.at("trials").get<int>();
+    m.source = j.at("manifest");
+    for (const auto& e : j.at("experiments")) {
+      Experiment x;
+      x.name = e.at("name").get<std::string>();
+      x.resolved = e.at("config");
+      x.hash = e.at("hash").get<std::string>();
+      if (config_hash(x.resolved) != x.hash) {
+        throw InputError(path, "experiment \"" + x.name +
+                                   "\": its configuration does not match "
+                                   "its stored hash (the file was edited or is corrupt)");
+      }
+      x.config = trial_config_from_json(x.resolved, "/experiments/" + x.name + "/config");
+      m.experiments.push_back(std::move(x));
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path, std::string("is malformed: ") + e.what());
+  }
+  return m;
+}
+
+std::vector<std::string> study_differences(const nlohmann::json& stored,
+                                           const nlohmann::json& current) {
+  std::vector<std::string> out;
+  for (const char* key : {"study", "seed", "trials"}) {
+    if (stored.value(key, nlohmann::json()) != current.value(key, nlohmann::json())) {
+      out.push_back(std::string(key) + ": the study has " +
+                    stored.value(key, nlohmann::json()).dump() + ", the manifest " +
+                    current.value(key, nlohmann::json()).dump());
+    }
+  }
+  std::map<std::string, nlohmann::json> before, after;
+  for (const auto& e : stored.value("experiments", nlohmann::json::array())) {
+    before[e.value("name", "")] = e.value("config", nlohmann::json());
+  }
+  for (const auto& e : current.value("experiments", nlohmann::json::array())) {
+    after[e.value("name", "")] = e.value("config", nlohmann::json());
+  }
+  for (const auto& [name, config] : before) {
+    const auto it = after.find(name);
+    if (it == after.end()) {
+      out.push_back("experiment \"" + name + "\": in the study, not in the manifest");
+      continue;
+    }
+    if (config == it->second) continue;
+    const nlohmann::json patch = nlohmann::json::diff(config, it->second);
+    std::string changes;
+    int shown = 0;
+    for (const auto& op : patch) {
+      const std::string path = op.value("path", "");
+      if (shown++ == 4) {
+        changes += ", ...";
+        break;
+      }
+      changes += (changes.empty() ? "" : ", ") + path + " (" + pointer_value(config, path).dump() +
+                 " -> " + pointer_value(it->second, path).dump() + ")";
+    }
+    out.push_back("experiment \"" + name + "\": configuration changed at " + changes);
+  }
+  for (const auto& [name, config] : after) {
+    if (before.count(name) == 0) {
+      out.push_back("experiment \"" + name + "\": in the manifest, not in the study");
+    }
+  }
+  return out;
+}
+
+std::string trial_state_name(TrialState state) {
+  return state_names().at(state);
+}
+
+nlohmann::json to_json(const TrialStatus& s) {
+  nlohmann::json j = {{"state", trial_state_name(s.state)},
+                      {"attempts", s.attempts},
+                      {"iteration", s.iteration},
+                      {"iterations", s.iterations},
+                      {"seconds", s.seconds},
+                      {"message", s.message},
+                      {"pid", s.pid},
+                      {"host", s.host},
+                      {"updated", utc_now()}};
+  j["reach"] = s.reach ? nlohmann::json(*s.reach) : nlohmann::json(nullptr);
+  return j;
+}
+
+TrialStatus trial_status_from_json(const nlohmann::json& j) {
+  TrialStatus s;
+  const std::string state = j.at("state").get<std::string>();
+  bool known = false;
+  for (const auto& [value, name] : state_names()) {
+    if (name == state) {
+      s.state = value;
+      known = true;
+    }
+  }
+  if (!known) throw std::runtime_error("unknown trial state \"" + state + "\"");
+  s.attempts = j.at("attempts").get<int>();
+  s.iteration = j.at("iteration").get<std::int64_t>();
+  s.iterations = j.at("iterations").get<std::int64_t>();
+  s.seconds = j.at("seconds").get<double>();
+  s.message = j.at("message").get<std::string>();
+  s.pid = j.at("pid").get<long>();
+  s.host = j.at("host").get<std::string>();
+  if (j.contains("reach") && j["reach"].is_number()) s.reach = j["reach"].get<double>();
+  return s;
+}
+
+std::vector<TrialView> study_status(const std::string& study_dir, const Manifest& manifest) {
+  std::vector<TrialView> out;
+  for (const Experiment& e : manifest.experiments) {
+    for (int t = 0; t < manifest.trials; ++t) {
+      TrialView v{e.name, t, {}};
+      v.status =
+          read_status(trial_path(study_dir, e.name, t, ".status.json")).value_or(TrialStatus{});
+      if (v.status.iterations == 0) v.status.iterations = e.config.iterations;
+      if (fs::exists(trial_path(study_dir, e.name, t, ".h5"))) {
+        v.status.state = TrialState::kDone;
+      } else if (v.status.state == TrialState::kRunning &&
+                 !FileLock::holder(trial_path(study_dir, e.name, t, ".lock"))) {
+        v.status.state = TrialState::kInterrupted;
+        v.status.message = "its run stopped without finishing it (killed?); run again to resume";
+      } else if (v.status.state == TrialState::kDone) {
+        v.status.state = TrialState::kPending;  // the status says done but the file is missing
+        v.status.message = "its result file is missing; run again to recompute it";
+      }
+      out.push_back(std::move(v));
+    }
+  }
+  return out;
+}
+
+FileLock claim_study(const Manifest& manifest, const std::string& dir, bool restart,
+                     std::string* version_note) {
+  const fs::path root(dir);
+  const std::string study_file = (root / "study.json").string();
+  const nlohmann::json identity = study_identity(manifest);
+  std::error_code ec;
+  fs::create_directories(root, ec);
+  if (ec)
+    throw std::runtime_error("cannot create the study directory " + dir + ": " + ec.message());
+  FileLock study_lock = FileLock::acquire((root / "study.lock").string());
+  bool fresh = !fs::exists(study_file);
+  if (!fresh) {
+    nlohmann::json stored;
+    try {
+      stored = nlohmann::json::parse(read_file(study_file));
+    } catch (const std::exception& e) {
+      throw std::runtime_error("cannot read " + study_file + ": " + e.what() +
+                               " (use --restart to start the study over)");
+    }
+    const std::vector<std::string> differences = study_differences(stored, identity);
+    if (!differences.empty() && !restart) {
+      std::vector<InputProblem> problems;
+      for (const std::string& d : differences) problems.push_back({study_file, d});
+      problems.push_back({dir,
+                          "holds a study started from another manifest: use --restart to "
+                          "discard it and start over, or --out for another directory"});
+      throw InputError(std::move(problems));
+    }
+    if (restart) {
+      if (auto held = any_held_lock(root / "trials")) {
+        throw std::runtime_error("cannot restart " + dir + ": " + holder_text(held->second) +
+                                 " is running it (" + held->first + ")");
+      }
+      fs::remove_all(root / "trials");
+      fs::remove(root / "results.h5");
+      fresh = true;
+    } else if (version_note != nullptr && stored.value("engine_version", "") != version_string()) {
+      *version_note = "note: the study was started by engine " +
+                      stored.value("engine_version", std::string("?")) + "; this run is " +
+                      version_string() + " (results mix both if they differ)";
+    }
+  }
+  if (fresh) {
+    write_file_atomically(study_file, identity.dump(2) + "\n");
+    write_file_atomically((root / "manifest.json").string(), manifest.source.dump(2) + "\n");
+  }
+  return study_lock;
+}
+
+std::vector<const Experiment*> select_experiments(const Manifest& manifest,
+                                                  const std::vector<std::string>& names,
+                                                  const std::string& where) {
+  std::vector<const Experiment*> out;
+  if (names.empty()) {
+    for (const Experiment& e : manifest.experiments) out.push_back(&e);
+    return out;
+  }
+  std::vector<InputProblem> problems;
+  for (const Experiment& e : manifest.experiments) {
+    if (std::find(names.begin(), names.end(), e.name) != names.end()) out.push_back(&e);
+  }
+  for (const std::string& name : names) {
+    const bool known = std::any_of(manifest.experiments.begin(), manifest.experiments.end(),
+                                   [&](const Experiment& e) { return e.name == name; });
+    if (!known) {
+      std::string list;
+      for (const Experiment& e : manifest.experiments) list += (list.empty() ? "" : ", ") + e.name;
+      problems.push_back({where, "study " + manifest.study + " has no experiment \"" + name +
+                                     "\" (its experiments: " + list + ")"});
+    }
+  }
+  if (!problems.empty()) throw InputError(std::move(problems));
+  return out;
+}
+
+}  // namespace xcsfarm::engine
