@@ -153,13 +153,22 @@ std::vector<std::string> study_differences(const nlohmann::json& stored,
                     current.value(key, nlohmann::json()).dump());
     }
   }
-  std::map<std::string, nlohmann::json> before, after;
-  for (const auto& e : stored.value("experiments", nlohmann::json::array())) {
-    before[e.value("name", "")] = e.value("config", nlohmann::json());
-  }
-  for (const auto& e : current.value("experiments", nlohmann::json::array())) {
-    after[e.value("name", "")] = e.value("config", nlohmann::json());
-  }
+  // Both in this engine's resolved form: an option added since takes its default, a retired one
+  // goes (a configuration that no longer reads is compared as it is).
+  const auto configurations = [](const nlohmann::json& identity) {
+    std::map<std::string, nlohmann::json> out;
+    for (const auto& e : identity.value("experiments", nlohmann::json::array())) {
+      nlohmann::json config = e.value("config", nlohmann::json());
+      try {
+        config = upgrade_resolved(config);
+      } catch (const std::exception&) {
+      }
+      out[e.value("name", "")] = std::move(config);
+    }
+    return out;
+  };
+  const std::map<std::string, nlohmann::json> before = configurations(stored),
+                                              after = configurations(current);
   for (const auto& [name, config] : before) {
     const auto it = after.find(name);
     if (it == after.end()) {

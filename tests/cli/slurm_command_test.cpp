@@ -11,18 +11,16 @@
 #include <string>
 
 #include "tests/cli/cli_runner.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace xcsfarm::testing {
 namespace {
 
 namespace fs = std::filesystem;
 
+// A fresh directory per test.
 std::string scratch(const std::string& name) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("slurm_cli_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return scratch_dir("slurm_cli", name);
 }
 
 constexpr const char* kManifest = R"({

@@ -18,18 +18,16 @@
 #include <thread>
 
 #include "tests/cli/cli_runner.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace xcsfarm::testing {
 namespace {
 
 namespace fs = std::filesystem;
 
+// A fresh directory per test.
 std::string scratch(const std::string& name) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("study_cli_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return scratch_dir("study_cli", name);
 }
 
 // 2 experiments x 3 trials, well under a second in Release.

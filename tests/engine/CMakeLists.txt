@@ -14,9 +14,10 @@ target_compile_definitions(engine_test PRIVATE XCSFARM_SOURCE_DIR="${PROJECT_SOU
 gtest_discover_tests(engine_test)
 
 # The scheduler: also built and run under ThreadSanitizer by `make test` (label "parallel").
-add_executable(study_test study_test.cpp)
+add_executable(study_test study_test.cpp previous_release_test.cpp)
 target_link_libraries(study_test PRIVATE xcsfarm::engine GTest::gtest_main)
 target_include_directories(study_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(study_test PRIVATE XCSFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(study_test PROPERTIES LABELS parallel)
 
 # Its own binary: it replaces the global operator new to count every heap allocation.

@@ -10,17 +10,16 @@
 #include "core/errors.hpp"
 #include "engine/files.hpp"
 #include "engine/study.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace xcsfarm::engine {
 namespace {
 
 namespace fs = std::filesystem;
 
+// A fresh directory per test.
 std::string scratch(const std::string& name) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("slurm_test_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(dir);
-  return dir.string();
+  return testing::scratch_dir("slurm_test", name, false);
 }
 
 // 2 experiments (task_space-cartesian, task_space-egocentric) x `trials` trials of a blink each.

@@ -14,18 +14,16 @@
 #include "engine/trial.hpp"
 #include "engine/trial_file.hpp"
 #include "tests/engine/records_compare.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace xcsfarm::engine {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh directory per test (tests run in parallel processes).
+// A fresh directory per test.
 std::string scratch(const std::string& name) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("study_test_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(dir);
-  return dir.string();
+  return testing::scratch_dir("study_test", name, false);
 }
 
 Manifest tiny_manifest(int trials = 2, std::uint64_t seed = 7) {
