@@ -28,6 +28,11 @@ constexpr double kCoverFitness = 0.01;     // docs/DESIGN.md section 4
 constexpr double kOffspringFitness = 0.1;  // offspring fitness = 0.1 * parent fitness per micro
 constexpr double kMaxAngleStep = std::numbers::pi / 4.0;
 
+// Younger than 1 / beta updates (the young-field gate).
+bool young(const XcsfFieldStats& s, double beta) {
+  return static_cast<double>(s.experience) * beta < 1.0;
+}
+
 double wrap_angle(double a) {
   a = std::fmod(a, kTwoPi);
   return a < 0.0 ? a + kTwoPi : a;
@@ -578,11 +583,17 @@ void Xcsf::update_fields(XcsfWorkspace& w, const double* phi, const double* y) {
     s.error += rate * (abs_error - s.error);
     s.set_size += rate * (numerosity_sum - s.set_size);
     const double kappa = accuracy(s.error);
+    // A young field (with the young-field gate) keeps its fitness: marked by a negative share.
+    if (options_.young_field_gate && young(s, options_.beta)) {
+      w.scratch_[a] = -1.0;
+      continue;
+    }
     w.scratch_[a] = kappa * static_cast<double>(s.numerosity);
     accuracy_sum += w.scratch_[a];
   }
   if (accuracy_sum <= 0.0) return;
   for (std::size_t a = 0; a < w.match_.size(); ++a) {
+    if (w.scratch_[a] < 0.0) continue;
     FieldStats& s = stats_[w.match_[a]];
     s.fitness += options_.beta * (w.scratch_[a] / accuracy_sum - s.fitness);
   }
@@ -620,11 +631,17 @@ void Xcsf::run_ga(XcsfWorkspace& w, Rng& rng) {
 // numerosity k enters with 1 - (1 - tau)^k; the entrant with the highest fitness per
 // micro-classifier wins. Repeats when nobody entered.
 int Xcsf::select_parent(const XcsfWorkspace& w, Rng& rng) const {
+  // With the young-field gate, young fields do not compete while an older one matches.
+  bool skip_young = false;
+  if (options_.young_field_gate) {
+    for (const int i : w.match_) skip_young = skip_young || !young(stats_[i], options_.beta);
+  }
   while (true) {
     int best = -1;
     double best_fitness = 0.0;
     for (const int i : w.match_) {
       const FieldStats& s = stats_[i];
+      if (skip_young && young(s, options_.beta)) continue;
       const double enter = 1.0 - stay_out_[static_cast<std::size_t>(s.numerosity)];
       if (uniform(rng) >= enter) continue;
       const double f = s.fitness / static_cast<double>(s.numerosity);

@@ -47,6 +47,7 @@ struct XcsfOptions {
   bool offspring_gain_reset = true;
   bool condensation_gain_boost = true;
   bool control_fallback_always = false;
+  bool young_field_gate = false;
 };
 
 // Every violated rule of `options`, each named by its JSON pointer below `pointer`.
@@ -186,6 +187,11 @@ struct Described<learners::XcsfOptions> {
                 "where no experienced field matches a posture, the controller's view falls back "
                 "to the experienced fields of the closest-classifier set at every iteration; "
                 "false, the default, only during condensation, when covering has stopped"));
+    visit(o.young_field_gate,
+          Field("young_field_gate", experimental,
+                "fields younger than 1/beta updates take no part in fitness sharing and, while an "
+                "older field matches, none in parent selection; false, the default, lets every "
+                "field share and compete"));
   }
 
   static constexpr RetiredKey kRetired[] = {

@@ -553,6 +553,30 @@ TEST(Xcsf, APrioriAndAPosterioriErrorOnTheFirstSample) {
   }
 }
 
+// With the young-field gate a field takes no part in fitness sharing until it has 1 / beta = 10
+// updates: the covered field of one repeated sample keeps its covering fitness 0.01 for its first
+// nine updates and then moves toward its relative accuracy 1 at rate beta; without the gate it
+// moves from the first update on.
+TEST(Xcsf, YoungFieldGateKeepsYoungFieldsOutOfFitnessSharing) {
+  const Eigen::Vector2d x(0.5, 0.5), phi(0.3, -0.4);
+  const Eigen::VectorXd y = Eigen::VectorXd::Constant(1, 0.8);
+  for (const bool gate : {false, true}) {
+    XcsfOptions o;
+    o.theta_ga = 1e9;  // no GA: one field
+    o.learn_only_from_failures = false;
+    o.young_field_gate = gate;
+    Xcsf learner({2, 2, 1}, o);
+    Rng rng(43);
+    double fitness = 0.01;
+    for (int update = 1; update <= 12; ++update) {
+      learn(learner, x, phi, y, rng);
+      ASSERT_EQ(learner.macro_size(), 1);
+      if (!gate || update >= 10) fitness += o.beta * (1.0 - fitness);
+      EXPECT_DOUBLE_EQ(population(learner).fitness[0], fitness) << gate << " " << update;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace xcsfarm::learners
 
