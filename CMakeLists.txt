@@ -17,7 +17,7 @@ option(XCSFARM_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)"
 set(XCSFARM_SANITIZE "" CACHE STRING
     "Sanitizers to build with: '', 'address,undefined', 'thread' (or, for fuzzing, 'address,undefined,fuzzer-no-link')")
 
-# Warnings for every target of this project (STYLE.md item 11).
+# Warnings for every target of this project, as errors (XCSFARM_WERROR).
 add_compile_options(-Wall -Wextra -Wpedantic)
 # No fused multiply-add contraction: a * b + c rounds twice on every target, so code built for (or
 # dispatched to) AVX2/AVX-512 computes the same bits as the x86-64 baseline (learners/xcsf.cpp's

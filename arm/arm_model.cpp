@@ -13,7 +13,7 @@ ArmSpec paper7_spec() {
   spec.name = "paper7";
   spec.velocity_limit = 0.01;
   spec.shoulder_in_view = {0.15, -0.10, 0.0};
-  // name, axis, min, max, length of the following segment (DESIGN.md section 3, paper Fig. 3).
+  // name, axis, min, max, length of the following segment (docs/DESIGN.md section 3, paper Fig. 3).
   spec.joints = {
       {"q1", Axis::kY, -1.0, 2.9, 0.00},  // shoulder flexion-extension
       {"q2", Axis::kZ, -1.5, 1.5, 0.00},  // shoulder abduction-adduction

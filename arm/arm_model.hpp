@@ -1,9 +1,9 @@
 #pragma once
-// The kinematic chain of a simulated arm, described by data (DESIGN.md section 3).
+// The kinematic chain of a simulated arm, described by data (docs/DESIGN.md section 3).
 //
 // ArmSpec is the plain description (what a JSON arm file holds); ArmModel is built from a validated
-// spec and is immutable, so the trials of a study share one model and own their state (STYLE.md
-// item 3). Units: metres and radians; velocities are per control step.
+// spec and is immutable, so the trials of a study share one model and own their state. Units:
+// metres and radians; velocities are per control step.
 //
 // Postures and commands are in *active coordinates*: one entry per active joint, in chain order.
 // Inactive joints are fixed at the centre of their range and never move.
@@ -51,7 +51,7 @@ struct ArmSpec {
   Eigen::Vector3d shoulder_in_view{0.15, -0.10, 0.0};
 };
 
-// The paper's 7-DoF anthropomorphic arm as read in DESIGN.md section 3: upper arm 0.40 m,
+// The paper's 7-DoF anthropomorphic arm as read in docs/DESIGN.md section 3: upper arm 0.40 m,
 // forearm 0.35 m, hand 0.25 m; q1 about y, q2 about z, q3 about x, q4 about y, q5 about x, q6 about
 // z, q7 about y; the paper's joint limits; 0.01 rad per step.
 ArmSpec paper7_spec();

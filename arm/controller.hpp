@@ -13,7 +13,7 @@
 // I)^-1. Either way the command is finite and, per model, bounded by |xi_dot| / cutoff + 2
 // |q_dot_0|. The controller never forms J^+: per model it applies it to one vector
 // (apply_pseudoinverse), in closed form wherever no singular value is cut, which is nearly always
-// (issue 6: this was two thirds of a trial's time). Nothing here allocates on the heap.
+// (the inversion is a large share of a control step). Nothing here allocates on the heap.
 
 #include <Eigen/Core>
 #include <string>

@@ -15,7 +15,7 @@
 
 namespace xcsfarm::arm {
 
-// What the noise's standard deviation is a fraction of (DESIGN.md section 3). The paper says
+// What the noise's standard deviation is a fraction of (docs/DESIGN.md section 3). The paper says
 // sigma = 0.05 (q_max - q_min), "the range of the configuration space"; read literally that is 20
 // times the velocity limit, while the text says the noise "merely disturbs the movement".
 enum class NoiseBasis {
@@ -36,7 +36,7 @@ struct MotorNoiseOptions {
 JointVector noise_sigma(const ArmModel& model, const MotorNoiseOptions& options);
 
 // Per-trial motor noise: the standard deviations and the normal distribution's state (which caches
-// a second draw, so a checkpoint must keep it: see DESIGN.md section 6).
+// a second draw, so a checkpoint must keep it: see docs/DESIGN.md section 6).
 class MotorNoise {
  public:
   MotorNoise(const ArmModel& model, const MotorNoiseOptions& options);

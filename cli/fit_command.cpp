@@ -1,5 +1,5 @@
 // xcsf-arm fit: trains the XCSF learner alone on the rows of a CSV file and reports its error on a
-// second one, e.g. the crossed-ridge function of the XCSF literature (issue 3). Columns are chosen
+// second one, e.g. the crossed-ridge function of the XCSF literature. Columns are chosen
 // by name: x* condition inputs, p* prediction inputs, y* outputs (or --x/--p/--y). Without
 // prediction inputs the linear models act on x - centre with a constant term (classic XCSF).
 // Condition inputs are rescaled to [0, 1] from the training range (or --x-min/--x-max),

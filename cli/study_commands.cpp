@@ -1,5 +1,5 @@
-// xcsf-arm run | resume | status | merge | export: studies of many trials (DESIGN.md sections 1
-// and 6). run and resume schedule the trials on a TBB arena and checkpoint them; status reads the
+// xcsf-arm run | resume | status | merge | export: studies of many trials (docs/USER_GUIDE.md
+// section 3). run and resume schedule the trials on a TBB arena and checkpoint them; status reads the
 // per-trial status files (safe while a run is going on); merge and export rebuild and convert
 // results.h5.
 

@@ -1,5 +1,6 @@
 #pragma once
-// Invariant checks that stay on in release builds (STYLE.md item 5, first tier).
+// Invariant checks that stay on in release builds (the first of two error tiers,
+// docs/DESIGN.md section 7).
 //
 // A failed check is a bug in this program, not bad user input: it throws InvariantError so that
 // the scheduler can mark the one trial failed instead of the whole process dying. Bad user input

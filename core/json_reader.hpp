@@ -1,6 +1,6 @@
 #pragma once
 // Reads a JSON object field by field into an options struct, collecting every problem instead of
-// stopping at the first (STYLE.md item 4): wrong types, non-finite or out-of-range numbers, bad
+// stopping at the first: wrong types, non-finite or out-of-range numbers, bad
 // enum names and unknown keys (typos), each named by its JSON pointer. Fields that are absent keep
 // the struct's default. Typical use:
 //

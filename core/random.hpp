@@ -1,6 +1,6 @@
 #pragma once
-// The random engine every component takes by reference (STYLE.md item 6: randomness is passed in,
-// never global). std::mt19937_64's output sequence is fixed by the C++ standard, so a seed gives
+// The random engine every component takes by reference (randomness is passed in, never
+// global). std::mt19937_64's output sequence is fixed by the C++ standard, so a seed gives
 // the same stream on every platform; the distributions (std::normal_distribution and friends) are
 // the standard library's, so bit-identical results are promised for one toolchain (Debian 12's
 // libstdc++), not across standard libraries.

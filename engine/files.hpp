@@ -1,5 +1,5 @@
 #pragma once
-// Small POSIX file helpers for the study directory (DESIGN.md section 6): whole-file atomic writes
+// Small POSIX file helpers for the study directory (docs/DESIGN.md section 6): whole-file atomic writes
 // (temporary file, fsync, rename, directory fsync) so that a reader never sees half a file, and
 // advisory locks that die with their process.
 

@@ -118,7 +118,7 @@ void check_seal(const Context& ctx) {
     throw InputError(ctx.file,
                      bytes.size() >= 8 && bytes.compare(0, 8, "\x89HDF\r\n\x1a\n") == 0
                          ? "an HDF5 file without the xcsf-arm checksum (written by another "
-                           "program or an engine before 2026-12-16)"
+                           "program or by an engine that did not seal its files)"
                          : "not an HDF5 file written by xcsf-arm (truncated or corrupt?)");
   }
   const std::string expected = seal_text(std::string_view(bytes).substr(kUserBlock));

@@ -1,5 +1,5 @@
 #pragma once
-// A study manifest (DESIGN.md sections 1 and 6): a named study, a seed, a number of trials per
+// A study manifest (docs/USER_GUIDE.md section 2): a named study, a seed, a number of trials per
 // experiment, a base trial configuration, and experiments -- a list of named overrides and/or a
 // grid sweep over parameter paths -- expanded into named experiments whose resolved configurations
 // are what is stored and hashed.

@@ -1,4 +1,4 @@
-# libFuzzer targets for the parsers of user input (issue 8). Only with clang and the `fuzz` preset
+# libFuzzer targets for the parsers of user input. Only with clang and the `fuzz` preset
 # (XCSFARM_SANITIZE=address,undefined,fuzzer-no-link); scripts/fuzz.sh builds and runs them.
 foreach(target manifest_fuzz arm_fuzz)
   add_executable(${target} ${target}.cpp)

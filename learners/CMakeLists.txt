@@ -2,6 +2,8 @@
 add_library(xcsfarm_learners
   ellipsoid.cpp
   xcsf.cpp
+  xcsf_evolution.cpp
+  xcsf_export.cpp
   xcsf_matching.cpp
   xcsf_io.cpp
   xcsf_options.cpp)

@@ -1,7 +1,7 @@
 #pragma once
-// Rotating hyperellipsoid conditions (Butz et al. 2008, ref. [8] of the paper; DESIGN.md section
-// 4) in an n-dimensional condition space. The genotype is a centre c (n), stretches s (n, the
-// semi-axis lengths) and n(n-1)/2 rotation angles; the rotation is the product of one Givens
+// Rotating hyperellipsoid conditions (Butz et al. 2008, ref. [8] of the paper; docs/DESIGN.md
+// section 4) in an n-dimensional condition space. The genotype is a centre c (n), stretches s (n,
+// the semi-axis lengths) and n(n-1)/2 rotation angles; the rotation is the product of one Givens
 // rotation per coordinate plane (i, j), i < j, in lexicographic order:
 //
 //   R = G(0,1,theta_0) G(0,2,theta_1) ... G(n-2,n-1,theta_k-1)
@@ -64,7 +64,7 @@ inline double match_distance(int n, const double* centre, const double* half_wid
   return bounded_distance(n, centre, shape, x, 1.0);
 }
 
-// The approximate containment test of DESIGN.md section 4: true when all 2n axis end points
+// The approximate containment test of docs/DESIGN.md section 4: true when all 2n axis end points
 // c_inner +- s_k R_inner e_k of the inner ellipsoid lie inside the outer one (d^2 <= 1 + 1e-12, so
 // that an exact copy counts as contained). `inner_rotation` is R_inner (n x n, column-major).
 bool contains(int n, const double* outer_centre, const double* outer_shape,

@@ -1,7 +1,7 @@
 #pragma once
-// Linear recursive least squares (Lanzi et al. 2006, ref. [17] of the paper; DESIGN.md section 4)
-// for a linear model with q inputs and m outputs that share one gain matrix (the gain depends only
-// on the input phi, so every output row uses the same V):
+// Linear recursive least squares (Lanzi et al. 2006, ref. [17] of the paper; docs/DESIGN.md section
+// 4) for a linear model with q inputs and m outputs that share one gain matrix (the gain depends
+// only on the input phi, so every output row uses the same V):
 //
 //   k = V phi / (lambda + phi^T V phi)
 //   W <- W + (y - W phi) k^T             with the a-priori prediction W phi

@@ -1,6 +1,6 @@
 #pragma once
 // XCSF's matching engine: which receptive fields contain an input x, and their d^2, in index
-// order, fast (learners/README.md, "Matching"). Used by learners/xcsf.cpp only.
+// order, fast (docs/DESIGN.md section 4). Used by learners/xcsf.cpp only.
 //
 // MatchIndex keeps structure-of-arrays copies of every field's centre, bounding-box half-widths
 // and shape A, plus each field's bounding-sphere radius and a Lipschitz bound of d; blocks of 256

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Google Benchmark suite (issue 6) in one command, with one JSON report:
+# The Google Benchmark suite in one command, with one JSON report:
 #
 #   bash scripts/bench.sh [REPETITIONS] [REPORT.json] [FILTER]    (defaults 5, results/bench.json, all)
 #   make bench                                                     (the same with the defaults)

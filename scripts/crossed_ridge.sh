@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Issue 3's crossed-ridge benchmark: f(x, y) = max(exp(-10 (2x-1)^2), exp(-50 (2y-1)^2),
+# The crossed-ridge benchmark of the XCSF literature: f(x, y) = max(exp(-10 (2x-1)^2), exp(-50 (2y-1)^2),
 # 1.25 exp(-5 ((2x-1)^2 + (2y-1)^2))) on [0,1]^2; XCSF with N = 6,400, eps0 = 0.01, theta_GA = 50,
 # condensation from 90 %, 100,000 iterations; test MAE on 10,000 fresh points.
 #
 #   bash scripts/crossed_ridge.sh [SEEDS] [CLOSEST]    (defaults 10: seeds 1..10; 10)
 #
 # CLOSEST is condensation_closest, the micro-classifiers of the closest-classifier set that
-# condensation matches by (learners/README.md, "Crossed ridge", has the sweep that chose 10).
+# condensation matches by (research/learners.md, "Crossed ridge", has the sweep that chose 10).
 # Prints one line per seed (test MAE, macro-classifiers, seconds), their medians and the worst. The data are
 # drawn by numpy under /usr/bin/python3 (the python3 first on PATH may lack numpy), seeded, so every
 # run sees the same training and test sets. Needs a Release build (make build).

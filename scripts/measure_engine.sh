@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Measures the study engine's figures (issue 5): its overhead over bare trials, the speed-up of
+# Measures the study engine's figures: its overhead over bare trials, the speed-up of
 # --jobs 2 over --jobs 1, and the sizes of results.h5 and of one N = 2,000 checkpoint.
 #
 #   bash scripts/measure_engine.sh [REPEATS] [ITERATIONS]     (defaults 3 and 20000)

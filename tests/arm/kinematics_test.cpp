@@ -19,7 +19,7 @@ class Paper7 : public ::testing::Test {
   ArmModel model{paper7_spec()};
 };
 
-// DESIGN.md section 3's check values.
+// The check values of docs/DESIGN.md section 3.
 TEST_F(Paper7, ExtendedArmPointsAlongX) {
   const Eigen::Vector3d p = end_effector(model, JointVector::Zero(7));
   EXPECT_NEAR((p - Eigen::Vector3d(1.0, 0.0, 0.0)).norm(), 0.0, 1e-12);

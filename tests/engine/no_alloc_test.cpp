@@ -1,7 +1,7 @@
 // Proves that a trial's learning iterations (goal babbling through the learner's step API, the
 // controller, the arm, learn(), the learning curve) allocate nothing on the heap once the XCSF
 // population is full, for both task spaces and through condensation: both Eigen's own guard
-// (EIGEN_RUNTIME_NO_MALLOC) and a count of every global operator new (issue 6).
+// (EIGEN_RUNTIME_NO_MALLOC) and a count of every global operator new.
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// The crossed-ridge function (issue 3), scaled down to stay fast in the suite; the full run
-// (N = 6400, 100,000 iterations) is a benchmark (`xcsf-arm fit`, see learners/README.md).
+// The crossed-ridge function, scaled down to stay fast in the suite; the full run
+// (N = 6400, 100,000 iterations) is a benchmark (`xcsf-arm fit`, see research/learners.md).
 
 #include <gtest/gtest.h>
 

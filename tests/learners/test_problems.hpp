@@ -66,13 +66,20 @@ inline double uniform01(Rng& rng) {
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;
 }
 
+// A vector of n entries uniform in [lo, hi).
+inline Eigen::VectorXd random_vector(int n, Rng& rng, double lo = 0.0, double hi = 1.0) {
+  Eigen::VectorXd v(n);
+  for (int j = 0; j < n; ++j) v[j] = lo + (hi - lo) * uniform01(rng);
+  return v;
+}
+
 inline XcsfDims crossed_ridge_dims() {
   return {2, 2, 1, PredictionInput::kCentredCondition};
 }
 
-// The issue-3 settings (eps0 0.01, theta_GA 50) as `xcsf-arm fit` runs them without p columns
-// (classic XCSF: offset on, learning from every sample), with the Java default mutation rate for
-// n = 2 (pM / (2n + n(n-1)/2) = 1/5: one allele of five per offspring).
+// The crossed-ridge benchmark's settings (eps0 0.01, theta_GA 50) as `xcsf-arm fit` runs them
+// without p columns (classic XCSF: offset on, learning from every sample), with the Java default
+// mutation rate for n = 2 (pM / (2n + n(n-1)/2) = 1/5: one allele of five per offspring).
 inline XcsfOptions crossed_ridge_options(int max_population) {
   XcsfOptions o;
   o.max_population = max_population;

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""ctest checks of analysis/plot.py, analysis/summary.py and analysis/compare.py (issue 7).
+"""ctest checks of analysis/plot.py, analysis/summary.py and analysis/compare.py.
 
     /usr/bin/python3 tests/python/check_analysis.py study --engine XCSF_ARM --source REPO
     /usr/bin/python3 tests/python/check_analysis.py bad-input --source REPO
