@@ -4,8 +4,8 @@
     /usr/bin/python3 analysis/compare.py BASE.h5 VARIANT.h5 [--experiment NAME | BASE_NAME=NAME]
                                          [--at ITERATION] [--format markdown|plain]
 
-For a variant of a study (configs/variants/ keeps the study seed and experiment names, so trial k
-of both has the same seed) it prints, per experiment and at one offline test point (default the
+For a variant of a study (research/variants/ keeps the study seed and experiment names, so trial
+k of both has the same seed) it prints, per experiment and at one offline test point (default the
 final one): the reach (%), the path efficiency and the receptive fields (macro-classifiers) of
 each side as median [q1, q3] and min, max over the present trials; then the paired change
 (variant - base, over the trials whose seeds occur on both sides): its median and in how many

@@ -167,7 +167,7 @@ struct Described<learners::XcsfOptions> {
                           "each linear model has a constant offset term besides the Jacobian; "
                           "`xcsf-arm fit` turns it on for classic XCSF on centred inputs")
                         .note("Off for the arm: y = J(q) q_dot has no constant term, and the "
-                              "offset made the error slightly worse (learners/README.md)."));
+                              "offset made the error slightly worse (research/learners.md)."));
     visit(o.a_priori_error,
           Field("a_priori_error", experimental,
                 "a field's error estimate compares the sample with the prediction before its RLS "

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes the parsers of user input (issue 8): the study manifest (fuzz/manifest_fuzz.cpp) and the
+# Fuzzes the parsers of user input: the study manifest (fuzz/manifest_fuzz.cpp) and the
 # arm file (fuzz/arm_fuzz.cpp), each with libFuzzer under AddressSanitizer + UBSan.
 #
 #   bash scripts/fuzz.sh [SECONDS] [JOBS]    (defaults: 60 seconds per target, 1 job)
@@ -32,7 +32,7 @@ for target in manifest_fuzz arm_fuzz; do
   findings="$BUILD/findings/$target"
   mkdir -p "$corpus" "$findings"
   if [[ $target == manifest_fuzz ]]; then
-    seeds=(configs/quickstart.json configs/paper/*.json configs/trials/*.json)
+    seeds=(configs/quickstart.json configs/paper/*.json research/trials/*.json)
   else
     seeds=(configs/arms/*.json)
   fi

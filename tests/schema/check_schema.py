@@ -14,9 +14,11 @@ generation could get wrong. In order:
   1. the schema is a valid JSON Schema (draft 2020-12);
   2. the defaults the schema states are the engine's: a manifest whose base spells out every
      default resolves to the same configuration hash as an empty base;
-  3. every shipped manifest (configs/**/*.json except this schema and configs/arms/) is accepted
-     by the schema and by `xcsf-arm validate`; every arm file under configs/arms/ by the schema's
-     armObject and by `xcsf-arm arm`;
+  3. every shipped manifest (configs/**/*.json except this schema and configs/arms/, and the
+     research variants research/variants/*.json) is accepted by the schema and by `xcsf-arm
+     validate`; every trial configuration (research/trials/*.json, for `xcsf-arm trial --config`)
+     by the schema's trialConfig and, as a manifest's base, by the engine; every arm file under
+     configs/arms/ by the schema's armObject and by `xcsf-arm arm`;
   4. tests/schema/examples: valid/ must be accepted by both the schema and the engine (exit 0);
      invalid/ rejected by both (engine exit 2), the engine naming every pointer index.json lists
      (or one below it) and the schema reporting an error at it or below it (an unknown or
@@ -145,15 +147,16 @@ class Checker:
 
     def check_shipped(self):
         configs = os.path.join(self.source, "configs")
+        research = os.path.join(self.source, "research")
         arms_dir = os.path.join(configs, "arms") + os.sep
         files = sorted(glob.glob(os.path.join(configs, "**", "*.json"), recursive=True))
-        trials_dir = os.path.join(configs, "trials") + os.sep
-        manifests = [f for f in files if f != self.schema_path and not f.startswith(arms_dir)
-                     and not f.startswith(trials_dir)]
+        manifests = [f for f in files if f != self.schema_path and not f.startswith(arms_dir)]
+        manifests += sorted(glob.glob(os.path.join(research, "variants", "*.json")))
         arms = [f for f in files if f.startswith(arms_dir)]
+        trial_configs = sorted(glob.glob(os.path.join(research, "trials", "*.json")))
         # Trial configurations (xcsf-arm trial --config): the schema's trialConfig, and the engine
         # through a manifest whose base is the file.
-        for path in (f for f in files if f.startswith(trials_dir)):
+        for path in trial_configs:
             for problem in self.expect_schema(path, self.trial_validator, accept=True):
                 self.fail(problem)
             with open(path) as f:
@@ -180,7 +183,7 @@ class Checker:
             rc, _, err = self.run("arm", "--arm", path, "--q=" + ",".join(["0"] * dof))
             if rc != EXIT_OK:
                 self.fail(f"{path}: the engine rejects a shipped arm (exit {rc}):\n{err}")
-        return len(manifests), len(arms)
+        return len(manifests), len(trial_configs), len(arms)
 
     def expect_schema(self, path, validator, accept, pointers=()):
         with open(path) as f:
@@ -271,9 +274,10 @@ def main():
     checker.check_schema_itself()
     with tempfile.TemporaryDirectory() as tmp:
         checker.check_defaults(tmp)
-    manifests, arms = checker.check_shipped()
+    manifests, trial_configs, arms = checker.check_shipped()
     counts = checker.check_examples()
-    print(f"shipped: {manifests} manifest(s), {arms} arm file(s); examples: " +
+    print(f"shipped: {manifests} manifest(s), {trial_configs} trial configuration(s), "
+          f"{arms} arm file(s); examples: " +
           ", ".join(f"{n} {k}" for k, n in counts.items()))
     for f in checker.failures:
         print("FAIL: " + f)

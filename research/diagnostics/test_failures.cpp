@@ -1,4 +1,4 @@
-// Issue 4 diagnostic: what the offline test's failed tasks look like.
+// What the offline test's failed tasks look like (research/NOTEBOOK.md, finding 4).
 // Usage: test_failures TRIAL_CONFIG.json ITERATIONS [SEED [TEST_GAIN ...]]
 // Learns ITERATIONS by goal babbling (Trial::learn; condensation at the configuration's fraction),
 // then runs the trial's own test tasks (the same stream as the engine's test) with the learner and
@@ -8,23 +8,23 @@
 // TEST_GAIN reruns the test on the same learnt model with that null-space gain s (default: the
 // configuration's).
 #include <algorithm>
-#include <fstream>
 #include <iostream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "arm/kinematics.hpp"
 #include "arm/motor.hpp"
 #include "arm/task_space.hpp"
+#include "common.hpp"
+#include "engine/control_step.hpp"
+#include "engine/evaluation.hpp"
 #include "engine/learner.hpp"
-#include "engine/offline_test.hpp"
 #include "engine/trial.hpp"
 #include "engine/trial_config.hpp"
 using namespace xcsfarm;
-
-static double quantile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(p * (v.size() - 1))];
-}
+using diagnostics::quantile;
 
 struct Outcome {
   bool reached;
@@ -34,10 +34,10 @@ struct Outcome {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::cerr << "usage: test_failures CONFIG ITERATIONS [SEED]\n";
+    std::cerr << "usage: test_failures CONFIG ITERATIONS [SEED [TEST_GAIN ...]]\n";
     return 2;
   }
-  nlohmann::json j = nlohmann::json::parse(std::ifstream(argv[1]));
+  nlohmann::json j = diagnostics::read_json(argv[1]);
   const std::int64_t iters = std::stoll(argv[2]);
   const std::uint64_t seed = argc > 3 ? std::stoull(argv[3]) : 1;
   j["iterations"] = iters;
@@ -51,12 +51,16 @@ int main(int argc, char** argv) {
   Rng task_rng(seq);
   const std::vector<engine::ReachingTask> tasks =
       engine::make_test_tasks(model, config.test, task_rng);
-  arm::Controller controller(model, config.controller);
+  const arm::Controller controller(model, config.controller);
+  const engine::Plant plant{model, config.task_space, controller};
   std::vector<double> gains;
   for (int a = 4; a < argc; ++a) gains.push_back(std::stod(argv[a]));
   if (gains.empty()) gains.push_back(config.null_space_gain);
   arm::SecondaryTask centre = arm::SecondaryTask::centre(model, config.null_space_gain);
-  engine::OracleLearner oracle(model, config.task_space);
+  engine::TrialConfig oracle_config = config;
+  oracle_config.learner = engine::LearnerKind::kOracle;
+  const std::unique_ptr<engine::KinematicsLearner> oracle =
+      engine::make_learner(model, oracle_config);
   const double tolerance = config.test.success_distance * model.length();
   auto run = [&](const engine::KinematicsLearner& learner, const engine::ReachingTask& task,
                  std::size_t index) {
@@ -64,6 +68,7 @@ int main(int argc, char** argv) {
     Rng rng(s);
     arm::MotorNoise noise(model, config.noise);
     LocalModelSet models(3, model.dof());
+    const std::unique_ptr<engine::LearnerWorkspace> ws = learner.make_workspace();
     const Eigen::Vector3d goal = arm::to_task(model, config.task_space, task.goal_cartesian);
     arm::JointVector q = task.start;
     Eigen::Vector3d xi, cart;
@@ -85,11 +90,9 @@ int main(int argc, char** argv) {
         break;
       }
       if (t == config.test.max_steps) break;
-      learner.local_models(q, models);
+      engine::control_step(plant, learner, *ws, centre, q, xi, goal,
+                           config.test.noise ? &noise : nullptr, &rng, models, step);
       o.models_at_end = models.size();
-      const arm::JointVector command =
-          controller.command(models, arm::task_difference(config.task_space, goal, xi), q, centre);
-      arm::execute(model, q, command, config.test.noise ? &noise : nullptr, &rng, step);
       q = step.posture;
       arm::task_kinematics(model, config.task_space, q, xi, nullptr, &cart);
     }
@@ -102,8 +105,7 @@ int main(int argc, char** argv) {
     centre = arm::SecondaryTask::centre(model, gain);
     std::cout << "== test with null-space gain s = " << gain << "\n";
     for (int which = 0; which < 2; ++which) {
-      const engine::KinematicsLearner& learner =
-          which == 0 ? static_cast<const engine::KinematicsLearner&>(trial.learner()) : oracle;
+      const engine::KinematicsLearner& learner = which == 0 ? trial.learner() : *oracle;
       std::vector<double> fd, md, ms, l100, lim, sd, sd_ok, steps_ok, mods;
       int reached = 0;
       for (std::size_t i = 0; i < tasks.size(); ++i) {

@@ -1,46 +1,32 @@
-// Issue 4 diagnostic: each field's error estimate next to its true generalisation error.
-// Usage: fields_vs_truth TRIAL_CONFIG.json ITERATIONS [LEARNER_UNITS_PER_METRE (100 for cm)]
-// Learns ITERATIONS by goal babbling (Trial::learn, no tests), then prints (1) the tangent
-// model's error at random postures at the velocity limit, (2) per field with experience >= 50:
-// the estimated error, the true mean |(W - J_true(q)) phi| over 29 random points inside the
+// Each field's error estimate next to its true generalisation error (research/NOTEBOOK.md,
+// finding 3). Usage: fields_vs_truth TRIAL_CONFIG.json ITERATIONS [LEARNER_UNITS_PER_METRE (100
+// for cm)]. Learns ITERATIONS by goal babbling (Trial::learn, no tests), then prints (1) the
+// tangent model's error at random postures at the velocity limit, (2) per field with experience
+// >= 50: the estimated error, the true mean |(W - J_true(q)) phi| over 29 random points inside the
 // field (phi random, max-normalised), and correlations with volume and experience, (3) the
 // relative Frobenius error of the activity-weighted Jacobian the controller sees at 1,000 random
 // postures of the inner 80 %.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <fstream>
 #include <iostream>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "arm/kinematics.hpp"
 #include "arm/task_space.hpp"
+#include "common.hpp"
 #include "engine/trial.hpp"
 #include "engine/trial_config.hpp"
-#include "learners/xcsf.hpp"
 using namespace xcsfarm;
-static double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-static double corr(const std::vector<double>& a, const std::vector<double>& b) {
-  double ma = 0, mb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    ma += a[i];
-    mb += b[i];
-  }
-  ma /= a.size();
-  mb /= b.size();
-  double sab = 0, saa = 0, sbb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    sab += (a[i] - ma) * (b[i] - mb);
-    saa += (a[i] - ma) * (a[i] - ma);
-    sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  return sab / std::sqrt(saa * sbb);
-}
+using diagnostics::median;
+
 int main(int argc, char** argv) {
-  nlohmann::json j = nlohmann::json::parse(std::ifstream(argv[1]));
+  if (argc < 3) {
+    std::cerr << "usage: fields_vs_truth CONFIG ITERATIONS [LEARNER_UNITS_PER_METRE]\n";
+    return 2;
+  }
+  nlohmann::json j = diagnostics::read_json(argv[1]);
   std::int64_t iters = std::stoll(argv[2]);
   j["iterations"] = iters;
   j["test"]["interval"] = iters;
@@ -83,23 +69,24 @@ int main(int argc, char** argv) {
               << double(below) / errs.size() << "\n";
   }
   trial.learn(iters);
-  const learners::Xcsf* xcsf = trial.learner().xcsf();
-  if (!xcsf) return 0;
-  auto pop = xcsf->export_population();
-  std::cout << "macro " << pop.numerosity.size() << " stats learning share "
-            << xcsf->statistics().learning_share << "\n";
+  engine::TrialRecords records;
+  trial.finish(records);  // the learning curve and the final population
+  if (records.population.count == 0) return 0;
+  const diagnostics::Fields pop(records.population);
+  std::cout << "macro " << pop.count() << " stats learning share "
+            << diagnostics::learning_share(records.curve) << "\n";
   // (b) per field true generalisation error
   std::vector<double> est, truth, logvol, expv, truthc;
-  for (size_t f = 0; f < pop.numerosity.size(); ++f) {
-    if (pop.experience[f] < 50) continue;
+  for (std::int64_t f = 0; f < pop.count(); ++f) {
+    if (pop.integer("experience", f) < 50) continue;
     Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> D(
-        pop.shapes.row(f).data(), n, n);
+        pop.row("shapes", f), n, n);
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(D)};
     Eigen::MatrixXd T = es.eigenvectors() *
                         es.eigenvalues().cwiseMax(1e-12).cwiseSqrt().cwiseInverse().asDiagonal();
     Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> W(
-        pop.jacobians.row(f).data(), 3, n);
-    Eigen::VectorXd c = pop.centres.row(f).transpose();
+        pop.row("jacobians", f), 3, n);
+    const Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(pop.row("centres", f), n);
     double sum = 0, sumc = 0;
     int cnt = 0;
     for (int s = 0; s < 30; ++s) {
@@ -128,13 +115,14 @@ int main(int argc, char** argv) {
         ++cnt;
       }
     }
-    est.push_back(std::log(pop.error[f]));
+    est.push_back(std::log(pop.real("error", f)));
     truth.push_back(std::log(sum / cnt));
     truthc.push_back(std::log(sumc));
     double lv = 0;
-    for (int i = 0; i < n; ++i) lv += std::log(pop.stretches(f, i));
+    for (int i = 0; i < n; ++i)
+      lv += std::log(pop.real("stretches", f, static_cast<std::size_t>(i)));
     logvol.push_back(lv);
-    expv.push_back(std::log(double(pop.experience[f])));
+    expv.push_back(std::log(pop.integer("experience", f)));
   }
   auto ex = [](std::vector<double> v) {
     for (double& a : v) a = std::exp(a);
@@ -142,19 +130,22 @@ int main(int argc, char** argv) {
   };
   std::cout << "fields exp>=50: " << est.size() << " median est err " << ex(est)
             << " median true err inside " << ex(truth) << " at centre " << ex(truthc) << "\n";
-  std::cout << "corr(log est, log true) " << corr(est, truth) << "  corr(log vol, log true) "
-            << corr(logvol, truth) << "  corr(log vol, log est) " << corr(logvol, est)
-            << "  corr(log exp, log est) " << corr(expv, est) << "  corr(log exp, log true) "
-            << corr(expv, truth) << "\n";
+  std::cout << "corr(log est, log true) " << diagnostics::correlation(est, truth)
+            << "  corr(log vol, log true) " << diagnostics::correlation(logvol, truth)
+            << "  corr(log vol, log est) " << diagnostics::correlation(logvol, est)
+            << "  corr(log exp, log est) " << diagnostics::correlation(expv, est)
+            << "  corr(log exp, log true) " << diagnostics::correlation(expv, truth) << "\n";
   // (a) controller view at random postures
   LocalModelSet models(3, n);
+  const std::unique_ptr<engine::LearnerWorkspace> view = trial.learner().make_workspace();
   std::vector<double> rel;
   int empty = 0;
   for (int k = 0; k < 1000; ++k) {
     arm::JointVector x(n);
     for (int i = 0; i < n; ++i) x[i] = 0.1 + 0.8 * u01(rng);
     arm::JointVector q = model.denormalise(x);
-    trial.learner().local_models(q, models);
+    trial.learner().look_at(q, *view);
+    trial.learner().models(*view, models);
     if (models.empty()) {
       ++empty;
       continue;
