@@ -1,5 +1,6 @@
 # xcsf-arm: the two entry points of the README, and the pieces they are made of.
 #   make run    install what is missing, build (Release), run the main job
+#   make test-fast  the unit tests only (label fast, well under a minute)
 #   make test   install what is missing, build, run every test (Release, then ASan+UBSan), then
 #               the parallel scheduler's tests (label "parallel") under ThreadSanitizer, then
 #               fuzz the manifest and arm-file parsers for 15 s each (libFuzzer)
@@ -8,7 +9,7 @@
 JOBS ?= $(shell nproc)
 CTEST_ARGS ?=
 
-.PHONY: setup build run reference test test-release test-asan test-tsan test-fuzz fuzz bench format format-check clean
+.PHONY: setup build run reference test test-fast test-release test-asan test-tsan test-fuzz fuzz bench format format-check clean
 
 setup:
 	bash scripts/setup.sh
@@ -29,6 +30,10 @@ test: setup test-release test-asan test-tsan test-fuzz
 
 test-release: build
 	ctest --preset release $(CTEST_ARGS)
+
+# The unit tests alone (ctest label fast), for the edit-compile-test loop.
+test-fast: build
+	ctest --preset fast $(CTEST_ARGS)
 
 test-asan: setup
 	cmake --preset asan
