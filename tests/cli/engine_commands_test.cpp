@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "tests/cli/cli_runner.hpp"
@@ -124,6 +125,40 @@ std::string linear_csv(const std::string& name) {
   return write_temp(name, text);
 }
 
+// The options reference and the schema come from the engine's own option descriptions: every
+// group is there, an experimental switch is named as such, and a retired key is accepted.
+TEST(ReferenceCommands, OptionsAndSchemaDescribeEveryOption) {
+  const CliResult options = run_cli("options --json");
+  ASSERT_EQ(options.exit_code, 0) << options.err;
+  const nlohmann::json rows = nlohmann::json::parse(options.out);
+  std::map<std::string, nlohmann::json> by_pointer;
+  for (const auto& row : rows) by_pointer[row["pointer"].get<std::string>()] = row;
+  ASSERT_TRUE(by_pointer.count("/xcsf/eps0"));
+  EXPECT_EQ(by_pointer["/xcsf/eps0"]["group"], "paper");
+  EXPECT_EQ(by_pointer["/xcsf/eps0"]["default"], "0.001");
+  EXPECT_EQ(by_pointer["/xcsf/eps0"]["allowed"], "> 0");
+  EXPECT_EQ(by_pointer["/xcsf/young_field_gate"]["group"], "experimental");
+  EXPECT_EQ(by_pointer["/test/interval"]["unit"], "iterations");
+  const CliResult experimental = run_cli("options --group experimental");
+  ASSERT_EQ(experimental.exit_code, 0);
+  EXPECT_NE(experimental.out.find("/noise/basis"), std::string::npos);
+  EXPECT_EQ(experimental.out.find("/xcsf/eps0"), std::string::npos);
+  expect_bad("options --group bogus", "--group: must be one of paper, protocol, engine");
+
+  const CliResult schema = run_cli("schema");
+  ASSERT_EQ(schema.exit_code, 0) << schema.err;
+  const nlohmann::json s = nlohmann::json::parse(schema.out);
+  const nlohmann::json& xcsf = s["$defs"]["xcsf"]["properties"];
+  EXPECT_EQ(xcsf["max_population"]["minimum"], 1);
+  EXPECT_EQ(xcsf["max_population"]["maximum"], 2147483647);
+  EXPECT_TRUE(xcsf["stats_window"]["deprecated"].get<bool>());
+  EXPECT_TRUE(s["properties"]["sweep"]["properties"].contains("/xcsf/young_field_gate"));
+  // A retired key is accepted (and ignored) by the engine, as the schema says.
+  const std::string manifest =
+      write_temp("retired.json", R"({"study": "r", "base": {"xcsf": {"stats_window": 500}}})");
+  EXPECT_EQ(run_cli("validate '" + manifest + "'").exit_code, 0);
+}
+
 TEST(FitCommand, LearnsALinearFunction) {
   const std::string data = linear_csv("linear.csv");
   const CliResult r = run_cli("fit --train " + data + " --test " + data + " --iterations 2000");
@@ -133,6 +168,9 @@ TEST(FitCommand, LearnsALinearFunction) {
   EXPECT_GE(j["macro"].get<int>(), 1);
   EXPECT_TRUE(j.contains("seconds"));
   EXPECT_GE(j["evolution"]["ga_events"].get<int>(), 1);
+  // The training error of the last 1,000 samples: small once the function is learnt.
+  EXPECT_GE(j["recent_mae"].get<double>(), 0.0);
+  EXPECT_LT(j["recent_mae"].get<double>(), 0.05);
 }
 
 // Spreadsheets save "CSV UTF-8" with a byte order mark: it is no part of the first column's name
