@@ -1,7 +1,7 @@
 #pragma once
 // Forward kinematics and the analytic Cartesian Jacobian of an ArmModel (paper eqs. 1 and 2).
-// Cartesian coordinates are in the shoulder frame (docs/DESIGN.md section 3): x lateral (the extended
-// arm at q = 0 points along +x), y up, z backward (-z is the front). Metres and radians.
+// Cartesian coordinates are in the shoulder frame (docs/DESIGN.md section 3): x lateral (the
+// extended arm at q = 0 points along +x), y up, z backward (-z is the front). Metres and radians.
 // Nothing here allocates on the heap.
 
 #include <Eigen/Core>

@@ -95,10 +95,10 @@ struct Described<arm::MotorNoiseOptions> {
                           .in_closed(0, 1));
     visit(o.basis,
           Field("basis", FieldGroup::kExperimental,
-                "the range sigma is a fraction of: command_range (twice the velocity limit, "
-                "0.001 rad per step for the paper's arm) or joint_range (max - min, the literal "
-                "reading of \"the range of the configuration space\", twenty times the velocity "
-                "limit)"));
+                "the range sigma is a fraction of: command_range (twice the velocity limit; "
+                "sigma 0.001 rad per step for the paper's arm) or joint_range (max - min, the "
+                "literal reading of \"the range of the configuration space\"; sigma 0.195 rad "
+                "for the paper's q1, twenty times its velocity limit)"));
     visit(o.before_limit,
           Field("before_limit", FieldGroup::kExperimental,
                 "the noise is added to the controller's command before the velocity limit, so "

@@ -1,6 +1,6 @@
 // xcsf-arm run | resume | status | merge | export: studies of many trials (docs/USER_GUIDE.md
-// section 3). run and resume schedule the trials on a TBB arena and checkpoint them; status reads the
-// per-trial status files (safe while a run is going on); merge and export rebuild and convert
+// section 3). run and resume schedule the trials on a TBB arena and checkpoint them; status reads
+// the per-trial status files (safe while a run is going on); merge and export rebuild and convert
 // results.h5.
 
 #include <unistd.h>
@@ -218,7 +218,7 @@ int run_export(const std::string& dir, const std::string& csv_dir) {
 }
 
 void add_run_flags(CLI::App* cmd, RunFlags& f) {
-  add_integer_option(cmd, "--jobs,-j", f.jobs, "Trials run in parallel (default: all cores)")
+  add_integer_option(cmd, "--jobs,-j", f.jobs, "Trials run in parallel (default 0: all cores)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--trials", f.trials,
                   "Only these trial indices of every experiment, e.g. 0,3,5-9 (default: all)");

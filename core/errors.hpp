@@ -1,7 +1,7 @@
 #pragma once
-// Bad user input (the second error tier, docs/DESIGN.md section 7): thrown at the boundary, caught in main (exit
-// code 2) and, per trial, in the scheduler. Every message names the field as a JSON pointer (or a
-// flag, a file position) and the rule it breaks.
+// Bad user input (the second error tier, docs/DESIGN.md section 7): thrown at the boundary, caught
+// in main (exit code 2) and, per trial, in the scheduler. Every message names the field as a JSON
+// pointer (or a flag, a file position) and the rule it breaks.
 
 #include <stdexcept>
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
-// Small POSIX file helpers for the study directory (docs/DESIGN.md section 6): whole-file atomic writes
-// (temporary file, fsync, rename, directory fsync) so that a reader never sees half a file, and
-// advisory locks that die with their process.
+// Small POSIX file helpers for the study directory (docs/DESIGN.md section 6): whole-file atomic
+// writes (temporary file, fsync, rename, directory fsync) so that a reader never sees half a file,
+// and advisory locks that die with their process.
 
 #include <optional>
 #include <string>

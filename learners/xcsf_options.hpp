@@ -90,12 +90,13 @@ struct Described<learners::XcsfOptions> {
               .unit("learner length unit per step (learner_length_unit)")
               .greater_than(0));
     visit(o.alpha, Field("alpha", paper,
-                         "alpha: accuracy kappa = 1 if eps < eps0, else alpha (eps / eps0)^-nu")
+                         "alpha: accuracy kappa = 1 if eps <= eps0, else alpha (eps / eps0)^-nu")
                        .in_left_open(0, 1));
     visit(o.nu, Field("nu", paper, "nu: exponent of the accuracy function").at_least(0));
     visit(o.beta, Field("beta", paper,
-                        "beta: learning rate of fitness, and the floor of the moyenne adaptive "
-                        "modifiee rate max(1 / experience, beta) of error and set-size estimates")
+                        "beta: learning rate of fitness, and the floor of the rate "
+                        "max(1 / experience, beta) at which error and set-size estimates average "
+                        "(a plain mean over the first 1 / beta updates)")
                       .in_left_open(0, 1));
     visit(o.delta, Field("delta", paper,
                          "delta: a field whose fitness per micro-classifier is below delta times "

@@ -176,8 +176,8 @@ long long read_int_attribute(const std::string& file, const std::string& name) {
   return value;
 }
 
-// Writes the engine's seal (the checksum in the 512-byte user block, results_h5.cpp) for the file's
-// present bytes, as the engine would have: a forged but well-formed file.
+// Writes the engine's seal (the checksum in the 512-byte user block, engine/hdf5.cpp) for the
+// file's present bytes, as the engine would have: a forged but well-formed file.
 void reseal(const std::string& file) {
   std::string bytes = read_file(file);
   char text[64];
