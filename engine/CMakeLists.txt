@@ -13,6 +13,7 @@ add_library(xcsfarm_engine
   results_merge.cpp
   results_export.cpp
   files.cpp
+  write_faults.cpp
   progress.cpp
   stop.cpp
   study_dir.cpp

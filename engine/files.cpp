@@ -10,6 +10,9 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
+
+#include "engine/write_faults.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -34,15 +37,10 @@ void fsync_directory(const fs::path& dir) {
   if (d.fd >= 0) ::fsync(d.fd);
 }
 
-void fsync_file(const std::string& path) {
-  Fd f{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
-  if (f.fd < 0) fail("open", path, errno);
-  if (::fsync(f.fd) != 0) fail("fsync", path, errno);
-}
-
 void rename_into_place(const std::string& from, const std::string& to) {
-  if (::rename(from.c_str(), to.c_str()) != 0) {
-    const int error = errno;
+  const write_faults::Fault fault = write_faults::next();
+  if (fault == write_faults::Fault::kError || ::rename(from.c_str(), to.c_str()) != 0) {
+    const int error = fault == write_faults::Fault::kError ? ENOSPC : errno;
     ::unlink(from.c_str());
     fail("rename " + from + " to", to, error);
   }
@@ -58,39 +56,73 @@ void create_parent(const std::string& path) {
     throw std::runtime_error("cannot create directory " + parent.string() + ": " + ec.message());
 }
 
-}  // namespace
-
-void write_file_atomically(const std::string& path, const std::string& bytes) {
-  create_parent(path);
-  const std::string temp = path + ".tmp";
-  {
-    Fd f{::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644)};
-    if (f.fd < 0) fail("create", temp, errno);
-    const char* p = bytes.data();
-    std::size_t left = bytes.size();
-    while (left > 0) {
-      const ssize_t n = ::write(f.fd, p, left);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        const int error = n < 0 ? errno : EIO;
-        ::unlink(temp.c_str());
-        fail("write", temp, error);
-      }
-      p += n;
-      left -= static_cast<std::size_t>(n);
-    }
-    if (::fsync(f.fd) != 0) {
-      const int error = errno;
-      ::unlink(temp.c_str());
-      fail("fsync", temp, error);
-    }
+// The system's result of a write call, or -1 with errno ENOSPC when the seam injects a failure
+// (a lost write reports success without writing).
+ssize_t write_some(int fd, const char* p, std::size_t n) {
+  switch (write_faults::next()) {
+    case write_faults::Fault::kError:
+      errno = ENOSPC;
+      return -1;
+    case write_faults::Fault::kLost:
+      return static_cast<ssize_t>(n);
+    case write_faults::Fault::kNone:
+      break;
   }
-  rename_into_place(temp, path);
+  return ::write(fd, p, n);
 }
 
-void commit_file(const std::string& from, const std::string& to) {
-  fsync_file(from);
-  rename_into_place(from, to);
+// `call`'s result, or -1 with errno ENOSPC when the seam injects a failure.
+template <typename Call>
+int faulty(Call call) {
+  if (write_faults::next() == write_faults::Fault::kError) {
+    errno = ENOSPC;
+    return -1;
+  }
+  return call();
+}
+
+// Writes `bytes` to a new file `path` (replacing one there), syncs and closes it, all checked.
+void write_whole_file(const std::string& path, std::string_view bytes) {
+  const int fd =
+      faulty([&] { return ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644); });
+  if (fd < 0) fail("create", path, errno);
+  const auto fail_closing = [&](const std::string& what, int error) {
+    ::close(fd);
+    fail(what, path, error);
+  };
+  const char* p = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const ssize_t n = write_some(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail_closing("write", n < 0 ? errno : EIO);
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (faulty([&] { return ::fsync(fd); }) != 0) fail_closing("fsync", errno);
+  // close() reports write-back errors of network file systems.
+  if (faulty([&] { return ::close(fd); }) != 0) fail("close", path, errno);
+}
+
+}  // namespace
+
+void write_file_atomically(const std::string& path, std::string_view bytes,
+                           const std::function<void(const std::string&)>& check) {
+  create_parent(path);
+  const std::string temp = path + ".tmp";
+  try {
+    write_whole_file(temp, bytes);
+    if (read_file(temp) != bytes) {
+      throw std::runtime_error("cannot write " + temp +
+                               ": it reads back differently from what was written (disk full or "
+                               "failing?)");
+    }
+    if (check) check(temp);
+  } catch (...) {
+    ::unlink(temp.c_str());
+    throw;
+  }
+  rename_into_place(temp, path);
 }
 
 void rename_file(const std::string& from, const std::string& to) {

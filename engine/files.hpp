@@ -3,19 +3,20 @@
 // writes (temporary file, fsync, rename, directory fsync) so that a reader never sees half a file,
 // and advisory locks that die with their process.
 
+#include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace xcsfarm::engine {
 
-// Writes `bytes` to `path` atomically: to `path`.tmp in the same directory, fsync, rename over
-// `path`, fsync the directory. Creates missing parent directories. Throws std::runtime_error naming
-// the path (and the system's reason) on failure, leaving no temporary file behind.
-void write_file_atomically(const std::string& path, const std::string& bytes);
-
-// fsyncs an existing file, then renames it to `to` and fsyncs `to`'s directory (for files written
-// by a library, e.g. HDF5, under a temporary name).
-void commit_file(const std::string& from, const std::string& to);
+// Writes `bytes` to `path` atomically: to `path`.tmp in the same directory, synced and closed
+// (every call checked), read back and compared, then `check`ed (when given: it receives the
+// temporary file's path and throws to refuse it), renamed over `path`, and the directory synced.
+// Creates missing parent directories. Throws std::runtime_error naming the path (and the system's
+// reason) on failure, leaving no temporary file behind and `path` as it was.
+void write_file_atomically(const std::string& path, std::string_view bytes,
+                           const std::function<void(const std::string& temp)>& check = {});
 
 // Renames `from` to `to` (replacing `to`) and fsyncs the directory; throws std::runtime_error
 // naming both when it cannot, leaving `from` as it was.

@@ -10,6 +10,7 @@
 #include "core/checksum.hpp"
 #include "core/errors.hpp"
 #include "engine/files.hpp"
+#include "engine/write_faults.hpp"
 
 namespace xcsfarm::engine::h5 {
 namespace {
@@ -20,6 +21,57 @@ constexpr unsigned kDeflateLevel = 4;
 constexpr hsize_t kCompressFrom = 1024;    // elements; smaller datasets stay contiguous
 constexpr hsize_t kChunkElements = 65536;  // 512 KiB of doubles per chunk at most
 constexpr hsize_t kMaxElements = hsize_t{1} << 31;
+constexpr std::size_t kCoreIncrement = std::size_t{1} << 20;  // the in-memory file grows by 1 MiB
+
+thread_local long close_failures = 0;
+
+// The write calls below count for the failure seam (engine/write_faults.hpp): a create that
+// suffers an error returns an invalid identifier, a write returns an error or, lost, success
+// without writing, a close closes and reports an error.
+template <typename Create>
+hid_t counted_create(Create create) {
+  return write_faults::next() == write_faults::Fault::kError ? H5I_INVALID_HID : create();
+}
+
+template <typename Write>
+herr_t counted_write(Write write) {
+  switch (write_faults::next()) {
+    case write_faults::Fault::kError:
+      return -1;
+    case write_faults::Fault::kLost:
+      return 0;
+    case write_faults::Fault::kNone:
+      break;
+  }
+  return write();
+}
+
+bool counted_close(Handle& handle) {
+  const bool injected = write_faults::next() == write_faults::Fault::kError;
+  return handle.close() && !injected;
+}
+
+std::uint64_t digest(const void* data, std::size_t bytes) {
+  return fnv1a64(std::string_view(static_cast<const char*>(data), bytes));
+}
+
+}  // namespace
+
+// What write_durably() wrote, to verify the file against: every dataset (by path) and attribute
+// (by its object's path and name) with its shape and a digest of its values as passed to HDF5.
+struct WriteLog {
+  struct Entry {
+    std::string object;
+    std::string attribute;  // empty for a dataset
+    hid_t memory_type;      // a predefined type, or -1 for a string attribute
+    std::vector<hsize_t> dims;
+    std::uint64_t digest = 0;
+    std::string text;  // a string attribute's value
+  };
+  std::vector<Entry> entries;
+};
+
+namespace {
 
 // Datasets and groups are created without modification times, so that two writes of
 // the same records differ only in /timing.
@@ -63,6 +115,10 @@ void set_layout(hid_t dcpl, const std::vector<hsize_t>& dims, const Context& ctx
 Handle file_access(const Context& ctx, bool writing) {
   Handle fapl =
       checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, ctx, "", "cannot create a property list");
+  // Files are written in memory, without a backing store, and their image written out here.
+  if (writing && H5Pset_fapl_core(fapl.get(), kCoreIncrement, false) < 0) {
+    ctx.fail("", "cannot set the in-memory file driver");
+  }
   // No HDF5 file locking (flock): the engine's own fcntl locks give every file one writer, files
   // are written under a temporary name and renamed into place, and readers open only finished
   // files; HDF5's flock fails on NFS without a lock manager and on Lustre without -o flock
@@ -91,18 +147,6 @@ std::string seal_text(std::string_view body) {
   std::snprintf(text, sizeof text, "%s%016llx\n", kSealPrefix,
                 static_cast<unsigned long long>(fnv1a64(body)));
   return text;
-}
-
-// Writes the seal into the user block of the closed file `path`.
-void seal(const std::string& path, const Context& ctx) {
-  std::string bytes = read_file(path);
-  if (bytes.size() < kUserBlock) ctx.fail("", "written shorter than its user block");
-  const std::string text = seal_text(std::string_view(bytes).substr(kUserBlock));
-  std::FILE* f = std::fopen(path.c_str(), "r+b");
-  const bool written = f != nullptr && std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (f == nullptr || std::fclose(f) != 0 || !written) {
-    ctx.fail("", "cannot write the checksum (disk full?)");
-  }
 }
 
 // Checks the seal of `ctx.file` (an input: failures are InputErrors naming it).
@@ -155,7 +199,10 @@ bool Group::has(const std::string& name) const {
 
 Group Group::create(const std::string& name) const {
   const Handle gcpl = creation_plist(H5P_GROUP_CREATE, object());
-  return Group(checked(H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+  return Group(checked(counted_create([&] {
+                         return H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, gcpl.get(),
+                                           H5P_DEFAULT);
+                       }),
                        H5Gclose, *ctx_, child(name), "cannot create the group"),
                child(name), *ctx_);
 }
@@ -209,21 +256,40 @@ std::string attribute_name(const Object& o, const std::string& name) {
   return o.path + " attribute " + name;
 }
 
-void write_attribute(const Object& o, const std::string& name, hid_t file_type, hid_t memory_type,
-                     const void* value) {
+namespace {
+
+void write_attribute_checked(const Object& o, const std::string& name, hid_t file_type,
+                             hid_t memory_type, const void* value) {
   const std::string what = attribute_name(o, name);
   const Handle space =
       checked(H5Screate(H5S_SCALAR), H5Sclose, *o.ctx, what, "cannot create a dataspace");
-  const Handle attribute =
-      checked(H5Acreate2(o.id, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-              H5Aclose, *o.ctx, what, "cannot create the attribute");
-  if (H5Awrite(attribute.get(), memory_type, value) < 0) o.ctx->fail(what, "cannot be written");
+  Handle attribute = checked(counted_create([&] {
+                               return H5Acreate2(o.id, name.c_str(), file_type, space.get(),
+                                                 H5P_DEFAULT, H5P_DEFAULT);
+                             }),
+                             H5Aclose, *o.ctx, what, "cannot create the attribute");
+  if (counted_write([&] { return H5Awrite(attribute.get(), memory_type, value); }) < 0) {
+    o.ctx->fail(what, "cannot be written");
+  }
+  if (!counted_close(attribute)) o.ctx->fail(what, "cannot be closed (disk full?)");
+}
+
+}  // namespace
+
+void write_attribute(const Object& o, const std::string& name, hid_t file_type, hid_t memory_type,
+                     const void* value) {
+  write_attribute_checked(o, name, file_type, memory_type, value);
+  if (o.ctx->log != nullptr) {
+    o.ctx->log->entries.push_back(
+        {o.path, name, memory_type, {}, digest(value, H5Tget_size(memory_type)), {}});
+  }
 }
 
 void write_attribute(const Object& o, const std::string& name, const std::string& value) {
   const Handle type = utf8_string_type(*o.ctx, attribute_name(o, name));
   const char* text = value.c_str();
-  write_attribute(o, name, type.get(), type.get(), &text);
+  write_attribute_checked(o, name, type.get(), type.get(), &text);
+  if (o.ctx->log != nullptr) o.ctx->log->entries.push_back({o.path, name, -1, {}, 0, value});
 }
 
 hsize_t element_count(const std::vector<hsize_t>& dims) {
@@ -232,8 +298,8 @@ hsize_t element_count(const std::vector<hsize_t>& dims) {
   return count;
 }
 
-Handle write_dataset(const Group& g, const std::string& name, hid_t file_type, hid_t memory_type,
-                     const void* data, const std::vector<hsize_t>& dims) {
+void write_dataset(const Group& g, const std::string& name, hid_t file_type, hid_t memory_type,
+                   const void* data, const std::vector<hsize_t>& dims) {
   const std::string what = g.child(name);
   const Context& ctx = g.context();
   const Handle space =
@@ -242,14 +308,29 @@ Handle write_dataset(const Group& g, const std::string& name, hid_t file_type, h
               H5Sclose, ctx, what, "cannot create a dataspace");
   const Handle dcpl = creation_plist(H5P_DATASET_CREATE, {g.id(), what, &ctx});
   set_layout(dcpl.get(), dims, ctx, what);
-  Handle dataset = checked(H5Dcreate2(g.id(), name.c_str(), file_type, space.get(), H5P_DEFAULT,
-                                      dcpl.get(), H5P_DEFAULT),
+  Handle dataset = checked(counted_create([&] {
+                             return H5Dcreate2(g.id(), name.c_str(), file_type, space.get(),
+                                               H5P_DEFAULT, dcpl.get(), H5P_DEFAULT);
+                           }),
                            H5Dclose, ctx, what, "cannot create the dataset");
-  if (element_count(dims) > 0 &&
-      H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+  const hsize_t count = element_count(dims);
+  if (count > 0 && counted_write([&] {
+                     return H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                                     data);
+                   }) < 0) {
     ctx.fail(what, "cannot be written");
   }
-  return dataset;
+  // Closing a chunked dataset writes its last chunks: a failure here loses data.
+  if (!counted_close(dataset)) ctx.fail(what, "cannot be closed (disk full?)");
+  if (ctx.log != nullptr) {
+    const std::size_t bytes = static_cast<std::size_t>(count) * H5Tget_size(memory_type);
+    ctx.log->entries.push_back({what, {}, memory_type, dims, digest(data, bytes), {}});
+  }
+}
+
+Handle open_dataset(const Group& g, const std::string& name) {
+  return checked(H5Dopen2(g.id(), name.c_str(), H5P_DEFAULT), H5Dclose, g.context(), g.child(name),
+                 "not a dataset, or cannot be opened (corrupt file?)");
 }
 
 void write_rows(const Group& g, const std::string& name, const Rows& m) {
@@ -370,30 +451,128 @@ Handle open_for_reading(const Context& ctx, const std::string& format, int schem
   return file;
 }
 
+namespace {
+
+// Reads `e` back from the open file and fails unless it holds what was written.
+void verify_entry(hid_t file, const WriteLog::Entry& e, const Context& ctx) {
+  const std::string what = e.attribute.empty() ? e.object : e.object + " attribute " + e.attribute;
+  const auto differs = [&] {
+    ctx.fail(what, "reads back differently from what was written (disk full or failing?)");
+  };
+  std::vector<unsigned char> bytes;
+  if (!e.attribute.empty()) {
+    const Handle attribute = checked(
+        H5Aopen_by_name(file, e.object.c_str(), e.attribute.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+        H5Aclose, ctx, what, "missing when read back (disk full or failing?)");
+    if (e.memory_type < 0) {
+      const Handle type = utf8_string_type(ctx, what);
+      char* text = nullptr;
+      if (H5Aread(attribute.get(), type.get(), &text) < 0 || text == nullptr) differs();
+      const bool same = e.text == text;
+      H5free_memory(text);
+      if (!same) differs();
+      return;
+    }
+    bytes.resize(H5Tget_size(e.memory_type));
+    if (H5Aread(attribute.get(), e.memory_type, bytes.data()) < 0) differs();
+  } else {
+    const Handle dataset = checked(H5Dopen2(file, e.object.c_str(), H5P_DEFAULT), H5Dclose, ctx,
+                                   what, "missing when read back (disk full or failing?)");
+    const Handle space =
+        checked(H5Dget_space(dataset.get()), H5Sclose, ctx, what, "cannot read the shape");
+    std::vector<hsize_t> dims(e.dims.size());
+    if (H5Sget_simple_extent_ndims(space.get()) != static_cast<int>(e.dims.size()) ||
+        (!dims.empty() && H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) < 0) ||
+        dims != e.dims) {
+      differs();
+    }
+    bytes.resize(static_cast<std::size_t>(element_count(dims)) * H5Tget_size(e.memory_type));
+    if (!bytes.empty() &&
+        H5Dread(dataset.get(), e.memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) < 0) {
+      differs();
+    }
+  }
+  if (digest(bytes.data(), bytes.size()) != e.digest) differs();
+}
+
+// Opens the written (temporary) file `path` as a reader would and verifies every logged object.
+void verify_file(const std::string& path, const WriteLog& log, const Context& ctx) {
+  try {
+    check_seal(Context{path, true});
+  } catch (const InputError& e) {
+    ctx.fail("", std::string("reads back damaged (disk full or failing?): ") + e.what());
+  }
+  const Handle fapl = file_access(ctx, false);
+  const Handle file = checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, ctx, "",
+                              "cannot be opened when read back (disk full or failing?)");
+  for (const WriteLog::Entry& e : log.entries) verify_entry(file.get(), e, ctx);
+}
+
+// HDF5 1.10's file image carries a stale checksum in superblocks of version 2 and 3 (the image is
+// taken before the close writes the final superblock, and the copy's end-of-file address is
+// patched without its checksum). Recomputes it as the HDF5 file format specifies: lookup3 over the
+// superblock before the checksum field (signature, version, sizes, flags and four addresses).
+void repair_superblock_checksum(std::string& image, std::size_t at, const Context& ctx) {
+  constexpr std::size_t kFixed = 12;  // signature (8), version, offset size, length size, flags
+  if (image.size() < at + kFixed || image.compare(at, 8, "\x89HDF\r\n\x1a\n") != 0) {
+    ctx.fail("", "the file's image does not start with its superblock");
+  }
+  const auto version = static_cast<std::uint8_t>(image[at + 8]);
+  if (version < 2) return;  // versions 0 and 1 have no checksum
+  const std::size_t covered = kFixed + 4 * static_cast<std::uint8_t>(image[at + 9]);
+  if (image.size() < at + covered + 4)
+    ctx.fail("", "the file's image is shorter than its superblock");
+  const std::uint32_t sum = lookup3(std::string_view(image).substr(at, covered));
+  for (int k = 0; k < 4; ++k) image[at + covered + k] = static_cast<char>((sum >> (8 * k)) & 0xff);
+}
+
+}  // namespace
+
+void Handle::note_close_failure() {
+  ++close_failures;
+}
+
 void write_durably(const std::string& path, const std::function<void(Group&)>& fill) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  if (const fs::path dir = fs::path(path).parent_path(); !dir.empty()) fs::create_directories(dir);
-  const std::string tmp = path + ".tmp";
-  const Context ctx{path, false};
-  try {
+  WriteLog log;
+  const Context ctx{path, false, &log};
+  const long failures_before = close_failures;
+  std::string bytes(kUserBlock, '\0');
+  {
     const Handle fapl = file_access(ctx, true);
     const Handle fcpl =
         checked(H5Pcreate(H5P_FILE_CREATE), H5Pclose, ctx, "", "cannot create a property list");
     if (H5Pset_userblock(fcpl.get(), kUserBlock) < 0) ctx.fail("", "cannot set the user block");
-    Handle file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose,
-                          ctx, "", "cannot create the file");
+    Handle file = checked(counted_create([&] {
+                            return H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
+                          }),
+                          H5Fclose, ctx, "", "cannot create the file");
     {
       Group root = Group::root(file.get(), ctx);
       fill(root);
     }
-    if (!file.close()) ctx.fail("", "cannot be closed (disk full?)");
-    seal(tmp, ctx);
-    commit_file(tmp, path);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
+    if (counted_write([&] { return H5Fflush(file.get(), H5F_SCOPE_LOCAL); }) < 0) {
+      ctx.fail("", "cannot be flushed");
+    }
+    // The image is the file after its user block.
+    const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+    if (size <= 0) ctx.fail("", "cannot take the file's image");
+    bytes.resize(kUserBlock + static_cast<std::size_t>(size));
+    if (counted_write([&] {
+          return H5Fget_file_image(file.get(), bytes.data() + kUserBlock,
+                                   static_cast<std::size_t>(size)) == size
+                     ? 0
+                     : -1;
+        }) < 0) {
+      ctx.fail("", "cannot take the file's image");
+    }
+    if (!counted_close(file)) ctx.fail("", "cannot be closed");
   }
+  if (close_failures != failures_before) ctx.fail("", "an object of it could not be closed");
+  repair_superblock_checksum(bytes, kUserBlock, ctx);
+  const std::string text = seal_text(std::string_view(bytes).substr(kUserBlock));
+  bytes.replace(0, text.size(), text);
+  write_file_atomically(path, bytes, [&](const std::string& temp) { verify_file(temp, log, ctx); });
 }
 
 }  // namespace xcsfarm::engine::h5

@@ -5,8 +5,11 @@
 // given by the user that cannot be read throws InputError, a write that fails std::runtime_error.
 // HDF5's own error stack is never printed.
 //
-// Durability: write_durably() writes under `<path>.tmp`, closes, seals, fsyncs, renames over
-// `<path>` and fsyncs the directory, so a file at its final path is always complete. The seal is
+// Durability: write_durably() builds the file in memory (HDF5's core driver, so that HDF5 itself
+// never meets a full disk), seals its image, writes it with checked system calls under
+// `<path>.tmp`, reads it back, verifies every dataset and attribute it wrote against what it meant
+// to write (shapes and values, through HDF5), and only then renames it over `<path>` and syncs the
+// directory: a file at its final path is always complete and verified. The seal is
 // "xcsf-arm fnv1a64 <16 hex digits>\n" in a 512-byte user block (which HDF5, h5py and h5diff
 // skip): FNV-1a over every byte after the block, checked before HDF5 sees a file, since HDF5
 // checksums neither raw data nor the global heap of variable-length strings, and a flipped byte in
@@ -29,9 +32,12 @@ namespace xcsfarm::engine::h5 {
 
 // Whom a failure blames: the file given by the user (InputError) or this program's write
 // (std::runtime_error). Both messages name the file and the object.
+struct WriteLog;
+
 struct Context {
   std::string file;
   bool input = false;
+  WriteLog* log = nullptr;  // while writing: what was written, for the read-back
 
   // `object` is a path in the file, or empty for the file as a whole.
   [[noreturn]] void fail(const std::string& object, const std::string& what) const;
@@ -55,9 +61,14 @@ class Handle {
   }
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
-  ~Handle() { close(); }
+  ~Handle() {
+    if (!close()) note_close_failure();
+  }
 
   hid_t get() const { return id_; }
+  // Counts a close that failed in a destructor, where it cannot throw; write_durably() refuses a
+  // file during whose writing one did.
+  static void note_close_failure();
   // Closes now; false when HDF5 reports a failure (e.g. flushing a file).
   bool close() {
     if (id_ < 0) return true;
@@ -158,18 +169,20 @@ void write_attribute(const Object& o, const std::string& name, const std::string
 hsize_t element_count(const std::vector<hsize_t>& dims);
 
 // A dataset of shape `dims` (row-major `data`; a scalar for empty `dims`), chunked and deflated
-// from 1024 elements on. Returns it open, for attributes.
-Handle write_dataset(const Group& g, const std::string& name, hid_t file_type, hid_t memory_type,
-                     const void* data, const std::vector<hsize_t>& dims);
+// from 1024 elements on.
+void write_dataset(const Group& g, const std::string& name, hid_t file_type, hid_t memory_type,
+                   const void* data, const std::vector<hsize_t>& dims);
 template <typename T>
-Handle write_array(const Group& g, const std::string& name, const T* data,
-                   const std::vector<hsize_t>& dims) {
-  return write_dataset(g, name, Type<T>::file(), Type<T>::memory(), data, dims);
+void write_array(const Group& g, const std::string& name, const T* data,
+                 const std::vector<hsize_t>& dims) {
+  write_dataset(g, name, Type<T>::file(), Type<T>::memory(), data, dims);
 }
 template <typename T>
 void write_vector(const Group& g, const std::string& name, const std::vector<T>& v) {
   write_array(g, name, v.data(), {v.size()});
 }
+// The dataset `name`, open (e.g. to give it attributes).
+Handle open_dataset(const Group& g, const std::string& name);
 // A row-major matrix as rows x cols.
 void write_rows(const Group& g, const std::string& name, const Rows& m);
 
@@ -221,8 +234,9 @@ std::string read_string_attribute(const Object& o, const std::string& name);
 
 // ---- Files ------------------------------------------------------------------------------------
 
-// Writes the HDF5 file at `path` through `fill` (see the file comment). The temporary file is
-// removed when anything fails.
+// Writes the HDF5 file at `path` through `fill` (see the file comment). Throws std::runtime_error
+// naming the file and the object when any call fails or the read-back differs, leaving no
+// temporary file and `path` as it was.
 void write_durably(const std::string& path, const std::function<void(Group&)>& fill);
 
 // Opens the file `ctx.file` for reading after checking its seal, that it is an xcsf-arm file of

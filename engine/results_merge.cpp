@@ -151,8 +151,8 @@ void write_test_series(const Group& g, const std::string& name, const Rows& valu
                        const std::vector<std::uint8_t>& present) {
   write_rows(g, name, values);
   const Rows q = quantiles_over_trials(values, present);
-  const Handle dataset =
-      write_array(g, name + "_quantiles", q.data(), {5, static_cast<hsize_t>(q.cols())});
+  write_array(g, name + "_quantiles", q.data(), {5, static_cast<hsize_t>(q.cols())});
+  const Handle dataset = open_dataset(g, name + "_quantiles");
   write_attribute({dataset.get(), g.child(name + "_quantiles"), &g.context()}, "rows",
                   std::string(kQuantileRows));
 }

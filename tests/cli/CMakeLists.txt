@@ -37,3 +37,11 @@ add_dependencies(bad_input_test xcsf-arm)
 set_property(SOURCE bad_input_test.cpp APPEND PROPERTY OBJECT_DEPENDS
   ${PROJECT_SOURCE_DIR}/tests/data/bad/cases.tsv)
 gtest_discover_tests(bad_input_test)
+
+# A study on a real, small tmpfs (mounted when the test may; skipped otherwise).
+add_executable(full_disk_test full_disk_test.cpp)
+target_link_libraries(full_disk_test PRIVATE xcsfarm::engine GTest::gtest_main)
+target_include_directories(full_disk_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(full_disk_test PRIVATE XCSFARM_CLI="$<TARGET_FILE:xcsf-arm>")
+add_dependencies(full_disk_test xcsf-arm)
+gtest_discover_tests(full_disk_test PROPERTIES LABELS durability)

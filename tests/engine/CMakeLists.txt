@@ -25,3 +25,10 @@ add_executable(engine_no_alloc_test no_alloc_test.cpp)
 target_link_libraries(engine_no_alloc_test PRIVATE xcsfarm::engine GTest::gtest_main)
 target_include_directories(engine_no_alloc_test PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(engine_no_alloc_test PROPERTIES LABELS fast)
+
+# Injected write failures (engine/write_faults.hpp) at every write call of the result files and
+# across a study's run.
+add_executable(durability_test durability_test.cpp)
+target_link_libraries(durability_test PRIVATE xcsfarm::engine GTest::gtest_main)
+target_include_directories(durability_test PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(durability_test PROPERTIES LABELS durability)
