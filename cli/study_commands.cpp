@@ -136,9 +136,9 @@ int run_status(const std::string& dir, bool json) {
       trials.push_back(t);
     }
     nlohmann::json totals = nlohmann::json::object();
-    for (auto s :
-         {engine::TrialState::kPending, engine::TrialState::kRunning, engine::TrialState::kDone,
-          engine::TrialState::kFailed, engine::TrialState::kInterrupted}) {
+    for (auto s : {engine::TrialState::kPending, engine::TrialState::kRunning,
+                   engine::TrialState::kDone, engine::TrialState::kFailed,
+                   engine::TrialState::kInterrupted, engine::TrialState::kDamaged}) {
       totals[engine::trial_state_name(s)] = counts[s];
     }
     std::cout << nlohmann::json{{"study", manifest.study},
@@ -181,8 +181,12 @@ int run_status(const std::string& dir, bool json) {
             << counts[engine::TrialState::kRunning] << " running, "
             << counts[engine::TrialState::kPending] << " pending, "
             << counts[engine::TrialState::kInterrupted] << " interrupted, "
-            << counts[engine::TrialState::kFailed] << " failed; results.h5 " << results_text
-            << "\n";
+            << counts[engine::TrialState::kFailed] << " failed";
+  if (counts[engine::TrialState::kDamaged] > 0) {
+    std::cout << ", " << counts[engine::TrialState::kDamaged]
+              << " damaged (the next run sets them aside and reruns them)";
+  }
+  std::cout << "; results.h5 " << results_text << "\n";
   return kExitOk;
 }
 

@@ -34,6 +34,11 @@ MergeReport write_results(const std::string& study_dir, const Manifest& manifest
 // readable xcsf-arm results file.
 bool results_complete(const std::string& results_path);
 
+// Whether results.h5 at `results_path` is the complete results of `manifest`'s study (its study,
+// seed, trial count, experiments and their configuration hashes). Throws InputError naming the
+// file when it is not a readable xcsf-arm results file (damaged: its checksum fails).
+bool results_current(const std::string& results_path, const Manifest& manifest);
+
 // Writes, for every experiment of results.h5 at `results_path`, into `out_dir` (created):
 //   <name>_<series>.csv for every test series with quantiles (reach, path_efficiency, ...):
 //   iteration,min,q1,median,q3,max per test point;

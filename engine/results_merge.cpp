@@ -61,19 +61,6 @@ struct ExperimentTrials {
   std::vector<std::int64_t> test_iterations, curve_iterations;
 };
 
-// A trial file found at trial t's place must be trial t of this study, with its seed.
-void check_identity(const TrialFile& f, const std::string& path, const std::string& study, int t,
-                    std::uint64_t seed) {
-  if (f.study != study) {
-    throw InputError(path, "a trial of study '" + f.study + "', expected '" + study + "'");
-  }
-  if (f.trial != t || f.seed != seed) {
-    throw InputError(path, "holds trial " + std::to_string(f.trial) + " with seed " +
-                               std::to_string(f.seed) + ", expected trial " + std::to_string(t) +
-                               " with seed " + std::to_string(seed));
-  }
-}
-
 template <typename Record>
 std::vector<std::int64_t> iterations(const std::vector<Record>& records) {
   std::vector<std::int64_t> out;
@@ -95,8 +82,7 @@ ExperimentTrials read_experiment(const std::string& study_dir, const Manifest& m
       report.missing.emplace_back(e.name, t);
       continue;
     }
-    TrialFile f = read_trial_file(path, e);
-    check_identity(f, path, manifest.study, t, x.seeds.back());
+    TrialFile f = read_trial_file(path, manifest, e, t);
     const auto tests = iterations(f.records.tests);
     const auto curve = iterations(f.records.curve);
     if (reference.empty()) {
@@ -260,6 +246,28 @@ bool results_complete(const std::string& results_path) {
   const Handle file = open_for_reading(ctx, kResultsFormat, kResultsSchemaVersion);
   const Group root = Group::root(file.get(), ctx);
   return read_attribute<std::int32_t>(root.object(), "complete") != 0;
+}
+
+bool results_current(const std::string& results_path, const Manifest& manifest) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const Context ctx{results_path, true};
+  const Handle file = open_for_reading(ctx, kResultsFormat, kResultsSchemaVersion);
+  const Group root = Group::root(file.get(), ctx);
+  const Object o = root.object();
+  if (read_attribute<std::int32_t>(o, "complete") == 0 ||
+      read_string_attribute(o, "study") != manifest.study ||
+      read_attribute<std::uint64_t>(o, "seed") != manifest.seed ||
+      read_attribute<std::int32_t>(o, "trials") != manifest.trials) {
+    return false;
+  }
+  const Group experiments = root.open("experiments");
+  if (experiments.members().size() != manifest.experiments.size()) return false;
+  for (const Experiment& e : manifest.experiments) {
+    if (!experiments.has(e.name)) return false;
+    const Group g = experiments.open(e.name);
+    if (read_string_attribute(g.object(), "config_hash") != e.hash) return false;
+  }
+  return true;
 }
 
 }  // namespace xcsfarm::engine

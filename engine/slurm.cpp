@@ -190,7 +190,7 @@ SlurmPlan plan_slurm(const Manifest& manifest, const SlurmOptions& options) {
       const std::string result = trial_path(plan.study_dir, e.name, t, ".h5");
       if (fs::exists(result)) {
         try {
-          read_trial_file(result, e);
+          read_trial_file(result, manifest, e, t);
           ++plan.done;
           continue;
         } catch (const std::exception& error) {

@@ -302,11 +302,12 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       total += e.config.iterations;
       const std::string trial_file = trial_path(dir, e.name, t, ".h5");
       if (fs::exists(trial_file)) {
-        // A finished trial counts only if its file reads back whole (checksum, format, version,
-        // identity); a damaged one is set aside and the trial runs again.
+        // A finished trial counts only if its file reads back whole (checksum, format, version)
+        // and is this trial (study, experiment, configuration, index, seed); a damaged or foreign
+        // one is set aside and the trial runs again.
         try {
           std::lock_guard<std::mutex> lock(hdf5_mutex());
-          read_trial_file(trial_file, e);
+          read_trial_file(trial_file, manifest, e, t);
           ++summary.skipped;
           done_iterations += e.config.iterations;
           continue;
@@ -393,14 +394,27 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     }
   }
   locks.clear();
-  // (A run that found everything done leaves an existing results.h5 as it is.)
-  const bool stale = summary.done > 0 || !fs::exists(root / "results.h5");
+  // A run that found everything done leaves results.h5 as it is if it is intact and this study's
+  // complete results; a damaged, partial or foreign one is rebuilt.
+  const std::string results_path = (root / "results.h5").string();
+  bool stale = summary.done > 0 || !fs::exists(results_path);
+  if (!stale && summary.missing.empty()) {
+    std::string why = results_path + ": not this study's complete results";
+    try {
+      std::lock_guard<std::mutex> lock(hdf5_mutex());
+      stale = !results_current(results_path, manifest);
+    } catch (const std::exception& error) {
+      stale = true;
+      why = error.what();
+    }
+    if (stale) progress.line("warning: " + why + "; rebuilt from the trials");
+  }
   if (summary.missing.empty() && summary.interrupted == 0 && stale) {
     FileLock study_lock = FileLock::acquire((root / "study.lock").string());
     std::lock_guard<std::mutex> lock(hdf5_mutex());
-    write_results(dir, manifest, (root / "results.h5").string());
+    write_results(dir, manifest, results_path);
   }
-  summary.results_written = summary.missing.empty() && fs::exists(root / "results.h5");
+  summary.results_written = summary.missing.empty() && fs::exists(results_path);
   std::ostringstream s;
   s << "run ended: " << summary.done << " trial(s) finished, " << summary.skipped
     << " already done, " << summary.failed.size() << " failed, " << summary.interrupted

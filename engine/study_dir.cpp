@@ -10,6 +10,7 @@
 #include "core/json_reader.hpp"
 #include "engine/files.hpp"
 #include "engine/progress.hpp"
+#include "engine/trial_file.hpp"
 #include "engine/version.hpp"
 
 namespace xcsfarm::engine {
@@ -20,12 +21,12 @@ namespace fs = std::filesystem;
 constexpr int kStudySchema = 1;
 
 const std::map<TrialState, std::string>& state_names() {
-  static const std::map<TrialState, std::string> names = {
-      {TrialState::kPending, "pending"},
-      {TrialState::kRunning, "running"},
-      {TrialState::kDone, "done"},
-      {TrialState::kFailed, "failed"},
-      {TrialState::kInterrupted, "interrupted"}};
+  static const std::map<TrialState, std::string> names = {{TrialState::kPending, "pending"},
+                                                          {TrialState::kRunning, "running"},
+                                                          {TrialState::kDone, "done"},
+                                                          {TrialState::kFailed, "failed"},
+                                                          {TrialState::kInterrupted, "interrupted"},
+                                                          {TrialState::kDamaged, "damaged"}};
   return names;
 }
 
@@ -101,6 +102,7 @@ nlohmann::json study_identity(const Manifest& manifest) {
           {"trials", manifest.trials},
           {"experiments", experiments},
           {"manifest", manifest.source},
+          {"manifest_hash", config_hash(manifest.source)},
           {"engine_version", version_string()}};
 }
 
@@ -122,6 +124,14 @@ Manifest load_study(const std::string& study_dir) {
     m.seed = j.at("seed").get<std::uint64_t>();
     m.trials = j.at("trials").get<int>();
     m.source = j.at("manifest");
+    // The copy of the manifest goes into results.h5: it must be the one the study was started from
+    // (a study.json of an earlier engine has no hash; its copy must still name the study).
+    if ((j.contains("manifest_hash") && config_hash(m.source) != j.at("manifest_hash")) ||
+        !m.source.is_object() || m.source.value("study", nlohmann::json()) != m.study) {
+      throw InputError(path,
+                       "its copy of the manifest (/manifest) does not match the study "
+                       "(the file was edited or is corrupt)");
+    }
     for (const auto& e : j.at("experiments")) {
       Experiment x;
       x.name = e.at("name").get<std::string>();
@@ -246,8 +256,16 @@ std::vector<TrialView> study_status(const std::string& study_dir, const Manifest
       v.status =
           read_status(trial_path(study_dir, e.name, t, ".status.json")).value_or(TrialStatus{});
       if (v.status.iterations == 0) v.status.iterations = e.config.iterations;
-      if (fs::exists(trial_path(study_dir, e.name, t, ".h5"))) {
-        v.status.state = TrialState::kDone;
+      const std::string file = trial_path(study_dir, e.name, t, ".h5");
+      if (fs::exists(file)) {
+        try {
+          read_trial_file(file, manifest, e, t);
+          v.status.state = TrialState::kDone;
+        } catch (const std::exception& error) {
+          v.status.state = TrialState::kDamaged;
+          v.status.message =
+              std::string(error.what()) + "; the next run sets it aside and runs the trial again";
+        }
       } else if (v.status.state == TrialState::kRunning &&
                  !FileLock::holder(trial_path(study_dir, e.name, t, ".lock"))) {
         v.status.state = TrialState::kInterrupted;

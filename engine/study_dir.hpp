@@ -49,7 +49,9 @@ Manifest load_study(const std::string& study_dir);
 std::vector<std::string> study_differences(const nlohmann::json& stored,
                                            const nlohmann::json& current);
 
-enum class TrialState { kPending, kRunning, kDone, kFailed, kInterrupted };
+// kDamaged is never stored: the status command finds it, a trial file that does not read back
+// whole or holds another trial (the next run sets it aside and runs the trial again).
+enum class TrialState { kPending, kRunning, kDone, kFailed, kInterrupted, kDamaged };
 std::string trial_state_name(TrialState state);
 
 // One trial's status file, written atomically at every checkpoint and state change.
@@ -69,7 +71,8 @@ nlohmann::json to_json(const TrialStatus& status);
 TrialStatus trial_status_from_json(const nlohmann::json& j);
 
 // The status of every trial of a study, as the status command shows it: a trial whose status file
-// says running but whose lock no live process holds is reported as interrupted.
+// says running but whose lock no live process holds is reported as interrupted, and one whose
+// trial file does not read back as this trial (checksum, format, identity) as damaged.
 struct TrialView {
   std::string experiment;
   int trial = 0;

@@ -242,4 +242,19 @@ TrialFile read_trial_file(const std::string& path, const Experiment& experiment)
   return f;
 }
 
+TrialFile read_trial_file(const std::string& path, const Manifest& manifest,
+                          const Experiment& experiment, int trial) {
+  TrialFile f = read_trial_file(path, experiment);
+  if (f.study != manifest.study) {
+    throw InputError(path, "a trial of study '" + f.study + "', expected '" + manifest.study + "'");
+  }
+  const std::uint64_t seed = trial_seed(manifest, experiment, trial);
+  if (f.trial != trial || f.seed != seed) {
+    throw InputError(path, "holds trial " + std::to_string(f.trial) + " with seed " +
+                               std::to_string(f.seed) + ", expected trial " +
+                               std::to_string(trial) + " with seed " + std::to_string(seed));
+  }
+  return f;
+}
+
 }  // namespace xcsfarm::engine

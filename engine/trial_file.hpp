@@ -42,4 +42,10 @@ struct TrialFile {
 // experiment's (by hash, or, for a file an earlier engine wrote, as resolved by this engine).
 TrialFile read_trial_file(const std::string& path, const Experiment& experiment);
 
+// read_trial_file(path, experiment) of the file at trial `trial`'s place, which must hold that
+// trial of `manifest`'s study, with its seed: a file copied from another trial or study is an
+// InputError like any damaged file.
+TrialFile read_trial_file(const std::string& path, const Manifest& manifest,
+                          const Experiment& experiment, int trial);
+
 }  // namespace xcsfarm::engine

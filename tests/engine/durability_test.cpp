@@ -2,7 +2,9 @@
 // of a whole study's run is made to fail (or to lose its data while reporting success) through the
 // counting seam of engine/write_faults.hpp, and each time the file either is not there (and what
 // was there before is unchanged) or reads back exactly what was meant to be written; a study run
-// through such a fault resumes to the results of a run without one.
+// through such a fault resumes to the results of a run without one. And what is found damaged
+// later (a flipped byte, a trial file copied over another, an edited study.json) is named, set
+// aside and rebuilt, never kept.
 
 #include <gtest/gtest.h>
 
@@ -13,9 +15,11 @@
 #include <vector>
 
 #include "core/checksum.hpp"
+#include "core/errors.hpp"
 #include "engine/files.hpp"
 #include "engine/results.hpp"
 #include "engine/study.hpp"
+#include "engine/study_dir.hpp"
 #include "engine/trial.hpp"
 #include "engine/trial_file.hpp"
 #include "engine/write_faults.hpp"
@@ -35,17 +39,17 @@ std::string scratch(const std::string& name) {
 // Two trials with the single movement of 200 steps, whose joint angles (1,400 values) are chunked
 // and deflated: HDF5 writes such a dataset's data when it closes.
 Manifest manifest() {
-  return parse_manifest(nlohmann::json{
-      {"study", "durable"},
-      {"seed", 11},
-      {"trials", 2},
-      {"base",
-       {{"iterations", 2000},
-        {"record_interval", 500},
-        {"test", {{"interval", 1000}, {"tasks", 10}, {"max_steps", 60}}},
-        {"xcsf", {{"max_population", 100}}},
-        {"movement", {{"enabled", true}, {"steps", 200}, {"switch_at", 100}}}}},
-      {"experiments", {{{"name", "xcsf"}, {"config", nlohmann::json::object()}}}}});
+  return parse_manifest(
+      nlohmann::json{{"study", "durable"},
+                     {"seed", 11},
+                     {"trials", 2},
+                     {"base",
+                      {{"iterations", 2000},
+                       {"record_interval", 500},
+                       {"test", {{"interval", 1000}, {"tasks", 10}, {"max_steps", 60}}},
+                       {"xcsf", {{"max_population", 100}}},
+                       {"movement", {{"enabled", true}, {"steps", 200}, {"switch_at", 100}}}}},
+                     {"experiments", {{{"name", "xcsf"}, {"config", nlohmann::json::object()}}}}});
 }
 
 RunOptions quiet(const std::string& dir) {
@@ -206,10 +210,10 @@ TEST(Durability, AStudyRunThroughAnyWriteFaultResumesToTheSameResults) {
       for (int t = 0; t < m.trials; ++t) {
         const std::string file = trial_path(dir, m.experiments[0].name, t, ".h5");
         if (!fs::exists(file)) continue;
-        expect_identical(read_trial_file(file, m.experiments[0]).records,
-                         read_trial_file(trial_path(clean, m.experiments[0].name, t, ".h5"),
-                                         m.experiments[0])
-                             .records);
+        expect_identical(
+            read_trial_file(file, m.experiments[0]).records,
+            read_trial_file(trial_path(clean, m.experiments[0].name, t, ".h5"), m.experiments[0])
+                .records);
       }
       const RunSummary resumed = run_study(m, quiet(dir));
       EXPECT_TRUE(resumed.failed.empty());
@@ -225,6 +229,108 @@ TEST(Durability, AStudyRunThroughAnyWriteFaultResumesToTheSameResults) {
       EXPECT_TRUE(temporaries(dir).empty());
     }
   }
+}
+
+void flip_byte(const std::string& path, std::size_t at) {
+  std::string bytes = read_file(path);
+  bytes[at] ^= 0x10;
+  write_file_atomically(path, bytes);
+}
+
+TEST(Damage, ATrialFileHoldingAnotherTrialIsSetAsideAndTheTrialRerun) {
+  const Manifest m = manifest();
+  const Experiment& e = m.experiments[0];
+  const std::string clean = scratch("copied_clean"), dir = scratch("copied");
+  run_study(m, quiet(clean));
+  run_study(m, quiet(dir));
+  const std::string first = trial_path(dir, e.name, 0, ".h5"),
+                    second = trial_path(dir, e.name, 1, ".h5");
+  fs::copy_file(first, second, fs::copy_options::overwrite_existing);
+
+  const std::vector<TrialView> views = study_status(dir, m);
+  ASSERT_EQ(views.size(), 2u);
+  EXPECT_EQ(views[0].status.state, TrialState::kDone);
+  EXPECT_EQ(views[1].status.state, TrialState::kDamaged);
+  EXPECT_NE(views[1].status.message.find("holds trial 0"), std::string::npos)
+      << views[1].status.message;
+
+  const RunSummary s = run_study(m, quiet(dir));
+  EXPECT_EQ(s.done, 1);
+  EXPECT_EQ(s.skipped, 1);
+  EXPECT_TRUE(s.results_written);
+  EXPECT_TRUE(fs::exists(second + ".bad"));
+  EXPECT_NE(read_file(dir + "/run.log").find("holds trial 0 with seed"), std::string::npos);
+  for (int t = 0; t < m.trials; ++t) {
+    expect_identical(read_trial_file(trial_path(dir, e.name, t, ".h5"), m, e, t).records,
+                     read_trial_file(trial_path(clean, e.name, t, ".h5"), m, e, t).records);
+  }
+  EXPECT_TRUE(results_current(dir + "/results.h5", m));
+}
+
+TEST(Damage, AFlippedByteInATrialFileShowsAsDamaged) {
+  const Manifest m = manifest();
+  const Experiment& e = m.experiments[0];
+  const std::string dir = scratch("flipped_trial");
+  run_study(m, quiet(dir));
+  const std::string file = trial_path(dir, e.name, 1, ".h5");
+  flip_byte(file, read_file(file).size() / 2);
+  const std::vector<TrialView> views = study_status(dir, m);
+  EXPECT_EQ(views[1].status.state, TrialState::kDamaged);
+  EXPECT_NE(views[1].status.message.find("checksum mismatch"), std::string::npos)
+      << views[1].status.message;
+  EXPECT_EQ(trial_state_name(TrialState::kDamaged), "damaged");
+}
+
+TEST(Damage, ADamagedResultsFileIsRebuiltByTheNextRun) {
+  const Manifest m = manifest();
+  const std::string dir = scratch("flipped_results"), results = dir + "/results.h5";
+  run_study(m, quiet(dir));
+  const std::string good = read_file(results);
+  for (const std::size_t at : {std::size_t{600}, good.size() / 2, good.size() - 10}) {
+    SCOPED_TRACE("byte " + std::to_string(at));
+    flip_byte(results, at);
+    EXPECT_THROW(results_current(results, m), InputError);
+    const RunSummary s = run_study(m, quiet(dir));  // finds every trial done
+    EXPECT_EQ(s.skipped, 2);
+    EXPECT_TRUE(s.results_written);
+    EXPECT_TRUE(results_current(results, m));
+    EXPECT_NE(read_file(dir + "/run.log")
+                  .find("results.h5: checksum mismatch (corrupt or truncated file); rebuilt from "
+                        "the trials"),
+              std::string::npos);
+  }
+  // A partial results.h5 (merged before the end) is rebuilt too once every trial is done.
+  write_results(dir, m, results);
+  ASSERT_TRUE(results_current(results, m));
+  fs::rename(trial_path(dir, m.experiments[0].name, 1, ".h5"), dir + "/aside.h5");
+  write_results(dir, m, results);
+  EXPECT_FALSE(results_current(results, m));
+  fs::rename(dir + "/aside.h5", trial_path(dir, m.experiments[0].name, 1, ".h5"));
+  run_study(m, quiet(dir));
+  EXPECT_TRUE(results_current(results, m));
+}
+
+TEST(Damage, AnEditedManifestCopyInStudyJsonIsRefused) {
+  const Manifest m = manifest();
+  const std::string dir = scratch("edited_identity");
+  run_study(m, quiet(dir));
+  const std::string study = dir + "/study.json";
+  nlohmann::json j = nlohmann::json::parse(read_file(study));
+  j["manifest"]["base"]["iterations"] = 4000;
+  write_file_atomically(study, j.dump(2));
+  try {
+    load_study(dir);
+    FAIL() << "an edited manifest copy was accepted";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("its copy of the manifest (/manifest) does not match"),
+              std::string::npos)
+        << error.what();
+  }
+  // Without the hash (as an earlier engine wrote study.json), the copy must still name the study.
+  j.erase("manifest_hash");
+  j["manifest"]["study"] = "another";
+  write_file_atomically(study, j.dump(2));
+  EXPECT_THROW(load_study(dir), InputError);
 }
 
 }  // namespace
