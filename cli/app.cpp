@@ -9,6 +9,7 @@
 #include "cli/common.hpp"
 #include "core/check.hpp"
 #include "core/errors.hpp"
+#include "engine/stop.hpp"
 #include "engine/version.hpp"
 
 namespace xcsfarm::cli {
@@ -46,6 +47,12 @@ int run(int argc, char** argv, const Hooks& hooks) {
   }
   try {
     return action ? action() : kExitFailure;
+  } catch (const engine::StopRequested& stop) {
+    // A command that found a stop request in a long loop (merge, export, trial, fit, reach; run
+    // and resume checkpoint and report theirs themselves): it left no partial file.
+    std::cerr << "xcsf-arm: stopped by " << (stop.signal == SIGINT ? "SIGINT" : "SIGTERM")
+              << " before finishing; nothing partial was left behind\n";
+    return 128 + stop.signal;
   } catch (const InputError& e) {
     std::cerr << "xcsf-arm: invalid input:\n";
     for (const auto& p : e.problems()) std::cerr << "  " << p.where << ": " << p.rule << "\n";

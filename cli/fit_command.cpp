@@ -21,6 +21,7 @@
 #include "cli/common.hpp"
 #include "core/errors.hpp"
 #include "core/json_reader.hpp"
+#include "engine/stop.hpp"
 #include "learners/xcsf.hpp"
 
 namespace xcsfarm::cli {
@@ -236,7 +237,9 @@ int run_fit(const FitFlags& f) {
   // The training error of the last kRecent samples (the system prediction before each update).
   constexpr std::size_t kRecent = 1000;
   std::vector<double> recent(kRecent, 0.0);
+  engine::install_stop_handlers();
   for (long t = 0; t < f.iterations; ++t) {
+    engine::check_stop_every(t, 1024);
     // Uniform row index by rejection, independent of the standard library's distributions.
     const std::uint64_t limit = UINT64_MAX - UINT64_MAX % rows;
     std::uint64_t r;

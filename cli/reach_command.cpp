@@ -18,6 +18,7 @@
 #include "core/local_models.hpp"
 #include "engine/control_step.hpp"
 #include "engine/learner.hpp"
+#include "engine/stop.hpp"
 
 namespace xcsfarm::cli {
 namespace {
@@ -101,7 +102,9 @@ int run_reach(const ReachFlags& f) {
   double travelled = 0.0, travelled_to_goal = 0.0, displacement_to_goal = 0.0, max_speed = 0.0;
   int reached_at = -1;
   nlohmann::json trace = nlohmann::json::array();
+  engine::install_stop_handlers();
   for (int t = 0; t < f.steps; ++t) {
+    engine::check_stop_every(t, 1024);
     arm::task_kinematics(model, space, q, xi, nullptr, &cartesian);
     const double distance = (goal_cartesian - cartesian).norm();
     if (reached_at < 0 && distance < tolerance) {

@@ -190,6 +190,7 @@ int run_merge(const std::string& dir, const std::string& out) {
   const engine::Manifest manifest = engine::load_study(dir);
   const std::string path = out.empty() ? (fs::path(dir) / "results.h5").string() : out;
   engine::MergeReport report;
+  engine::install_stop_handlers();  // a stop ends a long merge, leaving no results.h5.tmp
   {
     engine::FileLock lock = engine::FileLock::acquire((fs::path(dir) / "study.lock").string());
     report = engine::write_results(dir, manifest, path);
@@ -212,6 +213,7 @@ int run_export(const std::string& dir, const std::string& csv_dir) {
     throw InputError(path, "does not exist: the study is not complete; 'xcsf-arm merge " + dir +
                                "' writes results.h5 from the trials done so far");
   }
+  engine::install_stop_handlers();
   engine::export_csv(path, csv_dir);
   std::cout << "wrote the CSV tables of " << path << " to " << csv_dir << "\n";
   return kExitOk;

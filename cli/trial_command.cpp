@@ -11,6 +11,7 @@
 #include "cli/common.hpp"
 #include "core/errors.hpp"
 #include "core/json_reader.hpp"
+#include "engine/stop.hpp"
 #include "engine/trial.hpp"
 
 namespace xcsfarm::cli {
@@ -121,6 +122,8 @@ int run_trial(const TrialFlags& f) {
   const engine::TrialConfig config =
       engine::trial_config_from_json(j, "", base_dir.empty() ? "." : base_dir);
 
+  // Learning, the offline tests and the movement check for SIGINT and SIGTERM (engine/stop.hpp).
+  engine::install_stop_handlers();
   engine::Trial trial(config);
   const engine::TrialRecords records = trial.run([&](const engine::TestPoint& t) {
     if (f.progress) {

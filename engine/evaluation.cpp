@@ -4,6 +4,7 @@
 
 #include "arm/kinematics.hpp"
 #include "arm/motor.hpp"
+#include "engine/stop.hpp"
 
 namespace xcsfarm::engine {
 
@@ -14,7 +15,8 @@ std::vector<ReachingTask> make_test_tasks(const arm::ArmModel& model, const Test
   const double tolerance = options.success_distance * model.length();
   std::vector<ReachingTask> tasks;
   tasks.reserve(static_cast<std::size_t>(options.tasks));
-  while (static_cast<int>(tasks.size()) < options.tasks) {
+  for (long long drawn = 0; static_cast<int>(tasks.size()) < options.tasks; ++drawn) {
+    check_stop_every(drawn, 1024);
     arm::JointVector x(model.dof());
     for (int i = 0; i < model.dof(); ++i) x[i] = inner(rng);
     const arm::JointVector start = model.denormalise(x);
@@ -48,6 +50,7 @@ TaskOutcome run_task(const EvaluationContext& c, const KinematicsLearner& learne
   double travelled = 0.0;
   arm::MotorStep step;
   for (int t = 0; t <= c.options.max_steps; ++t) {
+    check_stop_every(t, 256);  // at every task's start and every 256 of its steps
     if ((cartesian - task.goal_cartesian).norm() < tolerance) {
       const double efficiency = travelled > 0 ? (cartesian - start).norm() / travelled : 1.0;
       return {true, t, efficiency};

@@ -7,6 +7,7 @@
 #include "engine/hdf5.hpp"
 #include "engine/results.hpp"
 #include "engine/results_layout.hpp"
+#include "engine/stop.hpp"
 #include "engine/trial_file.hpp"
 
 namespace xcsfarm::engine {
@@ -27,14 +28,20 @@ class CsvFile {
   }
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;
+  // A file left unfinished (a failed write, a stop request) is removed: a CSV there is whole.
   ~CsvFile() {
-    if (file_ != nullptr) std::fclose(file_);
+    if (file_ == nullptr) return;
+    std::fclose(file_);
+    std::remove(path_.c_str());
   }
   std::FILE* get() const { return file_; }
   void close() {
     const bool failed = std::ferror(file_) != 0;
     const int status = std::fclose(std::exchange(file_, nullptr));
-    if (failed || status != 0) throw std::runtime_error(path_ + ": cannot be written");
+    if (failed || status != 0) {
+      std::remove(path_.c_str());
+      throw std::runtime_error(path_ + ": cannot be written");
+    }
   }
 
  private:
@@ -80,6 +87,7 @@ void export_curve(const Group& g, const std::string& path) {
   for (const std::string& name : names) std::fprintf(csv.get(), ",%s", name.c_str());
   std::fprintf(csv.get(), "\n");
   for (Eigen::Index i = 0; i < rows; ++i) {
+    throw_if_stop_requested();
     if (present[static_cast<std::size_t>(i)] == 0) continue;
     for (Eigen::Index j = 0; j < cols; ++j) {
       std::fprintf(csv.get(), "%lld,%lld", static_cast<long long>(i),
@@ -100,6 +108,7 @@ void export_csv(const std::string& results_path, const std::string& out_dir) {
   const Group experiments = Group::root(file.get(), ctx).open("experiments");
   fs::create_directories(out_dir);
   for (const std::string& name : experiments.members()) {
+    throw_if_stop_requested();
     const Group g = experiments.open(name);
     const fs::path base = fs::path(out_dir) / name;
     for (const std::string& series : quantile_series()) {

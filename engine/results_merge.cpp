@@ -10,6 +10,7 @@
 #include "engine/hdf5.hpp"
 #include "engine/results.hpp"
 #include "engine/results_layout.hpp"
+#include "engine/stop.hpp"
 #include "engine/trial_file.hpp"
 #include "engine/version.hpp"
 
@@ -86,6 +87,7 @@ ExperimentTrials read_experiment(const std::string& study_dir, const Manifest& m
   ExperimentTrials x;
   std::string reference;  // the first present trial file
   for (int t = 0; t < manifest.trials; ++t) {
+    throw_if_stop_requested();
     x.seeds.push_back(trial_seed(manifest, e, t));
     const std::string path = trial_result_path(study_dir, e.name, t);
     std::error_code ec;
@@ -186,6 +188,7 @@ void write_experiment(const Group& g, const Experiment& e, const ExperimentTrial
   const Group populations = g.create("populations");
   bool movement = false;
   for (std::size_t i = 0; i < x.trials.size(); ++i) {
+    throw_if_stop_requested();
     if (!x.trials[i]) continue;
     write_population(populations.create(trial_group_name(static_cast<int>(i))),
                      x.trials[i]->population);

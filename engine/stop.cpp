@@ -24,6 +24,12 @@ void clear_stop() noexcept {
   g_stop_signal.store(0);
 }
 
+void throw_if_stop_requested() {
+  if (const int signal = g_stop_signal.load(std::memory_order_relaxed); signal != 0) {
+    throw StopRequested{signal};
+  }
+}
+
 void install_stop_handlers() {
   struct sigaction action {};
   action.sa_handler = [](int signal_number) { request_stop(signal_number); };

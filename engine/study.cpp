@@ -87,6 +87,7 @@ class TrialRunner {
     TrialConfig config = e.config;
     config.seed = trial_seed(manifest_, e, item.trial);
     const std::string checkpoint = trial_path(dir_, e.name, item.trial, ".ckpt");
+    const std::string previous = checkpoint + ".prev";
 
     status.state = TrialState::kRunning;
     status.attempts += 1;
@@ -95,37 +96,9 @@ class TrialRunner {
     status.pid = static_cast<long>(::getpid());
     status.host = host_name();
 
-    // The newest checkpoint, else the one before it (kept until the next one is in place); an
-    // unusable one (truncated, flipped bytes, another format version: Trial::restore checks the
-    // checksum and version) is never loaded, and is set aside under .bad for inspection.
-    const std::string previous = checkpoint + ".prev";
     std::unique_ptr<Trial> trial;
-    for (const std::string& candidate : {checkpoint, previous}) {
-      if (trial || !fs::exists(candidate)) continue;
-      try {
-        trial = Trial::restore(config, read_file(candidate), candidate);
-        progress_.line(name + ": resumed from " +
-                       (candidate == checkpoint ? std::string("its checkpoint")
-                                                : "its previous checkpoint " + candidate) +
-                       " at iteration " + std::to_string(trial->iteration()));
-      } catch (const std::exception& error) {
-        const bool last = candidate == previous || !fs::exists(previous);
-        progress_.line("warning: " + name + ": checkpoint " + candidate + " is unusable, " +
-                           (last ? "the trial restarts from iteration 0"
-                                 : "falling back to the previous checkpoint " + previous) +
-                           " (" + error.what() + "); set aside as " + candidate + ".bad",
-                       true);
-        rename_file(candidate, candidate + ".bad");
-      }
-    }
-    if (!trial) {
-      trial = std::make_unique<Trial>(config);
-      status.seconds = 0.0;
-    }
-    status.iteration = trial->iteration();
-    write_status(status_path, status);
-
-    const double base_seconds = status.seconds;
+    std::int64_t saved_at = 0;  // the iteration of the trial's checkpoint on disk
+    double base_seconds = status.seconds;
     const auto started = Clock::now();
     const auto elapsed = [&] {
       return base_seconds + std::chrono::duration<double>(Clock::now() - started).count();
@@ -136,59 +109,104 @@ class TrialRunner {
       // still has one to fall back to.
       if (fs::exists(checkpoint)) rename_file(checkpoint, previous);
       write_file_atomically(checkpoint, trial->save());
+      saved_at = trial->iteration();
       status.iteration = trial->iteration();
       status.seconds = elapsed();
       write_status(status_path, status);
     };
+    // A stop request: checkpoint what changed since the last checkpoint, mark the trial
+    // interrupted and stop. A test or single movement that the request ended runs again from its
+    // start on resumption, on the same learner and with its own random streams: the records are
+    // those of an uninterrupted run.
+    const auto stop = [&](int signal, const std::string& where) {
+      if (trial && saved_at != trial->iteration()) save();
+      const std::int64_t at = trial ? trial->iteration() : status.iteration;
+      status.state = TrialState::kInterrupted;
+      status.message = "stopped by signal " + std::to_string(signal) + " at iteration " +
+                       std::to_string(at) + where;
+      write_status(status_path, status);
+      progress_.line(name + ": checkpointed at iteration " + std::to_string(at) + where +
+                     " and stopped");
+      return TrialResult{Outcome::kInterrupted, status.message};
+    };
 
-    int tests_since_checkpoint = 0;
-    std::int64_t saved_at = trial->iteration();
-    while (!trial->done()) {
-      if (stop_signal() != 0) {
-        if (saved_at != trial->iteration()) save();
-        status.state = TrialState::kInterrupted;
-        status.message = "stopped by signal " + std::to_string(stop_signal()) + " at iteration " +
-                         std::to_string(trial->iteration());
-        write_status(status_path, status);
-        progress_.line(name + ": checkpointed at iteration " + std::to_string(trial->iteration()) +
-                       " and stopped");
-        return {Outcome::kInterrupted, status.message};
+    try {
+      // The newest checkpoint, else the one before it (kept until the next one is in place); an
+      // unusable one (truncated, flipped bytes, another format version: Trial::restore checks the
+      // checksum and version) is never loaded, and is set aside under .bad for inspection.
+      for (const std::string& candidate : {checkpoint, previous}) {
+        if (trial || !fs::exists(candidate)) continue;
+        try {
+          trial = Trial::restore(config, read_file(candidate), candidate);
+          progress_.line(name + ": resumed from " +
+                         (candidate == checkpoint ? std::string("its checkpoint")
+                                                  : "its previous checkpoint " + candidate) +
+                         " at iteration " + std::to_string(trial->iteration()));
+        } catch (const std::exception& error) {
+          const bool last = candidate == previous || !fs::exists(previous);
+          progress_.line("warning: " + name + ": checkpoint " + candidate + " is unusable, " +
+                             (last ? "the trial restarts from iteration 0"
+                                   : "falling back to the previous checkpoint " + previous) +
+                             " (" + error.what() + "); set aside as " + candidate + ".bad",
+                         true);
+          rename_file(candidate, candidate + ".bad");
+        }
       }
-      const std::int64_t before = trial->iteration();
-      const TestPoint* point = trial->advance(options_.stop_granularity);
-      progress_.add_iterations(trial->iteration() - before);
-      if (options_.after_learning) options_.after_learning(e.name, item.trial, trial->iteration());
-      if (point == nullptr) continue;
-      status.reach = point->result.reach_share;
-      progress_.line(name + " test " + std::to_string(point->iteration) + "/" +
-                     std::to_string(config.iterations) + ": reach " +
-                     fixed(point->result.reach_share, 3) + ", path efficiency " +
-                     fixed(point->result.path_efficiency, 3));
-      if (++tests_since_checkpoint >= options_.checkpoint_every && !trial->done()) {
-        save();
-        saved_at = trial->iteration();
-        tests_since_checkpoint = 0;
+      if (!trial) {
+        trial = std::make_unique<Trial>(config);
+        status.seconds = 0.0;
+        base_seconds = 0.0;
       }
-    }
+      saved_at = trial->iteration();  // (a fresh trial needs no checkpoint at iteration 0)
+      status.iteration = trial->iteration();
+      write_status(status_path, status);
 
-    TrialRecords records = trial->records();
-    records.seconds = elapsed();
-    {
-      std::lock_guard<std::mutex> lock(hdf5_mutex());
-      write_trial_file(trial_path(dir_, e.name, item.trial, ".h5"), manifest_, e, item.trial,
-                       records);
+      int tests_since_checkpoint = 0;
+      while (!trial->done()) {
+        if (const int signal = stop_signal(); signal != 0) return stop(signal, "");
+        const std::int64_t before = trial->iteration();
+        const TestPoint* point = trial->advance(options_.stop_granularity);
+        progress_.add_iterations(trial->iteration() - before);
+        if (options_.after_learning)
+          options_.after_learning(e.name, item.trial, trial->iteration());
+        if (point == nullptr) continue;
+        status.reach = point->result.reach_share;
+        progress_.line(name + " test " + std::to_string(point->iteration) + "/" +
+                       std::to_string(config.iterations) + ": reach " +
+                       fixed(point->result.reach_share, 3) + ", path efficiency " +
+                       fixed(point->result.path_efficiency, 3));
+        if (++tests_since_checkpoint >= options_.checkpoint_every && !trial->done()) {
+          save();
+          tests_since_checkpoint = 0;
+        }
+      }
+
+      TrialRecords records = trial->records();
+      records.seconds = elapsed();
+      {
+        std::lock_guard<std::mutex> lock(hdf5_mutex());
+        write_trial_file(trial_path(dir_, e.name, item.trial, ".h5"), manifest_, e, item.trial,
+                         records);
+      }
+      fs::remove(checkpoint);
+      fs::remove(previous);
+      status.state = TrialState::kDone;
+      status.iteration = trial->iteration();
+      status.seconds = records.seconds;
+      write_status(status_path, status);
+      const TestResult& last = records.tests.back().result;
+      progress_.line(name + " done in " + fixed(records.seconds, 1) + " s: final reach " +
+                     fixed(last.reach_share, 3) + ", path efficiency " +
+                     fixed(last.path_efficiency, 3));
+      return {Outcome::kDone, {}};
+    } catch (const StopRequested& request) {
+      // From inside a learning stretch, an offline test or the single movement (or while the
+      // trial draws its test tasks).
+      return stop(request.signal, !trial                  ? " (while setting the trial up)"
+                                  : trial->test_pending() ? " (in its offline test)"
+                                  : trial->done()         ? " (in its single movement)"
+                                                          : "");
     }
-    fs::remove(checkpoint);
-    fs::remove(previous);
-    status.state = TrialState::kDone;
-    status.iteration = trial->iteration();
-    status.seconds = records.seconds;
-    write_status(status_path, status);
-    const TestResult& last = records.tests.back().result;
-    progress_.line(name + " done in " + fixed(records.seconds, 1) + " s: final reach " +
-                   fixed(last.reach_share, 3) + ", path efficiency " +
-                   fixed(last.path_efficiency, 3));
-    return {Outcome::kDone, {}};
   }
 
   const std::string& dir_;
@@ -301,6 +319,10 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       ++summary.selected;
       total += e.config.iterations;
       const std::string trial_file = trial_path(dir, e.name, t, ".h5");
+      if (stop_signal() != 0) {  // reading every trial file back takes a while in a large study
+        work.push_back({&e, t});
+        continue;
+      }
       if (fs::exists(trial_file)) {
         // A finished trial counts only if its file reads back whole (checksum, format, version,
         // identity); a damaged one is set aside and the trial runs again.
@@ -393,14 +415,30 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     }
   }
   locks.clear();
-  // (A run that found everything done leaves an existing results.h5 as it is.)
-  const bool stale = summary.done > 0 || !fs::exists(root / "results.h5");
-  if (summary.missing.empty() && summary.interrupted == 0 && stale) {
+  // (A run that found everything done leaves an existing, complete results.h5 as it is; a partial
+  // one, merged before the last trials were done, is rewritten.)
+  const std::string results_path = (root / "results.h5").string();
+  bool stopped = false;
+  if (summary.missing.empty() && summary.interrupted == 0) {
     FileLock study_lock = FileLock::acquire((root / "study.lock").string());
     std::lock_guard<std::mutex> lock(hdf5_mutex());
-    write_results(dir, manifest, (root / "results.h5").string());
+    bool stale = summary.done > 0 || !fs::exists(results_path);
+    if (!stale) {
+      try {
+        stale = !results_complete(results_path);
+      } catch (const std::exception&) {
+        stale = true;
+      }
+    }
+    try {
+      if (stale) write_results(dir, manifest, results_path);
+    } catch (const StopRequested&) {
+      // Every trial is done: resuming writes results.h5 (write_results leaves no temporary file).
+      stopped = true;
+      progress.line("stopped while writing " + results_path + "; resume writes it");
+    }
   }
-  summary.results_written = summary.missing.empty() && fs::exists(root / "results.h5");
+  summary.results_written = !stopped && summary.missing.empty() && fs::exists(results_path);
   std::ostringstream s;
   s << "run ended: " << summary.done << " trial(s) finished, " << summary.skipped
     << " already done, " << summary.failed.size() << " failed, " << summary.interrupted

@@ -56,7 +56,8 @@ struct RunSummary {
 // selection or, unless options.restart, a stored study whose identity differs; std::runtime_error
 // when another live process is running any selected trial of the study. A trial that throws is
 // marked failed and the others go on. On a stop request (request_stop(), e.g. from SIGINT or
-// SIGTERM) running trials checkpoint and the call returns with them counted as interrupted.
+// SIGTERM) running trials checkpoint, also from inside an offline test or the single movement,
+// and the call returns with them counted as interrupted.
 RunSummary run_study(const Manifest& manifest, const RunOptions& options);
 
 // Parses a trial selection: comma-separated indices and inclusive ranges, e.g. "0,3,5-9".

@@ -11,6 +11,7 @@
 #include "core/binary_io.hpp"
 #include "core/check.hpp"
 #include "core/checksum.hpp"
+#include "engine/stop.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -98,7 +99,10 @@ void Trial::learning_step() {
 }
 
 void Trial::learn(std::int64_t iterations) {
-  for (std::int64_t k = 0; k < iterations; ++k) learning_step();
+  for (std::int64_t k = 0; k < iterations; ++k) {
+    check_stop_every(k, 1024);
+    learning_step();
+  }
 }
 
 TestPoint Trial::test() const {
@@ -128,6 +132,7 @@ MovementTrace Trial::movement() const {
   const std::unique_ptr<LearnerWorkspace> ws = learner_->make_workspace();
   arm::MotorStep step;
   for (int t = 0; t < m.steps; ++t) {
+    check_stop_every(t, 1024);
     Eigen::Vector3d xi, cartesian;
     arm::task_kinematics(*model_, config_.task_space, q, xi, nullptr, &cartesian);
     trace.q.row(t) = q.transpose();
@@ -153,7 +158,7 @@ void Trial::finish(TrialRecords& records) const {
 
 const TestPoint& Trial::advance() {
   XCSFARM_CHECK(!done(), "the trial is already done");
-  learn(config_.test.interval - iteration_ % config_.test.interval);
+  if (!test_pending()) learn(config_.test.interval - iteration_ % config_.test.interval);
   tests_.push_back(test());
   return tests_.back();
 }
@@ -161,6 +166,10 @@ const TestPoint& Trial::advance() {
 const TestPoint* Trial::advance(std::int64_t max_iterations) {
   XCSFARM_CHECK(!done(), "the trial is already done");
   XCSFARM_CHECK(max_iterations > 0, "advance needs a positive iteration count");
+  if (test_pending()) {
+    tests_.push_back(test());
+    return &tests_.back();
+  }
   const std::int64_t to_test = config_.test.interval - iteration_ % config_.test.interval;
   learn(std::min(max_iterations, to_test));
   if (iteration_ % config_.test.interval != 0) return nullptr;

@@ -47,12 +47,24 @@ class Trial {
   TrialRecords run(const std::function<void(const TestPoint&)>& on_test = {});
 
   // True once every learning iteration and test point is done.
-  bool done() const { return iteration_ >= config_.iterations; }
-  // Learns up to the next test point and tests there; returns that test point.
+  bool done() const { return iteration_ >= config_.iterations && !test_pending(); }
+  // True when learning has reached a test point whose test has not been run: a stop request
+  // (StopRequested, engine/stop.hpp) ended that test. The next advance() runs it.
+  bool test_pending() const {
+    return static_cast<std::int64_t>(tests_.size()) < iteration_ / config_.test.interval;
+  }
+  // Learns up to the next test point and tests there (or runs a pending test); returns that test
+  // point.
   const TestPoint& advance();
   // Learns at most `max_iterations` iterations without passing the next test point, and tests
-  // when it lands on one: returns that test point, or nullptr when it stopped before. Splitting
-  // the learning this way changes nothing (the study scheduler uses it to stop promptly).
+  // when it lands on one (or runs a pending test): returns that test point, or nullptr when it
+  // stopped before. Splitting the learning this way changes nothing (the study scheduler uses it
+  // to stop promptly).
+  //
+  // Learning, the offline test and the single movement (records()) throw StopRequested when they
+  // find a stop request (every 1,024 iterations or steps, and at every test task). The trial is
+  // then as after the last whole learning iteration, with the interrupted test pending: save()
+  // and restore() continue it bit-identically.
   const TestPoint* advance(std::int64_t max_iterations);
   // The records of a done trial: its tests and learning curve, the single movement (run now,
   // when enabled), the final population and its extents. `seconds` is left 0 for the caller.

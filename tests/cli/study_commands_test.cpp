@@ -401,6 +401,159 @@ TEST(RunCommand, ASecondRunIsLockedOutWhileTheFirstLives) {
   EXPECT_TRUE(fs::exists(out + "/results.h5"));
 }
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Sends `signal` to `run` and returns the seconds until it ended; a process still going after
+// `limit` seconds is killed (the seconds returned are then above `limit`).
+double seconds_to_end(Background& run, int signal, double limit = 30.0) {
+  const auto sent = std::chrono::steady_clock::now();
+  run.signal(signal);
+  while (run.running() && seconds_since(sent) < limit) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const double seconds = seconds_since(sent);
+  if (run.running()) run.signal(SIGKILL);
+  run.wait();
+  return seconds;
+}
+
+// Waits until the file at `path` contains `text` or the process ended (at most 120 s).
+void wait_for_text(Background& run, const std::string& path, const std::string& text) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (run.running() && read_file(path).find(text) == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+std::size_t count_of(const std::string& text, const std::string& part) {
+  std::size_t n = 0;
+  for (auto at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+// One trial whose single movement runs 10^7 control steps (about 100 s): a stop request ends it
+// within milliseconds, not at its end.
+constexpr const char* kLongMovement = R"({
+  "study": "long_movement", "seed": 2, "trials": 1,
+  "base": {"iterations": 1000, "record_interval": 500,
+           "test": {"interval": 1000, "tasks": 10}, "xcsf": {"max_population": 50},
+           "movement": {"enabled": true, "steps": 10000000}}})";
+
+TEST(RunCommand, SigtermInAMovementOfTenMillionStepsStopsWithinSeconds) {
+  const std::string dir = scratch("long_movement");
+  const std::string m = manifest(dir, kLongMovement), out = dir + "/study";
+  const std::string log = out + "/run.log";
+  Background run("run '" + m + "' --out '" + out + "' --jobs 1 -q", dir + "/bg");
+  wait_for_text(run, log, "base/trial-000 test 1000/1000");  // learning done, the movement starts
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(run.running()) << read_file(dir + "/bg.err");
+  const double seconds = seconds_to_end(run, SIGTERM);
+  RecordProperty("stop_seconds", std::to_string(seconds));
+  std::printf("SIGTERM in the movement: stopped after %.3f s\n", seconds);
+  EXPECT_LT(seconds, 5.0);
+  EXPECT_EQ(run.wait(), 128 + SIGTERM);
+  EXPECT_NE(read_file(dir + "/bg.err").find("Resume with: xcsf-arm resume " + out),
+            std::string::npos)
+      << read_file(dir + "/bg.err");
+  EXPECT_NE(read_file(log).find(
+                "base/trial-000: checkpointed at iteration 1000 (in its single movement) and "
+                "stopped"),
+            std::string::npos)
+      << read_file(log);
+  EXPECT_TRUE(fs::exists(out + "/trials/base/trial-000.ckpt"));
+  EXPECT_TRUE(temporaries(out).empty()) << ::testing::PrintToString(temporaries(out));
+  EXPECT_NE(run_cli("status '" + out + "'").out.find("interrupted"), std::string::npos);
+
+  // Resumable: the run resumes from the checkpoint into the movement, and stops as promptly.
+  Background again("resume '" + out + "' --jobs 1 -q", dir + "/again");
+  wait_for_text(again, log, "resumed from its checkpoint at iteration 1000");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(again.running()) << read_file(dir + "/again.err");
+  EXPECT_LT(seconds_to_end(again, SIGINT), 5.0);
+  EXPECT_EQ(again.wait(), 128 + SIGINT);
+  EXPECT_EQ(count_of(read_file(log), "(in its single movement) and stopped"), 2u) << read_file(log);
+}
+
+// One trial with one offline test of 6,000 tasks (about a second in Release on an idle machine,
+// after a few milliseconds of learning): a stop request 300 ms into the run lands in the test.
+// Sanitizer builds: a fifth of the tasks, each several times slower, and a later request.
+#ifdef XCSFARM_SANITIZED
+constexpr const char* kLongTest = R"({
+  "study": "long_test", "seed": 4, "trials": 1,
+  "base": {"iterations": 1000, "record_interval": 500,
+           "test": {"interval": 1000, "tasks": 2000}, "xcsf": {"max_population": 100}}})";
+constexpr int kInTestMs = 1000;
+#else
+constexpr const char* kLongTest = R"({
+  "study": "long_test", "seed": 4, "trials": 1,
+  "base": {"iterations": 1000, "record_interval": 500,
+           "test": {"interval": 1000, "tasks": 6000}, "xcsf": {"max_population": 100}}})";
+constexpr int kInTestMs = 300;
+#endif
+
+TEST(RunCommand, SigtermInAnOfflineTestStopsWithinSecondsAndResumesIdentically) {
+  if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
+  const std::string dir = scratch("long_test");
+  const std::string m = manifest(dir, kLongTest), out = dir + "/study";
+  const std::string log = out + "/run.log";
+  const CliResult reference = run_cli("run '" + m + "' --out '" + dir + "/reference' --jobs 1 -q");
+  ASSERT_EQ(reference.exit_code, 0) << reference.err;
+
+  Background run("run '" + m + "' --out '" + out + "' --jobs 1 -q", dir + "/bg");
+  wait_for_text(run, log, "1 trial(s) to run");  // the run's first line, as it starts the trial
+  std::this_thread::sleep_for(std::chrono::milliseconds(kInTestMs));
+  ASSERT_TRUE(run.running()) << read_file(dir + "/bg.err");
+  const double seconds = seconds_to_end(run, SIGTERM);
+  RecordProperty("stop_seconds", std::to_string(seconds));
+  std::printf("SIGTERM in the offline test: stopped after %.3f s\n", seconds);
+  EXPECT_LT(seconds, 5.0);
+  EXPECT_EQ(run.wait(), 128 + SIGTERM);
+  EXPECT_NE(read_file(log).find(
+                "base/trial-000: checkpointed at iteration 1000 (in its offline test) and stopped"),
+            std::string::npos)
+      << read_file(log);
+  EXPECT_TRUE(temporaries(out).empty()) << ::testing::PrintToString(temporaries(out));
+
+  // The resumed run runs the interrupted test from its start, and nothing else twice.
+  const CliResult resumed = run_cli("resume '" + out + "' -q");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(read_file(log).find("resumed from its checkpoint at iteration 1000"),
+            std::string::npos);
+  EXPECT_EQ(count_of(read_file(log), "base/trial-000 test 1000/1000"), 1u) << read_file(log);
+  EXPECT_EQ(h5diff(dir + "/reference/results.h5", out + "/results.h5"), 0);
+}
+
+// The single-trial, fit and reach commands check for stop requests in their loops too, and exit
+// 128 + the signal.
+TEST(Commands, SigtermEndsLongTrialFitAndReachCommandsWithinSeconds) {
+  const std::string dir = scratch("commands");
+  const std::string config = dir + "/trial.json";
+  std::ofstream(config) << R"({"iterations": 1000, "test": {"interval": 1000, "tasks": 10},
+      "xcsf": {"max_population": 50}, "movement": {"enabled": true, "steps": 10000000}})";
+  const std::string csv = dir + "/linear.csv";
+  {
+    std::ofstream f(csv);
+    f << "x1,y1\n";
+    for (int i = 0; i <= 50; ++i) f << i / 50.0 << "," << 0.5 * i / 50.0 + 0.1 << "\n";
+  }
+  for (const std::string& args :
+       {"trial --config '" + config + "'",
+        "fit --train '" + csv + "' --test '" + csv + "' --iterations 1000000000",
+        std::string("reach --steps 10000000")}) {
+    Background command(args, dir + "/command");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    ASSERT_TRUE(command.running()) << args << ": " << read_file(dir + "/command.err");
+    EXPECT_LT(seconds_to_end(command, SIGTERM), 5.0) << args;
+    EXPECT_EQ(command.wait(), 128 + SIGTERM) << args;
+    EXPECT_NE(read_file(dir + "/command.err").find("stopped by SIGTERM before finishing"),
+              std::string::npos)
+        << args << ": " << read_file(dir + "/command.err");
+  }
+}
+
 struct BadManifest {
   std::string text;
   std::vector<std::string> messages;

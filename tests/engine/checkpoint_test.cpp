@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <csignal>
+
+#include "engine/stop.hpp"
 #include "engine/trial.hpp"
 #include "tests/engine/records_compare.hpp"
 
@@ -34,6 +37,50 @@ TEST(Checkpoint, RestoredTrialContinuesBitIdentically) {
     expect_identical(records, expected);
     EXPECT_EQ(resumed->learner().save(), straight.learner().save());
   }
+}
+
+// A stop request ends an offline test or the single movement where it finds it (engine/stop.hpp):
+// the trial is left as after its last learning iteration, the interrupted test pending, and its
+// checkpoint continues to the records of a trial that never stopped, movement included.
+TEST(Checkpoint, AStopInsideATestOrTheMovementResumesBitIdentically) {
+  TrialConfig c = config();
+  c.movement.enabled = true;
+  c.movement.steps = 400;
+  Trial straight(c);
+  const TrialRecords expected = straight.run();
+
+  Trial trial(c);
+  trial.advance();     // learns to 2,000 and tests there
+  trial.learn(2'000);  // reaches the next test point: its test is pending
+  EXPECT_TRUE(trial.test_pending());
+  EXPECT_FALSE(trial.done());
+  request_stop(SIGTERM);
+  EXPECT_THROW(trial.advance(500), StopRequested);  // the test finds it at its first task
+  EXPECT_THROW(trial.learn(10), StopRequested);     // learning before its first iteration
+  EXPECT_THROW(Trial{c}, StopRequested);            // drawing the test tasks
+  clear_stop();
+  EXPECT_EQ(trial.iteration(), 4'000);
+  EXPECT_EQ(trial.tests().size(), 1u);
+  EXPECT_TRUE(trial.test_pending());
+
+  std::unique_ptr<Trial> resumed = Trial::restore(c, trial.save(), "checkpoint");
+  EXPECT_TRUE(resumed->test_pending());
+  const TestPoint* pending = resumed->advance(500);  // the pending test, no learning
+  ASSERT_NE(pending, nullptr);
+  EXPECT_EQ(pending->iteration, 4'000);
+  EXPECT_EQ(resumed->iteration(), 4'000);
+  while (!resumed->done()) resumed->advance();
+  request_stop(SIGINT);
+  EXPECT_THROW(resumed->records(), StopRequested);  // in the single movement
+  clear_stop();
+
+  std::unique_ptr<Trial> finished = Trial::restore(c, resumed->save(), "done checkpoint");
+  EXPECT_TRUE(finished->done());
+  const TrialRecords records = finished->records();
+  expect_identical(records, expected);
+  EXPECT_TRUE(records.movement.q == expected.movement.q);
+  EXPECT_EQ(records.movement.distance, expected.movement.distance);
+  EXPECT_EQ(records.movement.reached_at, expected.movement.reached_at);
 }
 
 TEST(Checkpoint, OracleTrialRoundTrips) {
