@@ -158,11 +158,24 @@ LockHolder read_holder(const std::string& path) {
 
 }  // namespace
 
-void FileLock::record_holder() const {
-  const std::string text = std::to_string(::getpid()) + " " + host_name() + "\n";
-  if (::ftruncate(fd_, 0) == 0) {
-    [[maybe_unused]] const ssize_t n = ::pwrite(fd_, text.data(), text.size(), 0);
+bool FileLock::write_text(const std::string& note) const {
+  const std::string text = std::to_string(::getpid()) + " " + host_name() + "\n" + note;
+  errno = 0;
+  if (::ftruncate(fd_, 0) != 0) return false;
+  std::size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t n =
+        ::pwrite(fd_, text.data() + written, text.size() - written, static_cast<off_t>(written));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    written += static_cast<std::size_t>(n);
   }
+  return true;
+}
+
+void FileLock::record(const std::string& note, const std::string& path) const {
+  if (!write_text(note)) fail("write", path, errno == 0 ? EIO : errno);
+  if (::fsync(fd_) != 0) fail("fsync", path, errno);
 }
 
 std::optional<FileLock> FileLock::try_acquire(const std::string& path, LockHolder* holder) {

@@ -57,10 +57,15 @@ class FileLock {
   static std::optional<LockHolder> holder(const std::string& path);
 
   bool held() const { return fd_ >= 0; }
+  // Rewrites the lock file as the holder's line followed by `note` (the file's text after its
+  // first line) and fsyncs it, for readers on other machines too (the claims of a run,
+  // engine/study_dir.hpp). Throws std::runtime_error naming `path` when it cannot.
+  void record(const std::string& note, const std::string& path) const;
 
  private:
   explicit FileLock(int fd) : fd_(fd) {}
-  void record_holder() const;
+  bool write_text(const std::string& note) const;
+  void record_holder() const { write_text(""); }
   int fd_ = -1;
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -180,8 +181,13 @@ SlurmPlan plan_slurm(const Manifest& manifest, const SlurmOptions& options) {
   if (plan.study_dir.size() > 1 && plan.study_dir.back() == '/') plan.study_dir.pop_back();
   check_options(options, plan.study_dir);
 
-  // Created or checked as a run would (nothing of another manifest is overwritten).
-  { FileLock study_lock = claim_study(manifest, plan.study_dir, false); }
+  // Created or checked as a run would (nothing of another manifest is overwritten); the trials
+  // that live runs claim are read under the same lock.
+  std::map<TrialKey, LockHolder> claimed;
+  {
+    FileLock study_lock = claim_study(manifest, plan.study_dir, false);
+    claimed = live_claims(plan.study_dir, true);
+  }
 
   for (const Experiment& e : manifest.experiments) {
     std::vector<int> todo;
@@ -198,7 +204,8 @@ SlurmPlan plan_slurm(const Manifest& manifest, const SlurmOptions& options) {
           plan.warnings.push_back("warning: " + trial_name(e.name, t) + ": " + error.what() +
                                   "; the trial runs again");
         }
-      } else if (FileLock::holder(trial_path(plan.study_dir, e.name, t, ".lock"))) {
+      } else if (claimed.count({e.name, t}) != 0 ||
+                 FileLock::holder(trial_path(plan.study_dir, e.name, t, ".lock"))) {
         plan.running.push_back(trial_name(e.name, t));
         continue;
       }

@@ -39,7 +39,7 @@ struct SlurmPlan {
   std::string study_dir;              // absolute
   int total = 0;                      // trials of the study
   int done = 0;                       // finished, their result files intact
-  std::vector<std::string> running;   // "experiment/trial-NNN" locked by a live process: left alone
+  std::vector<std::string> running;   // "experiment/trial-NNN" claimed by a live run: left alone
   std::vector<SlurmTask> tasks;       // everything else, sliced
   std::vector<std::string> warnings;  // result files that exist but do not read back (rerun)
   int generation = 0;                 // numbers the files below (0 when there is nothing to do)

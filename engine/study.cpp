@@ -34,7 +34,10 @@ struct WorkItem {
   int trial = 0;
 };
 
-enum class Outcome { kDone, kFailed, kInterrupted };
+// kLeft: another process holds the trial's lock; kFoundDone: another process finished it since
+// this run looked (both only with processes that do not claim trials, or claims another machine
+// did not see yet: engine/study_dir.hpp).
+enum class Outcome { kDone, kFailed, kInterrupted, kLeft, kFoundDone };
 
 struct TrialResult {
   Outcome outcome = Outcome::kDone;
@@ -57,6 +60,25 @@ class TrialRunner {
     const Experiment& e = *item.experiment;
     const std::string name = trial_name(e.name, item.trial);
     const std::string status_path = trial_path(dir_, e.name, item.trial, ".status.json");
+    // The trial's own lock, held only while the trial runs (so a run holds one per running trial,
+    // however many it claims). The run's claim covers the trial from the start: only a process
+    // that does not claim trials, such as an earlier engine's run, can hold it now.
+    std::optional<FileLock> lock;
+    try {
+      LockHolder holder;
+      lock = FileLock::try_acquire(trial_path(dir_, e.name, item.trial, ".lock"), &holder);
+      if (!lock) {
+        progress_.line(name + ": left to " + holder_text(holder) + ", which holds its lock", true);
+        return {Outcome::kLeft, name + " (" + holder_text(holder) + ")"};
+      }
+      if (fs::exists(trial_path(dir_, e.name, item.trial, ".h5"))) {
+        progress_.line(name + ": finished by another process meanwhile");
+        return {Outcome::kFoundDone, {}};
+      }
+    } catch (const std::exception& error) {
+      progress_.line(name + " FAILED: " + error.what(), true);
+      return {Outcome::kFailed, error.what()};
+    }
     TrialStatus status = read_status(status_path).value_or(TrialStatus{});
     progress_.started();
     try {
@@ -271,36 +293,47 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     for (int t = 0; t < manifest.trials; ++t) selection.push_back(t);
   }
 
-  // Claim the study: check or create its identity, then lock every selected trial.
-  std::vector<FileLock> locks;
+  // Claim the study: check or create its identity, then claim every selected trial that no
+  // other live run claims or runs. The claim is one lock held for the whole run; each trial's own
+  // lock is taken only while it runs (TrialRunner), so the descriptors a run holds do not grow
+  // with its trials.
+  RunClaim claim;
   std::set<std::pair<const Experiment*, int>> left;  // run by another process (skip_running)
   std::string version_note;
   {
     FileLock study_lock = claim_study(manifest, dir, options.restart, &version_note);
+    const std::map<TrialKey, LockHolder> others = live_claims(dir, true);
+    std::vector<TrialKey> mine;
     for (const Experiment* e_ptr : experiments) {
       const Experiment& e = *e_ptr;
       for (int t : selection) {
-        LockHolder holder;
-        const std::string path = trial_path(dir, e.name, t, ".lock");
-        std::optional<FileLock> lock = FileLock::try_acquire(path, &holder);
-        if (!lock && options.skip_running) {
-          summary.left_running.push_back(trial_name(e.name, t) + " (" + holder_text(holder) + ")");
+        std::optional<LockHolder> holder;
+        if (const auto it = others.find({e.name, t}); it != others.end()) {
+          holder = it->second;
+        } else {
+          holder = FileLock::holder(trial_path(dir, e.name, t, ".lock"));
+        }
+        if (holder && options.skip_running) {
+          summary.left_running.push_back(trial_name(e.name, t) + " (" + holder_text(*holder) + ")");
           left.insert({&e, t});
           continue;
         }
-        if (!lock) {
-          throw std::runtime_error("study " + dir + " is being run by " + holder_text(holder) +
+        if (holder) {
+          throw std::runtime_error("study " + dir + " is being run by " + holder_text(*holder) +
                                    " (trial " + trial_name(e.name, t) +
                                    " is locked): wait for it to finish or stop it; "
                                    "'xcsf-arm status " +
                                    dir + "' shows its progress");
         }
-        locks.push_back(std::move(*lock));
-        // A run killed while writing leaves its temporary files; this trial's lock is held now,
-        // so nothing else writes them.
-        for (const char* suffix : {".ckpt.tmp", ".h5.tmp", ".status.json.tmp"}) {
-          remove_leftover(trial_path(dir, e.name, t, suffix));
-        }
+        mine.emplace_back(e.name, t);
+      }
+    }
+    claim = RunClaim::make(dir, mine);
+    // A run killed while writing leaves its temporary files; these trials are this run's now, so
+    // nothing else writes them.
+    for (const auto& [experiment, t] : mine) {
+      for (const char* suffix : {".ckpt.tmp", ".h5.tmp", ".status.json.tmp"}) {
+        remove_leftover(trial_path(dir, experiment, t, suffix));
       }
     }
     // The same for the study's own files, under the study lock.
@@ -404,6 +437,12 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       case Outcome::kFailed:
         summary.failed.emplace_back(name, results[i].message);
         break;
+      case Outcome::kLeft:
+        summary.left_running.push_back(results[i].message);
+        break;
+      case Outcome::kFoundDone:
+        ++summary.skipped;
+        break;
     }
   }
 
@@ -414,7 +453,7 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
         summary.missing.push_back(trial_name(e.name, t));
     }
   }
-  locks.clear();
+  claim.release();
   // (A run that found everything done leaves an existing, complete results.h5 as it is; a partial
   // one, merged before the last trials were done, is rewritten.)
   const std::string results_path = (root / "results.h5").string();

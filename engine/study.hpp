@@ -24,9 +24,9 @@ struct RunOptions {
   std::vector<int> trials;               // trial indices to run (each experiment); empty: all
   std::vector<std::string> experiments;  // only these experiments (by name); empty: all
   bool restart = false;                  // discard a stored study instead of resuming it
-  // A selected trial that another live process is running: false, the run stops with an error
-  // before starting anything; true, the trial is left to that process (Slurm array tasks of two
-  // submissions that overlap).
+  // A selected trial that another live run claims or runs (engine/study_dir.hpp): false, the
+  // run stops with an error before starting anything; true, the trial is left to that run (Slurm
+  // array tasks of two submissions that overlap).
   bool skip_running = false;
   int checkpoint_every = 1;             // test points between checkpoints
   std::int64_t stop_granularity = 500;  // iterations between checks for a stop request
@@ -54,10 +54,11 @@ struct RunSummary {
 
 // Runs (or resumes) `manifest`'s study. Throws InputError (nothing created) for a bad trial
 // selection or, unless options.restart, a stored study whose identity differs; std::runtime_error
-// when another live process is running any selected trial of the study. A trial that throws is
-// marked failed and the others go on. On a stop request (request_stop(), e.g. from SIGINT or
-// SIGTERM) running trials checkpoint, also from inside an offline test or the single movement,
-// and the call returns with them counted as interrupted.
+// when another live run claims or runs any selected trial of the study. The run claims its trials
+// for its whole length with one lock and locks each trial only while running it. A trial that
+// throws is marked failed and the others go on. On a stop request (request_stop(), e.g. from
+// SIGINT or SIGTERM) running trials checkpoint, also from inside an offline test or the single
+// movement, and the call returns with them counted as interrupted.
 RunSummary run_study(const Manifest& manifest, const RunOptions& options);
 
 // Parses a trial selection: comma-separated indices and inclusive ranges, e.g. "0,3,5-9".

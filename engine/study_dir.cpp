@@ -1,6 +1,9 @@
 #include "engine/study_dir.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -49,7 +52,112 @@ std::optional<std::pair<std::string, LockHolder>> any_held_lock(const fs::path& 
   return std::nullopt;
 }
 
+// A run's claim as the text after its lock file's first line: {"claims": {experiment: [[first,
+// last], ...]}}, the ranges of consecutive trial indices.
+std::string claim_text(const std::vector<TrialKey>& trials) {
+  std::map<std::string, std::vector<int>> by_experiment;
+  for (const auto& [experiment, trial] : trials) by_experiment[experiment].push_back(trial);
+  nlohmann::json claims = nlohmann::json::object();
+  for (auto& [experiment, indices] : by_experiment) {
+    std::sort(indices.begin(), indices.end());
+    indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
+    nlohmann::json ranges = nlohmann::json::array();
+    for (std::size_t i = 0; i < indices.size();) {
+      std::size_t j = i;
+      while (j + 1 < indices.size() && indices[j + 1] == indices[j] + 1) ++j;
+      ranges.push_back({indices[i], indices[j]});
+      i = j + 1;
+    }
+    claims[experiment] = std::move(ranges);
+  }
+  return nlohmann::json{{"claims", claims}}.dump() + "\n";
+}
+
+std::atomic<int> g_claims{0};  // numbers the claims of this process
+
 }  // namespace
+
+std::map<TrialKey, LockHolder> live_claims(const std::string& study_dir, bool remove_dead) {
+  std::map<TrialKey, LockHolder> out;
+  const fs::path runs = fs::path(study_dir) / "runs";
+  std::error_code ec;
+  if (!fs::is_directory(runs, ec)) return out;
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(runs, ec)) {
+    if (entry.path().extension() == ".lock") files.push_back(entry.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  for (const std::string& path : files) {
+    const std::optional<LockHolder> holder = FileLock::holder(path);
+    if (!holder) {
+      if (remove_dead) fs::remove(path, ec);  // its run died (or just ended)
+      continue;
+    }
+    std::string text;
+    try {
+      text = read_file(path);
+    } catch (const std::exception&) {
+      continue;  // removed by its run, which just ended
+    }
+    const std::size_t newline = text.find('\n');
+    const std::string note = newline == std::string::npos ? "" : text.substr(newline + 1);
+    if (note.empty()) continue;  // (a claim is made under the study lock; none is half-made)
+    try {
+      const nlohmann::json claim = nlohmann::json::parse(note);
+      for (const auto& [experiment, ranges] : claim.at("claims").items()) {
+        for (const auto& range : ranges) {
+          const int first = range.at(0).get<int>(), last = range.at(1).get<int>();
+          for (int t = first; t <= last; ++t) out.emplace(TrialKey{experiment, t}, *holder);
+        }
+      }
+    } catch (const std::exception& error) {
+      throw std::runtime_error("cannot read the claim of " + holder_text(*holder) + " in " + path +
+                               ": " + error.what());
+    }
+  }
+  return out;
+}
+
+RunClaim& RunClaim::operator=(RunClaim&& other) noexcept {
+  if (this != &other) {
+    release();
+    path_ = std::move(other.path_);
+    lock_ = std::move(other.lock_);
+  }
+  return *this;
+}
+
+RunClaim::~RunClaim() {
+  release();
+}
+
+void RunClaim::release() {
+  if (!lock_.held()) return;
+  std::error_code ec;
+  fs::remove(path_, ec);  // while still locked: a reader sees a live claim or no file
+  lock_ = FileLock();
+}
+
+RunClaim RunClaim::make(const std::string& study_dir, const std::vector<TrialKey>& trials) {
+  RunClaim claim;
+  if (trials.empty()) return claim;
+  const std::string path = (fs::path(study_dir) / "runs" /
+                            (host_name() + "-" + std::to_string(::getpid()) + "-" +
+                             std::to_string(++g_claims) + ".lock"))
+                               .string();
+  std::optional<FileLock> lock = FileLock::try_acquire(path);
+  if (!lock) throw std::runtime_error("cannot claim trials: " + path + " is locked");
+  try {
+    lock->record(claim_text(trials), path);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(path, ec);
+    throw;
+  }
+  claim.path_ = path;
+  claim.lock_ = std::move(*lock);
+  return claim;
+}
 
 std::optional<TrialStatus> read_status(const std::string& path) {
   if (!fs::exists(path)) return std::nullopt;
@@ -294,6 +402,12 @@ FileLock claim_study(const Manifest& manifest, const std::string& dir, bool rest
       if (auto held = any_held_lock(root / "trials")) {
         throw std::runtime_error("cannot restart " + dir + ": " + holder_text(held->second) +
                                  " is running it (" + held->first + ")");
+      }
+      if (const auto claims = live_claims(dir, true); !claims.empty()) {
+        const auto& [trial, holder] = *claims.begin();
+        throw std::runtime_error("cannot restart " + dir + ": " + holder_text(holder) +
+                                 " is running it (trial " + trial_name(trial.first, trial.second) +
+                                 " is claimed)");
       }
       fs::remove_all(root / "trials");
       fs::remove(root / "results.h5");

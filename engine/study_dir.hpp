@@ -6,17 +6,22 @@
 //                                  resolved configuration and hash, the engine version
 //   manifest.json                  a copy of the manifest as given
 //   run.log                        one line per test point, finished trial, failure and run
-//   study.lock                     held briefly while study.json or results.h5 are written
+//   study.lock                     held briefly while study.json, a run's claim or results.h5
+//                                  are written
+//   runs/<host>-<pid>-<n>.lock     a run's claim on its trials, held for the whole run: one lock
+//                                  and one descriptor per run, listing the trials it claims
 //   slurm/                         xcsf-arm slurm's job scripts and their logs (engine/slurm.hpp)
 //   trials/<experiment>/trial-NNN.h5           a finished trial (its presence marks completion)
 //                       trial-NNN.ckpt         the trial's last checkpoint (removed once done)
 //                       trial-NNN.ckpt.prev    the one before it, the fallback (removed once done)
 //                       trial-NNN.*.bad        a damaged checkpoint or trial file, set aside
 //                       trial-NNN.status.json  pending | running | done | failed, attempts
-//                       trial-NNN.lock         held by the process running the trial
+//                       trial-NNN.lock         held by the process running the trial, while
+//                                              it runs it
 //   results.h5                     every trial of every experiment, with quartiles over trials
 
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -84,6 +89,36 @@ std::vector<TrialView> study_status(const std::string& study_dir, const Manifest
 // engine version puts a note in `version_note` (when given).
 FileLock claim_study(const Manifest& manifest, const std::string& dir, bool restart,
                      std::string* version_note = nullptr);
+
+// A trial of a study: its experiment's name and its index.
+using TrialKey = std::pair<std::string, int>;
+
+// The trials that live runs of the study claim, each with the run's process. With `remove_dead`
+// (only under the study lock, where claims are made), the claim files of runs that died are
+// removed. A trial a live run claims is that run's until the run ends, whether it is running,
+// waiting for a thread or done: another run refuses to start, or with --skip-running leaves the
+// trial to it, as it does a trial whose own lock a live process holds.
+std::map<TrialKey, LockHolder> live_claims(const std::string& study_dir, bool remove_dead);
+
+// A run's claim on its trials: one locked file in `<study>/runs/`, released (and removed) when
+// the claim is destroyed, or by the kernel when the process dies.
+class RunClaim {
+ public:
+  RunClaim() = default;
+  RunClaim(RunClaim&&) noexcept = default;
+  RunClaim& operator=(RunClaim&& other) noexcept;
+  ~RunClaim();
+
+  // Claims `trials` (make it under the study lock, after live_claims() showed them free).
+  // Nothing is claimed, and no file made, when `trials` is empty. Throws std::runtime_error
+  // naming the file when it cannot be written.
+  static RunClaim make(const std::string& study_dir, const std::vector<TrialKey>& trials);
+  void release();
+
+ private:
+  std::string path_;
+  FileLock lock_;
+};
 
 // The experiments of `manifest` named in `names`, in the manifest's order (all when `names` is
 // empty); an unknown name is an InputError at `where` that lists the study's experiments.

@@ -401,6 +401,46 @@ TEST(RunCommand, ASecondRunIsLockedOutWhileTheFirstLives) {
   EXPECT_TRUE(fs::exists(out + "/results.h5"));
 }
 
+// A directory for a study of thousands of trials: in /dev/shm when there is one, else under
+// gtest's TempDir. Most of such a run's time on a disk goes to fsync (a few per trial); what the
+// tests check -- descriptors, exit codes, every trial done -- is the same on any filesystem.
+std::string many_files_scratch(const std::string& name) {
+  std::error_code ec;
+  if (fs::is_directory("/dev/shm", ec) && ::access("/dev/shm", W_OK) == 0) {
+    const fs::path dir =
+        fs::path("/dev/shm") / ("xcsfarm_study_cli_" + std::to_string(::getpid()) + "_" + name);
+    fs::remove_all(dir, ec);
+    if (fs::create_directories(dir, ec)) return dir.string();
+  }
+  return scratch(name);
+}
+
+// Removes its directory at the end of the test when it is in /dev/shm (where it takes memory);
+// scratch directories stay for inspection.
+struct RemovedIfInMemory {
+  std::string dir;
+  ~RemovedIfInMemory() {
+    std::error_code ec;
+    if (dir.rfind("/dev/shm/", 0) == 0) fs::remove_all(dir, ec);
+  }
+};
+
+// Sanitizer builds run trials several times slower: fewer trials, still more than the limit of
+// descriptors the test sets.
+#ifdef XCSFARM_SANITIZED
+constexpr int kManyTrials = 600;
+#else
+constexpr int kManyTrials = 5000;
+#endif
+
+// kManyTrials trials of a few milliseconds each: 10 iterations of the 2-joint arm, one test task.
+std::string many_trials_manifest() {
+  return R"({"study": "many", "seed": 1, "trials": )" + std::to_string(kManyTrials) + R"(,
+  "base": {"iterations": 10, "record_interval": 10, "arm": "paper2dof",
+           "test": {"interval": 10, "tasks": 1, "max_steps": 10},
+           "xcsf": {"max_population": 10}}})";
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -432,6 +472,49 @@ std::size_t count_of(const std::string& text, const std::string& part) {
   std::size_t n = 0;
   for (auto at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
   return n;
+}
+
+// A run keeps one descriptor for its claim on the trials and one lock per running trial, and the
+// merge none per trial: 5,000 trials run under a limit of 256 descriptors (they used to hold one
+// lock per trial for the whole run: "Too many open files" past about 250 trials).
+TEST(RunCommand, FiveThousandTrialsRunUnderAnOpenFileLimitOf256) {
+  const std::string dir = many_files_scratch("many");
+  const RemovedIfInMemory cleanup{dir};
+  const std::string m = manifest(dir, many_trials_manifest()), out = dir + "/study";
+  const std::string all = std::to_string(kManyTrials);
+  const auto started = std::chrono::steady_clock::now();
+  const CliResult r =
+      run_cli("run '" + m + "' --out '" + out + "' --jobs 2 -q", "ulimit -n 256 &&");
+  const double seconds = seconds_since(started);
+  RecordProperty("run_seconds", std::to_string(seconds));
+  std::printf("%s trials under ulimit -n 256: %.1f s\n", all.c_str(), seconds);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find(all + " trial(s) finished now, 0 already done, 0 failed"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("results: " + out + "/results.h5"), std::string::npos) << r.out;
+  const CliResult status = run_cli("status '" + out + "' --json");
+  ASSERT_EQ(status.exit_code, 0) << status.err;
+  const nlohmann::json j = nlohmann::json::parse(status.out);
+  EXPECT_EQ(j["totals"]["done"], kManyTrials);
+  EXPECT_EQ(j["results_complete"], true);
+  EXPECT_TRUE(fs::is_empty(out + "/runs")) << "the run's claim ended with it";
+
+  // A stop request ends a long merge, leaving nothing behind.
+  {
+    Background merge("merge '" + out + "' --out '" + dir + "/stopped.h5'", dir + "/merge");
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    if (merge.running()) {
+      const double stop = seconds_to_end(merge, SIGTERM);
+      RecordProperty("merge_stop_seconds", std::to_string(stop));
+      EXPECT_LT(stop, 5.0);
+      EXPECT_EQ(merge.wait(), 128 + SIGTERM) << read_file(dir + "/merge.err");
+      EXPECT_NE(read_file(dir + "/merge.err").find("stopped by SIGTERM before finishing"),
+                std::string::npos)
+          << read_file(dir + "/merge.err");
+      EXPECT_FALSE(fs::exists(dir + "/stopped.h5"));
+      EXPECT_FALSE(fs::exists(dir + "/stopped.h5.tmp"));
+    }
+  }
 }
 
 // One trial whose single movement runs 10^7 control steps (about 100 s): a stop request ends it

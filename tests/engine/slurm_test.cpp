@@ -130,6 +130,19 @@ TEST(SlurmPlan, LeavesRunningTrialsAloneAndRerunsDamagedOnes) {
             (std::vector<std::string>{"task_space-cartesian 1", "task_space-egocentric 1"}));
 }
 
+TEST(SlurmPlan, LeavesTrialsThatALiveRunClaimsAlone) {
+  const std::string dir = scratch("claimed");
+  const Manifest m = tiny(2);
+  // A live array task claims both trials of the egocentric experiment and runs the first: the
+  // second, not started yet, is its as well.
+  const RunClaim task =
+      RunClaim::make(dir, {{"task_space-egocentric", 0}, {"task_space-egocentric", 1}});
+  const SlurmPlan plan = plan_slurm(m, options(dir, 5));
+  EXPECT_EQ(plan.running, (std::vector<std::string>{"task_space-egocentric/trial-000",
+                                                    "task_space-egocentric/trial-001"}));
+  EXPECT_EQ(task_lines(plan), std::vector<std::string>{"task_space-cartesian 0-1"});
+}
+
 TEST(SlurmArrayTask, SkipRunningLeavesALockedTrialToItsProcess) {
   const std::string dir = scratch("skip");
   const Manifest m = tiny(2);

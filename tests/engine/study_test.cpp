@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -410,6 +412,94 @@ TEST(Study, ALockedTrialRefusesASecondRun) {
   }
   other.reset();
   EXPECT_EQ(run_study(m, quiet(dir)).done, 2);
+}
+
+// The descriptors this process has open.
+int open_descriptors() {
+  int n = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator("/proc/self/fd")) ++n;
+  return n;
+}
+
+// `trials` trials of a few milliseconds each (10 iterations of the 2-joint arm, one test task).
+Manifest blink_manifest(int trials) {
+  return parse_manifest(
+      nlohmann::json{{"study", "blink"},
+                     {"trials", trials},
+                     {"base",
+                      {{"iterations", 10},
+                       {"record_interval", 10},
+                       {"arm", "paper2dof"},
+                       {"test", {{"interval", 10}, {"tasks", 1}, {"max_steps", 10}}},
+                       {"xcsf", {{"max_population", 10}}}}}});
+}
+
+TEST(Study, ARunHoldsALockPerRunningTrialNotPerTrial) {
+  const std::string dir = scratch("descriptors");
+  const Manifest m = blink_manifest(120);
+  const int before = open_descriptors();
+  std::atomic<int> most{0};
+  RunOptions o = quiet(dir, 2);
+  o.after_learning = [&](const std::string&, int, std::int64_t) {
+    const int n = open_descriptors();
+    int seen = most.load();
+    while (n > seen && !most.compare_exchange_weak(seen, n)) {
+    }
+  };
+  const RunSummary s = run_study(m, o);
+  EXPECT_EQ(s.done, 120);
+  EXPECT_TRUE(s.results_written);
+  // The run's claim, run.log, a lock per running trial (2) and what the other worker has open
+  // for a moment (a file being written, its directory): never one per trial.
+  EXPECT_GT(most.load(), before);
+  EXPECT_LE(most.load() - before, 8) << "descriptors open while trials ran";
+  EXPECT_EQ(open_descriptors(), before) << "descriptors left open by the run";
+}
+
+TEST(Study, ATrialClaimedByALiveRunRefusesASecondRunOrIsLeftToIt) {
+  const std::string dir = scratch("claimed");
+  const Manifest m = tiny_manifest(2);
+  const std::string& first = m.experiments[0].name;
+  // Another live run claims trial 1 of the first experiment, and runs none yet (an OFD lock
+  // taken by this process through another descriptor conflicts as another process's would).
+  RunClaim other = RunClaim::make(dir, {{first, 1}});
+  try {
+    run_study(m, quiet(dir));
+    FAIL() << "ran";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("is being run by process " + std::to_string(::getpid()) +
+                                         " on " + host_name() + " (trial " + first +
+                                         "/trial-001 is locked)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(trial_path(dir, first, 0, ".h5"))) << "refused before anything ran";
+  RunOptions o = quiet(dir);
+  o.skip_running = true;
+  const RunSummary s = run_study(m, o);
+  EXPECT_EQ(s.done, 3);
+  ASSERT_EQ(s.left_running.size(), 1u);
+  EXPECT_EQ(s.left_running[0].rfind(first + "/trial-001 (process ", 0), 0u) << s.left_running[0];
+  EXPECT_FALSE(fs::exists(trial_path(dir, first, 1, ".h5")));
+  EXPECT_EQ(live_claims(dir, false).size(), 1u) << "the run's own claim ended with it";
+  EXPECT_THROW(claim_study(m, dir, true), std::runtime_error) << "no restart under a live claim";
+  other.release();
+  EXPECT_TRUE(live_claims(dir, false).empty());
+  EXPECT_EQ(run_study(m, quiet(dir)).done, 1);
+}
+
+TEST(Study, TheClaimOfARunThatDiedIsIgnoredAndRemoved) {
+  const std::string dir = scratch("dead_claim");
+  const Manifest m = tiny_manifest(1);
+  // What a killed run leaves: its claim file, which no process holds any more.
+  const std::string dead = dir + "/runs/elsewhere-1-1.lock";
+  fs::create_directories(dir + "/runs");
+  std::ofstream(dead) << "1 elsewhere\n{\"claims\": {\"" << m.experiments[0].name
+                      << "\": [[0, 0]]}}\n";
+  EXPECT_TRUE(live_claims(dir, false).empty());
+  EXPECT_EQ(run_study(m, quiet(dir)).done, 2);
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::is_empty(dir + "/runs"));
 }
 
 TEST(Study, PartialSelectionsLeaveResultsToTheLastRun) {
