@@ -147,10 +147,10 @@ std::vector<Sweep> read_sweep(JsonReader& root, const nlohmann::json& defaults,
 }
 
 // Reports a manifest whose `overrides` crossed with every combination of `sweeps` would give more
-// than kMaxExperiments experiments.
-void check_experiment_count(const std::vector<Sweep>& sweeps, std::size_t overrides,
+// than kMaxExperiments experiments, or more than kMaxStudyTrials trials of `trials` each.
+void check_experiment_count(const std::vector<Sweep>& sweeps, std::size_t overrides, int trials,
                             std::vector<InputProblem>& problems) {
-  if (sweeps.empty() || overrides == 0) return;
+  if (overrides == 0) return;
   std::size_t count = overrides;
   std::string product = std::to_string(overrides) + " experiment(s)";
   for (const Sweep& s : sweeps) {
@@ -158,9 +158,17 @@ void check_experiment_count(const std::vector<Sweep>& sweeps, std::size_t overri
     count = std::min(count * s.values.size(), kMaxExperiments + 1);
     product += " x " + std::to_string(s.values.size());
   }
-  if (count <= kMaxExperiments) return;
-  problems.push_back({"/sweep", "expands to more than " + std::to_string(kMaxExperiments) +
-                                    " experiments (" + product + " values)"});
+  if (count > kMaxExperiments) {
+    problems.push_back({"/sweep", "expands to more than " + std::to_string(kMaxExperiments) +
+                                      " experiments (" + product + " values)"});
+    return;
+  }
+  const auto total = static_cast<std::int64_t>(count) * trials;
+  if (total <= kMaxStudyTrials) return;
+  problems.push_back({"/trials", "gives " + std::to_string(total) + " trials (" +
+                                     std::to_string(count) + " experiment(s) x " +
+                                     std::to_string(trials) + "): a study has at most " +
+                                     std::to_string(kMaxStudyTrials) + " trials in all"});
 }
 
 struct Override {
@@ -175,6 +183,12 @@ std::vector<Override> read_experiments(JsonReader& root, std::vector<InputProble
   if (j == nullptr) return {{"base", nlohmann::json::object(), "", "/sweep"}};
   if (!j->is_array() || j->empty()) {
     root.problem("experiments", "must be a non-empty array of {\"name\", \"config\"} objects");
+    return {};
+  }
+  if (j->size() > kMaxExperiments) {  // refused before any is read
+    root.problem("experiments", "has " + std::to_string(j->size()) +
+                                    " experiments: a manifest expands to at most " +
+                                    std::to_string(kMaxExperiments) + " experiments");
     return {};
   }
   std::vector<Override> out;
@@ -293,7 +307,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
   }
   const std::vector<Sweep> sweeps = read_sweep(root, defaults, problems);
   const std::vector<Override> overrides = read_experiments(root, problems);
-  check_experiment_count(sweeps, overrides.size(), problems);
+  check_experiment_count(sweeps, overrides.size(), m.trials, problems);
   root.finish();
   if (!problems.empty()) throw InputError(std::move(problems));
 

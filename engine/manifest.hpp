@@ -28,7 +28,8 @@
 // experiment must be valid on its own, and a sweep pointer must name a parameter of each one's
 // resolved configuration and not lie inside another swept pointer. A sweep's values must be
 // distinct as JSON values (500 and 500.0 are one number). A manifest expands to at most
-// kMaxExperiments experiments.
+// kMaxExperiments experiments (listed, or listed times the sweep's combinations) and
+// kMaxStudyTrials trials in all.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -46,6 +47,10 @@ inline constexpr std::size_t kMaxExperiments = 10'000;
 
 // The most trials per experiment.
 inline constexpr int kMaxTrials = 100'000;
+
+// The most trials of a study (experiments x trials): the scale its scheduler and files are tested
+// at the order of (a study directory holds a few files per trial, results.h5 all of them).
+inline constexpr std::int64_t kMaxStudyTrials = 100'000;
 
 struct Experiment {
   std::string name;

@@ -28,7 +28,11 @@ constexpr const char* kManifestRules[] = {
     "each experiment is valid before the sweep replaces its values, and each swept value gives a "
     "valid configuration (only the pointers listed under sweep are typed)",
     "numbers are finite (a JSON number too large for a double, e.g. 1e400, is rejected)",
+    "a manifest expands to at most 10000 experiments (those listed, times every combination of "
+    "the sweep's values) and at most 100000 trials in all (experiments x trials)",
 };
+static_assert(kMaxExperiments == 10'000 && kMaxStudyTrials == 100'000,
+              "the rule above states the caps");
 
 // Every rule across fields of the trial configuration, as "/pointer rule".
 std::vector<std::pair<std::string, std::string>> trial_rules() {
@@ -60,8 +64,11 @@ void add_sweep_pointers(SchemaBuilder& b, const std::string& prefix, nlohmann::j
            "The seed cannot be swept: every trial's seed derives from the manifest's /seed."}};
       return;
     }
-    properties[pointer] = {
-        {"type", "array"}, {"minItems", 1}, {"uniqueItems", true}, {"items", items}};
+    properties[pointer] = {{"type", "array"},
+                           {"minItems", 1},
+                           {"maxItems", kMaxExperiments},
+                           {"uniqueItems", true},
+                           {"items", items}};
     if constexpr (sizeof...(codec) == 0 && DescribedStruct<M>) {
       add_sweep_pointers<M>(b, pointer, properties);
     }
@@ -160,7 +167,9 @@ nlohmann::json manifest_schema() {
         {"maximum", std::numeric_limits<std::uint64_t>::max()}}},
       {"trials",
        {{"type", "integer"},
-        {"description", "Trials per experiment (paper: 20)."},
+        {"description",
+         "Trials per experiment (paper: 20); a study has at most 100000 trials in all "
+         "(experiments x trials)."},
         {"default", 20},
         {"minimum", 1},
         {"maximum", kMaxTrials}}},
@@ -172,9 +181,11 @@ nlohmann::json manifest_schema() {
       {"experiments",
        {{"type", "array"},
         {"minItems", 1},
+        {"maxItems", kMaxExperiments},
         {"description",
          "Named overrides of the base; default: one experiment named \"base\" (or, with a sweep, "
-         "one per combination). Names must be unique after expansion."},
+         "one per combination). Names must be unique after expansion; at most 10000 "
+         "experiments, also after expansion."},
         {"items",
          {{"type", "object"},
           {"additionalProperties", false},
@@ -199,7 +210,11 @@ nlohmann::json manifest_schema() {
          "file arm inline), so /arm/velocity_limit can be swept with the default arm."},
         {"propertyNames", {{"pattern", "^(/([^/~]|~[01])*)+$"}}},
         {"properties", sweep},
-        {"additionalProperties", {{"type", "array"}, {"minItems", 1}, {"uniqueItems", true}}}}}};
+        {"additionalProperties",
+         {{"type", "array"},
+          {"minItems", 1},
+          {"maxItems", kMaxExperiments},
+          {"uniqueItems", true}}}}}};
   return {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
           {"$id", "https://xcsf-arm.example/configs/manifest.schema.json"},
           {"title", "xcsf-arm study manifest"},

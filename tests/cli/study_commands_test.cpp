@@ -689,6 +689,35 @@ TEST(RunCommand, BadManifestsExitTwoNamingTheFieldAndCreateNothing) {
   }
 }
 
+// The documented caps (docs/USER_GUIDE.md): 10,000 experiments however given, 100,000 trials in
+// all; a manifest beyond them is refused by its JSON pointer before anything is created.
+TEST(RunCommand, StudiesAboveTheCapsExitTwoNamingTheFieldAndCreateNothing) {
+  const std::string dir = scratch("caps");
+  nlohmann::json listed = nlohmann::json::array();
+  for (int i = 0; i < 20'000; ++i)
+    listed.push_back({{"name", std::string("e").append(std::to_string(i))}});
+  const std::vector<BadManifest> cases = {
+      {nlohmann::json{{"study", "s"}, {"trials", 1}, {"experiments", listed}}.dump(),
+       {"/experiments: has 20000 experiments: a manifest expands to at most 10000 experiments"}},
+      {R"({"study": "s", "trials": 60000, "experiments": [{"name": "a"}, {"name": "b"}]})",
+       {"/trials: gives 120000 trials (2 experiment(s) x 60000): a study has at most 100000 "
+        "trials in all"}},
+  };
+  for (const BadManifest& c : cases) {
+    const std::string path = manifest(dir, c.text), out = dir + "/never";
+    for (const std::string& command :
+         {"validate '" + path + "'", "run '" + path + "' --out '" + out + "'"}) {
+      const CliResult r = run_cli(command);
+      EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.err;
+      for (const std::string& message : c.messages) {
+        EXPECT_NE(r.err.find(message), std::string::npos) << command << "\n" << r.err;
+      }
+      EXPECT_TRUE(r.out.empty()) << command;
+      EXPECT_FALSE(fs::exists(out)) << command;
+    }
+  }
+}
+
 TEST(RunCommand, BadFlagsAndDirectoriesExitTwo) {
   const std::string dir = scratch("flags");
   const std::string m = manifest(dir, kTiny), out = dir + "/never";

@@ -241,12 +241,40 @@ TEST(Manifest, AtMostTenThousandExperiments) {
   // One sweep too long on its own is refused before its values are compared pairwise.
   p = problems_of(R"({"study": "s", "sweep": {)" + sweep_of("/xcsf/max_population", 10'001) + "}}");
   EXPECT_TRUE(names(p, "/sweep/~1xcsf~1max_population", "has 10001 values")) << describe(p);
-  // 10,000 is allowed (a bad base keeps the sweep from being expanded: only /base is reported).
-  p = problems_of(R"({"study": "s", "base": {"iterations": -1}, "sweep": {)" +
+  // 10,000 is allowed (a bad base keeps the sweep from being expanded: only /base is reported),
+  // with at most 10 trials each (100,000 trials in all).
+  p = problems_of(R"({"study": "s", "trials": 10, "base": {"iterations": -1}, "sweep": {)" +
                   sweep_of("/xcsf/max_population", 100) + ", " +
                   sweep_of("/babbling/max_steps", 100) + "}}");
   EXPECT_TRUE(names(p, "/base/iterations", "must be in")) << describe(p);
   EXPECT_FALSE(names(p, "/sweep", "")) << describe(p);
+}
+
+TEST(Manifest, AtMostTenThousandListedExperimentsAndAHundredThousandTrials) {
+  // Listed experiments count as swept ones do: 10,001 are refused before any is read.
+  nlohmann::json listed = nlohmann::json::array();
+  for (int i = 0; i <= 10'000; ++i)
+    listed.push_back({{"name", std::string("e").append(std::to_string(i))}});
+  auto p = problems_of(nlohmann::json{{"study", "s"}, {"experiments", listed}}.dump());
+  EXPECT_TRUE(names(p, "/experiments",
+                    "has 10001 experiments: a manifest expands to at most 10000 experiments"))
+      << describe(p);
+  EXPECT_EQ(p.size(), 1u) << describe(p);
+  // Experiments x trials: at most 100,000, listed or swept.
+  p = problems_of(R"({"study": "s", "trials": 50001,
+      "experiments": [{"name": "a"}, {"name": "b"}]})");
+  EXPECT_TRUE(names(p, "/trials",
+                    "gives 100002 trials (2 experiment(s) x 50001): a study has at most 100000 "
+                    "trials in all"))
+      << describe(p);
+  p = problems_of(R"({"study": "s", "trials": 1001, "sweep": {)" +
+                  sweep_of("/xcsf/max_population", 100) + "}}");
+  EXPECT_TRUE(names(p, "/trials", "gives 100100 trials (100 experiment(s) x 1001)")) << describe(p);
+  EXPECT_EQ(parse_manifest(nlohmann::json::parse(R"({"study": "s", "trials": 50000,
+      "experiments": [{"name": "a"}, {"name": "b"}]})"))
+                .experiments.size(),
+            2u);
+  EXPECT_EQ(parse_manifest(nlohmann::json{{"study", "s"}, {"trials", 100'000}}).trials, 100'000);
 }
 
 TEST(SafeName, Rules) {
