@@ -34,7 +34,10 @@ struct WorkItem {
   int trial = 0;
 };
 
-enum class Outcome { kDone, kFailed, kInterrupted };
+// kLeft: another process holds the trial's lock; kFoundDone: another process finished it since
+// this run looked (both only with processes that do not claim trials, or claims another machine
+// did not see yet: engine/study_dir.hpp).
+enum class Outcome { kDone, kFailed, kInterrupted, kLeft, kFoundDone };
 
 struct TrialResult {
   Outcome outcome = Outcome::kDone;
@@ -57,6 +60,25 @@ class TrialRunner {
     const Experiment& e = *item.experiment;
     const std::string name = trial_name(e.name, item.trial);
     const std::string status_path = trial_path(dir_, e.name, item.trial, ".status.json");
+    // The trial's own lock, held only while the trial runs (so a run holds one per running trial,
+    // however many it claims). The run's claim covers the trial from the start: only a process
+    // that does not claim trials, such as an earlier engine's run, can hold it now.
+    std::optional<FileLock> lock;
+    try {
+      LockHolder holder;
+      lock = FileLock::try_acquire(trial_path(dir_, e.name, item.trial, ".lock"), &holder);
+      if (!lock) {
+        progress_.line(name + ": left to " + holder_text(holder) + ", which holds its lock", true);
+        return {Outcome::kLeft, name + " (" + holder_text(holder) + ")"};
+      }
+      if (fs::exists(trial_path(dir_, e.name, item.trial, ".h5"))) {
+        progress_.line(name + ": finished by another process meanwhile");
+        return {Outcome::kFoundDone, {}};
+      }
+    } catch (const std::exception& error) {
+      progress_.line(name + " FAILED: " + error.what(), true);
+      return {Outcome::kFailed, error.what()};
+    }
     TrialStatus status = read_status(status_path).value_or(TrialStatus{});
     progress_.started();
     try {
@@ -87,6 +109,7 @@ class TrialRunner {
     TrialConfig config = e.config;
     config.seed = trial_seed(manifest_, e, item.trial);
     const std::string checkpoint = trial_path(dir_, e.name, item.trial, ".ckpt");
+    const std::string previous = checkpoint + ".prev";
 
     status.state = TrialState::kRunning;
     status.attempts += 1;
@@ -95,37 +118,9 @@ class TrialRunner {
     status.pid = static_cast<long>(::getpid());
     status.host = host_name();
 
-    // The newest checkpoint, else the one before it (kept until the next one is in place); an
-    // unusable one (truncated, flipped bytes, another format version: Trial::restore checks the
-    // checksum and version) is never loaded, and is set aside under .bad for inspection.
-    const std::string previous = checkpoint + ".prev";
     std::unique_ptr<Trial> trial;
-    for (const std::string& candidate : {checkpoint, previous}) {
-      if (trial || !fs::exists(candidate)) continue;
-      try {
-        trial = Trial::restore(config, read_file(candidate), candidate);
-        progress_.line(name + ": resumed from " +
-                       (candidate == checkpoint ? std::string("its checkpoint")
-                                                : "its previous checkpoint " + candidate) +
-                       " at iteration " + std::to_string(trial->iteration()));
-      } catch (const std::exception& error) {
-        const bool last = candidate == previous || !fs::exists(previous);
-        progress_.line("warning: " + name + ": checkpoint " + candidate + " is unusable, " +
-                           (last ? "the trial restarts from iteration 0"
-                                 : "falling back to the previous checkpoint " + previous) +
-                           " (" + error.what() + "); set aside as " + candidate + ".bad",
-                       true);
-        rename_file(candidate, candidate + ".bad");
-      }
-    }
-    if (!trial) {
-      trial = std::make_unique<Trial>(config);
-      status.seconds = 0.0;
-    }
-    status.iteration = trial->iteration();
-    write_status(status_path, status);
-
-    const double base_seconds = status.seconds;
+    std::int64_t saved_at = 0;  // the iteration of the trial's checkpoint on disk
+    double base_seconds = status.seconds;
     const auto started = Clock::now();
     const auto elapsed = [&] {
       return base_seconds + std::chrono::duration<double>(Clock::now() - started).count();
@@ -136,59 +131,104 @@ class TrialRunner {
       // still has one to fall back to.
       if (fs::exists(checkpoint)) rename_file(checkpoint, previous);
       write_file_atomically(checkpoint, trial->save());
+      saved_at = trial->iteration();
       status.iteration = trial->iteration();
       status.seconds = elapsed();
       write_status(status_path, status);
     };
+    // A stop request: checkpoint what changed since the last checkpoint, mark the trial
+    // interrupted and stop. A test or single movement that the request ended runs again from its
+    // start on resumption, on the same learner and with its own random streams: the records are
+    // those of an uninterrupted run.
+    const auto stop = [&](int signal, const std::string& where) {
+      if (trial && saved_at != trial->iteration()) save();
+      const std::int64_t at = trial ? trial->iteration() : status.iteration;
+      status.state = TrialState::kInterrupted;
+      status.message = "stopped by signal " + std::to_string(signal) + " at iteration " +
+                       std::to_string(at) + where;
+      write_status(status_path, status);
+      progress_.line(name + ": checkpointed at iteration " + std::to_string(at) + where +
+                     " and stopped");
+      return TrialResult{Outcome::kInterrupted, status.message};
+    };
 
-    int tests_since_checkpoint = 0;
-    std::int64_t saved_at = trial->iteration();
-    while (!trial->done()) {
-      if (stop_signal() != 0) {
-        if (saved_at != trial->iteration()) save();
-        status.state = TrialState::kInterrupted;
-        status.message = "stopped by signal " + std::to_string(stop_signal()) + " at iteration " +
-                         std::to_string(trial->iteration());
-        write_status(status_path, status);
-        progress_.line(name + ": checkpointed at iteration " + std::to_string(trial->iteration()) +
-                       " and stopped");
-        return {Outcome::kInterrupted, status.message};
+    try {
+      // The newest checkpoint, else the one before it (kept until the next one is in place); an
+      // unusable one (truncated, flipped bytes, another format version: Trial::restore checks the
+      // checksum and version) is never loaded, and is set aside under .bad for inspection.
+      for (const std::string& candidate : {checkpoint, previous}) {
+        if (trial || !fs::exists(candidate)) continue;
+        try {
+          trial = Trial::restore(config, read_file(candidate), candidate);
+          progress_.line(name + ": resumed from " +
+                         (candidate == checkpoint ? std::string("its checkpoint")
+                                                  : "its previous checkpoint " + candidate) +
+                         " at iteration " + std::to_string(trial->iteration()));
+        } catch (const std::exception& error) {
+          const bool last = candidate == previous || !fs::exists(previous);
+          progress_.line("warning: " + name + ": checkpoint " + candidate + " is unusable, " +
+                             (last ? "the trial restarts from iteration 0"
+                                   : "falling back to the previous checkpoint " + previous) +
+                             " (" + error.what() + "); set aside as " + candidate + ".bad",
+                         true);
+          rename_file(candidate, candidate + ".bad");
+        }
       }
-      const std::int64_t before = trial->iteration();
-      const TestPoint* point = trial->advance(options_.stop_granularity);
-      progress_.add_iterations(trial->iteration() - before);
-      if (options_.after_learning) options_.after_learning(e.name, item.trial, trial->iteration());
-      if (point == nullptr) continue;
-      status.reach = point->result.reach_share;
-      progress_.line(name + " test " + std::to_string(point->iteration) + "/" +
-                     std::to_string(config.iterations) + ": reach " +
-                     fixed(point->result.reach_share, 3) + ", path efficiency " +
-                     fixed(point->result.path_efficiency, 3));
-      if (++tests_since_checkpoint >= options_.checkpoint_every && !trial->done()) {
-        save();
-        saved_at = trial->iteration();
-        tests_since_checkpoint = 0;
+      if (!trial) {
+        trial = std::make_unique<Trial>(config);
+        status.seconds = 0.0;
+        base_seconds = 0.0;
       }
-    }
+      saved_at = trial->iteration();  // (a fresh trial needs no checkpoint at iteration 0)
+      status.iteration = trial->iteration();
+      write_status(status_path, status);
 
-    TrialRecords records = trial->records();
-    records.seconds = elapsed();
-    {
-      std::lock_guard<std::mutex> lock(hdf5_mutex());
-      write_trial_file(trial_path(dir_, e.name, item.trial, ".h5"), manifest_, e, item.trial,
-                       records);
+      int tests_since_checkpoint = 0;
+      while (!trial->done()) {
+        if (const int signal = stop_signal(); signal != 0) return stop(signal, "");
+        const std::int64_t before = trial->iteration();
+        const TestPoint* point = trial->advance(options_.stop_granularity);
+        progress_.add_iterations(trial->iteration() - before);
+        if (options_.after_learning)
+          options_.after_learning(e.name, item.trial, trial->iteration());
+        if (point == nullptr) continue;
+        status.reach = point->result.reach_share;
+        progress_.line(name + " test " + std::to_string(point->iteration) + "/" +
+                       std::to_string(config.iterations) + ": reach " +
+                       fixed(point->result.reach_share, 3) + ", path efficiency " +
+                       fixed(point->result.path_efficiency, 3));
+        if (++tests_since_checkpoint >= options_.checkpoint_every && !trial->done()) {
+          save();
+          tests_since_checkpoint = 0;
+        }
+      }
+
+      TrialRecords records = trial->records();
+      records.seconds = elapsed();
+      {
+        std::lock_guard<std::mutex> lock(hdf5_mutex());
+        write_trial_file(trial_path(dir_, e.name, item.trial, ".h5"), manifest_, e, item.trial,
+                         records);
+      }
+      fs::remove(checkpoint);
+      fs::remove(previous);
+      status.state = TrialState::kDone;
+      status.iteration = trial->iteration();
+      status.seconds = records.seconds;
+      write_status(status_path, status);
+      const TestResult& last = records.tests.back().result;
+      progress_.line(name + " done in " + fixed(records.seconds, 1) + " s: final reach " +
+                     fixed(last.reach_share, 3) + ", path efficiency " +
+                     fixed(last.path_efficiency, 3));
+      return {Outcome::kDone, {}};
+    } catch (const StopRequested& request) {
+      // From inside a learning stretch, an offline test or the single movement (or while the
+      // trial draws its test tasks).
+      return stop(request.signal, !trial                  ? " (while setting the trial up)"
+                                  : trial->test_pending() ? " (in its offline test)"
+                                  : trial->done()         ? " (in its single movement)"
+                                                          : "");
     }
-    fs::remove(checkpoint);
-    fs::remove(previous);
-    status.state = TrialState::kDone;
-    status.iteration = trial->iteration();
-    status.seconds = records.seconds;
-    write_status(status_path, status);
-    const TestResult& last = records.tests.back().result;
-    progress_.line(name + " done in " + fixed(records.seconds, 1) + " s: final reach " +
-                   fixed(last.reach_share, 3) + ", path efficiency " +
-                   fixed(last.path_efficiency, 3));
-    return {Outcome::kDone, {}};
   }
 
   const std::string& dir_;
@@ -253,36 +293,47 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     for (int t = 0; t < manifest.trials; ++t) selection.push_back(t);
   }
 
-  // Claim the study: check or create its identity, then lock every selected trial.
-  std::vector<FileLock> locks;
+  // Claim the study: check or create its identity, then claim every selected trial that no
+  // other live run claims or runs. The claim is one lock held for the whole run; each trial's own
+  // lock is taken only while it runs (TrialRunner), so the descriptors a run holds do not grow
+  // with its trials.
+  RunClaim claim;
   std::set<std::pair<const Experiment*, int>> left;  // run by another process (skip_running)
   std::string version_note;
   {
     FileLock study_lock = claim_study(manifest, dir, options.restart, &version_note);
+    const std::map<TrialKey, LockHolder> others = live_claims(dir, true);
+    std::vector<TrialKey> mine;
     for (const Experiment* e_ptr : experiments) {
       const Experiment& e = *e_ptr;
       for (int t : selection) {
-        LockHolder holder;
-        const std::string path = trial_path(dir, e.name, t, ".lock");
-        std::optional<FileLock> lock = FileLock::try_acquire(path, &holder);
-        if (!lock && options.skip_running) {
-          summary.left_running.push_back(trial_name(e.name, t) + " (" + holder_text(holder) + ")");
+        std::optional<LockHolder> holder;
+        if (const auto it = others.find({e.name, t}); it != others.end()) {
+          holder = it->second;
+        } else {
+          holder = FileLock::holder(trial_path(dir, e.name, t, ".lock"));
+        }
+        if (holder && options.skip_running) {
+          summary.left_running.push_back(trial_name(e.name, t) + " (" + holder_text(*holder) + ")");
           left.insert({&e, t});
           continue;
         }
-        if (!lock) {
-          throw std::runtime_error("study " + dir + " is being run by " + holder_text(holder) +
+        if (holder) {
+          throw std::runtime_error("study " + dir + " is being run by " + holder_text(*holder) +
                                    " (trial " + trial_name(e.name, t) +
                                    " is locked): wait for it to finish or stop it; "
                                    "'xcsf-arm status " +
                                    dir + "' shows its progress");
         }
-        locks.push_back(std::move(*lock));
-        // A run killed while writing leaves its temporary files; this trial's lock is held now,
-        // so nothing else writes them.
-        for (const char* suffix : {".ckpt.tmp", ".h5.tmp", ".status.json.tmp"}) {
-          remove_leftover(trial_path(dir, e.name, t, suffix));
-        }
+        mine.emplace_back(e.name, t);
+      }
+    }
+    claim = RunClaim::make(dir, mine);
+    // A run killed while writing leaves its temporary files; these trials are this run's now, so
+    // nothing else writes them.
+    for (const auto& [experiment, t] : mine) {
+      for (const char* suffix : {".ckpt.tmp", ".h5.tmp", ".status.json.tmp"}) {
+        remove_leftover(trial_path(dir, experiment, t, suffix));
       }
     }
     // The same for the study's own files, under the study lock.
@@ -301,6 +352,10 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       ++summary.selected;
       total += e.config.iterations;
       const std::string trial_file = trial_path(dir, e.name, t, ".h5");
+      if (stop_signal() != 0) {  // reading every trial file back takes a while in a large study
+        work.push_back({&e, t});
+        continue;
+      }
       if (fs::exists(trial_file)) {
         // A finished trial counts only if its file reads back whole (checksum, format, version)
         // and is this trial (study, experiment, configuration, index, seed); a damaged or foreign
@@ -383,6 +438,12 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       case Outcome::kFailed:
         summary.failed.emplace_back(name, results[i].message);
         break;
+      case Outcome::kLeft:
+        summary.left_running.push_back(results[i].message);
+        break;
+      case Outcome::kFoundDone:
+        ++summary.skipped;
+        break;
     }
   }
 
@@ -393,28 +454,34 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
         summary.missing.push_back(trial_name(e.name, t));
     }
   }
-  locks.clear();
+  claim.release();
   // A run that found everything done leaves results.h5 as it is if it is intact and this study's
   // complete results; a damaged, partial or foreign one is rebuilt.
   const std::string results_path = (root / "results.h5").string();
-  bool stale = summary.done > 0 || !fs::exists(results_path);
-  if (!stale && summary.missing.empty()) {
-    std::string why = results_path + ": not this study's complete results";
-    try {
-      std::lock_guard<std::mutex> lock(hdf5_mutex());
-      stale = !results_current(results_path, manifest);
-    } catch (const std::exception& error) {
-      stale = true;
-      why = error.what();
-    }
-    if (stale) progress.line("warning: " + why + "; rebuilt from the trials");
-  }
-  if (summary.missing.empty() && summary.interrupted == 0 && stale) {
+  bool stopped = false;
+  if (summary.missing.empty() && summary.interrupted == 0) {
     FileLock study_lock = FileLock::acquire((root / "study.lock").string());
     std::lock_guard<std::mutex> lock(hdf5_mutex());
-    write_results(dir, manifest, results_path);
+    bool stale = summary.done > 0 || !fs::exists(results_path);
+    if (!stale) {
+      std::string why = results_path + ": not this study's complete results";
+      try {
+        stale = !results_current(results_path, manifest);
+      } catch (const std::exception& error) {
+        stale = true;
+        why = error.what();
+      }
+      if (stale) progress.line("warning: " + why + "; rebuilt from the trials");
+    }
+    try {
+      if (stale) write_results(dir, manifest, results_path);
+    } catch (const StopRequested&) {
+      // Every trial is done: resuming writes results.h5 (write_results leaves no temporary file).
+      stopped = true;
+      progress.line("stopped while writing " + results_path + "; resume writes it");
+    }
   }
-  summary.results_written = summary.missing.empty() && fs::exists(results_path);
+  summary.results_written = !stopped && summary.missing.empty() && fs::exists(results_path);
   std::ostringstream s;
   s << "run ended: " << summary.done << " trial(s) finished, " << summary.skipped
     << " already done, " << summary.failed.size() << " failed, " << summary.interrupted
