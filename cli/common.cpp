@@ -40,6 +40,9 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 arm::ArmSpec resolve_arm(const std::string& value, const std::string& flag) {
   std::error_code ec;
   if (std::filesystem::is_regular_file(value, ec)) return arm::load_arm_file(value);
+  if (std::filesystem::is_directory(value, ec)) {
+    throw InputError(flag, "names a directory, not an arm file: \"" + value + "\"");
+  }
   if (value == "paper7" || value == "paper2dof" || value == "paper3dof") {
     return arm::builtin_arm(value, flag);
   }

@@ -20,6 +20,7 @@
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
 #include "core/errors.hpp"
+#include "core/input_file.hpp"
 #include "core/json_reader.hpp"
 #include "learners/xcsf.hpp"
 
@@ -53,14 +54,24 @@ std::vector<std::string> split(const std::string& line) {
   return cells;
 }
 
-Table read_csv(const std::string& path, const std::string& flag) {
-  std::ifstream in(path);
-  if (!in) throw InputError(flag, "cannot read \"" + path + "\"");
+Table read_csv(const std::string& path) {
+  const std::string text = read_input_file(path, "CSV file", kMaxCsvFileBytes);
   Table t{path, {}, {}};
   std::string line;
   int line_number = 0;
-  while (std::getline(in, line)) {
+  for (std::size_t start = 0; start < text.size();) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    line.assign(text, start, end - start);
+    start = end + 1;
     ++line_number;
+    // A NUL byte would end the cell for the number parser, which would read "0.5<NUL>junk" as
+    // 0.5; no CSV of numbers holds one.
+    if (const std::size_t nul = line.find('\0'); nul != std::string::npos) {
+      const auto column =
+          std::count(line.begin(), line.begin() + static_cast<std::ptrdiff_t>(nul), ',') + 1;
+      throw InputError(path + ":" + std::to_string(line_number) + ":" + std::to_string(column),
+                       "holds a NUL byte (not a text CSV file)");
+    }
     // A UTF-8 byte order mark (spreadsheets write one) is no part of the first column's name.
     if (line_number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     if (trim(line).empty()) continue;
@@ -199,11 +210,7 @@ learners::XcsfOptions read_options(const std::string& path, bool centred) {
   defaults.offset = centred;
   defaults.learn_only_from_failures = !centred;
   if (path.empty()) return defaults;
-  std::ifstream in(path);
-  if (!in) throw InputError("--config", "cannot read \"" + path + "\"");
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = parse_json_text(text.str(), path);  // its problems name the path
+  const nlohmann::json j = read_json_file(path, "options file");  // its problems name the path
   try {
     return learners::xcsf_options_from_json(j, "", defaults);
   } catch (const InputError& e) {
@@ -215,8 +222,8 @@ learners::XcsfOptions read_options(const std::string& path, bool centred) {
 
 int run_fit(const FitFlags& f) {
   if (f.iterations < 1) throw InputError("--iterations", "must be at least 1");
-  const Table train = read_csv(f.train, "--train");
-  const Table test = read_csv(f.test, "--test");
+  const Table train = read_csv(f.train);
+  const Table test = read_csv(f.test);
   const Layout l = layout(train, f);
   const Layout lt = same_layout(train, l, test);
   const Scaling s = scaling(train, l, f);

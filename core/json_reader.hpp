@@ -27,6 +27,7 @@
 
 #include "core/errors.hpp"
 #include "core/fields.hpp"
+#include "core/input_file.hpp"
 
 namespace xcsfarm {
 
@@ -399,6 +400,19 @@ class DuplicateKeys {
 };
 
 inline nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
+  if (text.rfind("\xFF\xFE", 0) == 0 || text.rfind("\xFE\xFF", 0) == 0) {
+    throw InputError(source,
+                     "invalid JSON: parse error at line 1, column 1: a UTF-16 byte order mark "
+                     "(JSON text must be UTF-8)");
+  }
+  // nlohmann's lexer takes a NUL byte for the end of the input, so {"study": "s"} followed by a
+  // NUL and anything at all would parse as the object alone. JSON text holds no NUL byte (inside
+  // a string it must be written \u0000).
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    throw InputError(source, "invalid JSON: parse error at " + text_position(text, nul) +
+                                 ": a NUL byte (JSON text holds none; the rest of the file would "
+                                 "be ignored)");
+  }
   if (const std::string at = json_too_deep_at(text); !at.empty()) {
     throw InputError(source, "invalid JSON: nested deeper than " + std::to_string(kMaxJsonDepth) +
                                  " levels at " + at);
@@ -433,14 +447,11 @@ inline nlohmann::json parse_json_text(const std::string& text, const std::string
   }
 }
 
-// Reads and parses a JSON file; InputError names the path when it cannot be opened (`what` says
-// what the file is, e.g. "arm file") or is not JSON (with line and column).
+// Reads and parses a JSON file; InputError names the path when it cannot be opened, is a
+// directory or larger than kMaxJsonFileBytes (`what` says what the file is, e.g. "arm file"), or
+// is not JSON (with line and column).
 inline nlohmann::json read_json_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open the " + what + " for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_json_text(text.str(), path);
+  return parse_json_text(read_input_file(path, what, kMaxJsonFileBytes), path);
 }
 
 }  // namespace xcsfarm

@@ -70,6 +70,10 @@ void ArmFieldCodec::read(const nlohmann::json& j, const std::string& at, const R
   if (path.is_relative()) path = std::filesystem::path(ctx.base_dir) / path;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
+  if (std::filesystem::is_directory(path, ec)) {
+    problems.push_back({at, "names a directory, not an arm file: \"" + path.string() + "\""});
+    return;
+  }
     problems.push_back({at,
                         "is neither a built-in arm (paper7, paper2dof, paper3dof) nor an "
                         "existing arm file: \"" +

@@ -8,12 +8,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/cli/cli_runner.hpp"
@@ -66,15 +68,17 @@ std::vector<Case> load_cases() {
   return cases;
 }
 
-std::string quoted(const std::string& s) {
+std::string sh_quote(const std::string& s) {
   return "'" + s + "'";
 }
 
 // Runs the binary with `args` in `dir` under a timeout; stderr goes to a file outside `dir`.
-CliResult run_in(const std::string& dir, const std::string& args, const std::string& err_path) {
-  const std::string command = "cd " + quoted(dir) + " && exec timeout -k 5 " +
-                              std::to_string(kTimeoutSeconds) + " " + quoted(XCSFARM_CLI) + " " +
-                              args + " 2>" + quoted(err_path);
+// `shell` (e.g. "ulimit -n 100 && ") runs before it.
+CliResult run_in(const std::string& dir, const std::string& args, const std::string& err_path,
+                 const std::string& shell = "") {
+  const std::string command = "cd " + sh_quote(dir) + " && " + shell + "exec timeout -k 5 " +
+                              std::to_string(kTimeoutSeconds) + " " + sh_quote(XCSFARM_CLI) + " " +
+                              args + " 2>" + sh_quote(err_path);
   return run_shell(command, err_path);
 }
 
@@ -110,10 +114,10 @@ class BadInput : public ::testing::TestWithParam<Case> {
   // The command lines that feed the case's file to the CLI.
   std::vector<std::string> commands() const {
     const Case& c = GetParam();
-    const std::string file = quoted(kDataDir + "/" + c.file), good = quoted(good_csv_);
+    const std::string file = sh_quote(kDataDir + "/" + c.file), good = sh_quote(good_csv_);
     if (c.kind == "manifest") {
-      return {"run " + file + " --out " + quoted(work_ + "/out"), "validate " + file,
-              "slurm " + file + " --out " + quoted(work_ + "/out")};
+      return {"run " + file + " --out " + sh_quote(work_ + "/out"), "validate " + file,
+              "slurm " + file + " --out " + sh_quote(work_ + "/out")};
     }
     if (c.kind == "arm") {
       const std::string wrapper = work_ + "/uses_arm.json";
@@ -126,8 +130,8 @@ class BadInput : public ::testing::TestWithParam<Case> {
           {"study", "s"},
           {"trials", 1},
           {"base", base}}.dump();
-      return {"arm --arm " + file + " --q 0", "validate " + quoted(wrapper),
-              "run " + quoted(wrapper) + " --out " + quoted(work_ + "/out")};
+      return {"arm --arm " + file + " --q 0", "validate " + sh_quote(wrapper),
+              "run " + sh_quote(wrapper) + " --out " + sh_quote(work_ + "/out")};
     }
     if (c.kind == "fit-train") return {"fit --train " + file + " --test " + good};
     if (c.kind == "fit-test") return {"fit --train " + good + " --test " + file};
@@ -142,26 +146,37 @@ class BadInput : public ::testing::TestWithParam<Case> {
   std::string work_, good_csv_;
 };
 
+// Runs `args` in `work` and requires what every refusal must do: exit code 2, every text of
+// `expected` on stderr, nothing on stdout, nothing created in `work` (no "out" directory either)
+// or in the corpus directory.
+void expect_refused(const std::string& work, const std::string& args,
+                    const std::vector<std::string>& expected, const std::string& shell = "") {
+  const std::set<std::string> before = listing(work), corpus = listing(kDataDir);
+  const std::string err_path = fs::path(work).parent_path() / "stderr.txt";
+  const CliResult r = run_in(work, args, err_path, shell);
+  EXPECT_EQ(r.exit_code, 2) << args << "\nexit code " << describe_exit(r.exit_code)
+                            << "\nstderr: " << r.err;
+  for (const std::string& text : expected) {
+    EXPECT_NE(r.err.find(text), std::string::npos)
+        << args << "\nexpected on stderr: " << text << "\nstderr: " << r.err;
+  }
+  EXPECT_EQ(r.out, "") << args;
+  EXPECT_FALSE(fs::exists(work + "/out")) << args;
+  EXPECT_EQ(listing(work), before) << args << ": created files in the working directory";
+  EXPECT_EQ(listing(kDataDir), corpus) << args << ": created files next to the case";
+}
+
 TEST_P(BadInput, ExitsTwoNamingTheProblemAndCreatesNothing) {
   const Case& c = GetParam();
   ASSERT_FALSE(c.expected.empty()) << "cases.tsv line " << c.line << " expects no message";
-  for (const std::string& args : commands()) {
-    const std::set<std::string> before = listing(work_), corpus = listing(kDataDir);
-    const CliResult r = run_in(work_, args, (root_ / "stderr.txt").string());
-    EXPECT_EQ(r.exit_code, 2) << args << "\nexit code " << describe_exit(r.exit_code)
-                              << "\nstderr: " << r.err;
-    for (std::string text : c.expected) {
-      if (const auto at = text.find("{file}"); at != std::string::npos) {
-        text.replace(at, 6, kDataDir + "/" + c.file);
-      }
-      EXPECT_NE(r.err.find(text), std::string::npos)
-          << args << "\nexpected on stderr: " << text << "\nstderr: " << r.err;
+  std::vector<std::string> expected;
+  for (std::string text : c.expected) {
+    if (const auto at = text.find("{file}"); at != std::string::npos) {
+      text.replace(at, 6, kDataDir + "/" + c.file);
     }
-    EXPECT_EQ(r.out, "") << args;
-    EXPECT_FALSE(fs::exists(work_ + "/out")) << args;
-    EXPECT_EQ(listing(work_), before) << args << ": created files in the working directory";
-    EXPECT_EQ(listing(kDataDir), corpus) << args << ": created files next to the case";
+    expected.push_back(text);
   }
+  for (const std::string& args : commands()) expect_refused(work_, args, expected);
 }
 
 // A readable test name per case: the file name, characters other than A-Z a-z 0-9 as '_'.
@@ -174,6 +189,105 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(load_cases()), case_name);
+
+// Input that no file of the corpus can be: a directory, a device, a file beyond the size limit.
+class BadInputBeyondTheCorpus : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+    root_ = fs::path(::testing::TempDir()) /
+            ("bad_input_" + std::to_string(::getpid()) + "_" + test->name());
+    fs::remove_all(root_);
+    work_ = (root_ / "work").string();
+    fs::create_directories(work_);
+    good_csv_ = work_ + "/good.csv";
+    std::ofstream(good_csv_) << "x1,x2,y1\n0.1,0.2,0.3\n0.5,0.6,0.7\n0.9,0.1,0.4\n";
+    manifest_ = work_ + "/tiny.json";
+    std::ofstream(manifest_) << R"({"study": "s", "trials": 3, "base": {"iterations": 1000,
+        "test": {"interval": 1000, "tasks": 5}, "xcsf": {"max_population": 50}}})";
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  // The three commands that read a manifest, on `path`.
+  std::vector<std::string> manifest_commands(const std::string& path) const {
+    const std::string out = sh_quote(work_ + "/out");
+    return {"run " + sh_quote(path) + " --out " + out, "validate " + sh_quote(path),
+            "slurm " + sh_quote(path) + " --out " + out};
+  }
+
+  fs::path root_;
+  std::string work_, good_csv_, manifest_;
+};
+
+TEST_F(BadInputBeyondTheCorpus, ADirectoryIsNamedAsOne) {
+  const std::string dir = kDataDir;  // any existing directory
+  for (const std::string& args : manifest_commands(dir)) {
+    expect_refused(work_, args, {dir + ": is a directory, not a manifest"});
+  }
+  expect_refused(work_, "trial --config " + sh_quote(dir),
+                 {dir + ": is a directory, not a trial configuration"});
+  expect_refused(work_, "arm --arm " + sh_quote(dir) + " --q 0",
+                 {"--arm: names a directory, not an arm file"});
+  expect_refused(work_, "fit --train " + sh_quote(dir) + " --test " + sh_quote(good_csv_),
+                 {dir + ": is a directory, not a CSV file"});
+  expect_refused(work_,
+                 "fit --train " + sh_quote(good_csv_) + " --test " + sh_quote(good_csv_) +
+                     " --config " + sh_quote(dir),
+                 {dir + ": is a directory, not an options file"});
+}
+
+TEST_F(BadInputBeyondTheCorpus, DevZeroIsReadOnlyToTheSizeLimit) {
+  // Endless input: read to limit + 1 bytes, then refused with the limit (it used to be read until
+  // std::bad_alloc, 2 GB later).
+  const std::string json_limit = "is larger than the size limit of 16 MiB (16777216 bytes)";
+  for (const std::string& args : manifest_commands("/dev/zero")) {
+    expect_refused(work_, args, {"/dev/zero: " + json_limit + " for a manifest"});
+  }
+  expect_refused(work_, "trial --config /dev/zero",
+                 {"/dev/zero: " + json_limit + " for a trial configuration"});
+  expect_refused(work_,
+                 "fit --train " + sh_quote(good_csv_) + " --test " + sh_quote(good_csv_) +
+                     " --config /dev/zero",
+                 {"/dev/zero: " + json_limit + " for an options file"});
+  expect_refused(work_, "fit --train /dev/zero --test " + sh_quote(good_csv_),
+                 {"/dev/zero: is larger than the size limit of 256 MiB (268435456 bytes) for a "
+                  "CSV file"});
+}
+
+TEST_F(BadInputBeyondTheCorpus, FilesBeyondTheSizeLimitAreRefusedAndFilesAtItRead) {
+  constexpr std::uintmax_t kLimit = 16u << 20;
+  // Sparse files one byte beyond the limit: refused by their size, unread.
+  const std::string big_manifest = work_ + "/big_manifest.json";
+  const std::string big_arm = work_ + "/big_arm.json";
+  std::ofstream(big_manifest) << "{}";
+  std::ofstream(big_arm) << "{}";
+  fs::resize_file(big_manifest, kLimit + 1);
+  fs::resize_file(big_arm, kLimit + 1);
+  const std::string uses_big_arm = work_ + "/uses_big_arm.json";
+  std::ofstream(uses_big_arm)
+      << nlohmann::json{{"study", "s"}, {"trials", 1}, {"base", {{"arm", "big_arm.json"}}}}.dump();
+  const std::string limit_text = "is larger than the size limit of 16 MiB (16777216 bytes)";
+  for (const std::string& args : manifest_commands(big_manifest)) {
+    expect_refused(work_, args, {big_manifest + ": " + limit_text + " for a manifest"});
+  }
+  for (const std::string& args : manifest_commands(uses_big_arm)) {
+    expect_refused(work_, args, {"/base/arm: arm file " + big_arm + ": " + limit_text});
+  }
+  expect_refused(work_, "arm --arm " + sh_quote(big_arm) + " --q 0",
+                 {big_arm + ": " + limit_text + " for an arm file"});
+  // A manifest of exactly the limit (padded with spaces) is read.
+  const std::string at_limit = work_ + "/at_limit.json";
+  {
+    std::string text = R"({"study": "s", "trials": 1, "base": {"iterations": 1000,
+        "test": {"interval": 1000, "tasks": 5}, "xcsf": {"max_population": 50}}})";
+    text.resize(kLimit, ' ');
+    std::ofstream(at_limit) << text;
+  }
+  ASSERT_EQ(fs::file_size(at_limit), kLimit);
+  const CliResult r =
+      run_in(work_, "validate " + sh_quote(at_limit), (root_ / "stderr.txt").string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
 
 TEST(BadInputCorpus, ListsEveryFileOnceAndHasAtLeast40Cases) {
   const std::vector<Case> cases = load_cases();
