@@ -196,13 +196,16 @@ std::optional<E> enum_from_name(std::string_view name) {
 
 // A rule over several fields of T: `holds` says whether it is met; when not, the problem is
 // reported at `key` (a JSON pointer relative to T's object, without the leading slash) with
-// `rule`, followed by `detail`'s text (e.g. " (10000)") when there is one.
+// `rule`, followed by `detail`'s text (e.g. " (10000)") when there is one. A rule that several
+// fields can break alike may name the one to report with `key_of` (`key` is then what the
+// reference lists).
 template <typename T>
 struct CrossRule {
   const char* key;
   const char* rule;
   bool (*holds)(const T&);
   std::string (*detail)(const T&) = nullptr;
+  const char* (*key_of)(const T&) = nullptr;
 };
 
 struct ReadContext;   // core/fields_json.hpp

@@ -192,7 +192,8 @@ void cross_check(const T& value, const std::string& pointer, std::vector<InputPr
       if (rule.holds(value)) continue;
       std::string text = rule.rule;
       if (rule.detail != nullptr) text += rule.detail(value);
-      problems.push_back({pointer + "/" + rule.key, std::move(text)});
+      const char* key = rule.key_of != nullptr ? rule.key_of(value) : rule.key;
+      problems.push_back({pointer + "/" + key, std::move(text)});
     }
   }
 }

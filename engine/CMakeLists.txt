@@ -2,6 +2,7 @@
 add_library(xcsfarm_engine
   version.cpp
   trial_config.cpp
+  trial_memory.cpp
   reference.cpp
   learner.cpp
   evaluation.cpp

@@ -130,6 +130,25 @@ Eigen::Vector3d learner_output_scale(const TrialConfig& config) {
   return {u, 1.0, 1.0};  // d scaled; rho and psi are angles
 }
 
+double learner_storage_bytes(const arm::ArmModel& model, const TrialConfig& config) {
+  // The trial's local models, reserved for max_population + 4 of them whatever the learner: an
+  // activity and a Jacobian (3 x dof) each.
+  const double models = (static_cast<double>(config.xcsf.max_population) + 4) *
+                        (1 + 3.0 * model.dof()) * sizeof(double);
+  if (config.learner == LearnerKind::kOracle) return models;
+  return learners::Xcsf::storage_bytes(arm_dims(model), config.xcsf) + models;
+}
+
+double receptive_field_bytes(const arm::ArmModel& model, const TrialConfig& config) {
+  if (config.learner == LearnerKind::kOracle) return 0.0;
+  const learners::XcsfDims dims = arm_dims(model);
+  const double n = dims.condition_dim, m = dims.output_dim, p = dims.prediction_dim;
+  // Per field: centres, stretches, angles, shapes, Jacobians, offsets, five scalars and the
+  // extents.
+  const double per_field = n + n + n * (n - 1) / 2 + n * n + m * p + m + 5 + n;
+  return static_cast<double>(config.xcsf.max_population) * per_field * sizeof(double);
+}
+
 std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
                                                 const TrialConfig& config, const std::string* image,
                                                 const std::string& source) {

@@ -109,6 +109,14 @@ std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
                                                 const std::string* image = nullptr,
                                                 const std::string& source = "checkpoint");
 
+// About the bytes that make_learner()'s new learner on `model`, a workspace for it and the
+// trial's local models (room for max_population + 4, also for the oracle) take at most, and the
+// bytes of its receptive fields as a trial records them (receptive_fields() with the extents; 0
+// for the oracle): estimate_trial_memory's shares of the learner. In double, as
+// Xcsf::storage_bytes.
+double learner_storage_bytes(const arm::ArmModel& model, const TrialConfig& config);
+double receptive_field_bytes(const arm::ArmModel& model, const TrialConfig& config);
+
 // u, the scale from the arm's task units to the units XCSF sees, for the trial's task space and
 // learner length unit: lengths scaled, angles not.
 Eigen::Vector3d learner_output_scale(const TrialConfig& config);

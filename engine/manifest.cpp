@@ -10,6 +10,7 @@
 
 #include "core/checksum.hpp"
 #include "core/json_reader.hpp"
+#include "engine/trial_memory.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -241,6 +242,37 @@ std::string locate(const std::string& where, const nlohmann::json& base, const O
   return "/base" + where;
 }
 
+// Reports a study of more than kMaxStudyTrials trials, and an experiment whose trials' records
+// would need more than kMaxExperimentRecordBytes together (both at /trials, the factor every
+// experiment shares).
+void check_study_size(const Manifest& m, std::vector<InputProblem>& problems) {
+  const std::size_t total = m.experiments.size() * static_cast<std::size_t>(m.trials);
+  if (total > kMaxStudyTrials) {
+    problems.push_back({"/trials", "gives the study " + std::to_string(total) + " trials (" +
+                                       std::to_string(m.experiments.size()) + " experiment(s) x " +
+                                       std::to_string(m.trials) + "), more than the " +
+                                       std::to_string(kMaxStudyTrials) + " a study may have"});
+    return;
+  }
+  const Experiment* largest = nullptr;
+  double largest_bytes = 0.0;
+  for (const Experiment& e : m.experiments) {
+    const double bytes = estimate_trial_memory(e.config).kept * m.trials;
+    if (bytes > largest_bytes) {
+      largest_bytes = bytes;
+      largest = &e;
+    }
+  }
+  if (largest_bytes <= kMaxExperimentRecordBytes) return;
+  const TrialMemory one = estimate_trial_memory(largest->config);
+  problems.push_back(
+      {"/trials",
+       "with experiment \"" + largest->name + "\", needs about " + format_bytes(largest_bytes) +
+           " to merge its trials into results.h5 (" + std::to_string(m.trials) + " trials x " +
+           format_bytes(one.kept) + " of records each), more than the " +
+           format_bytes(kMaxExperimentRecordBytes) + " an experiment's records may take together"});
+}
+
 }  // namespace
 
 bool safe_name(const std::string& name) {
@@ -361,6 +393,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
       if (k == 0) break;
     }
   }
+  if (problems.empty()) check_study_size(m, problems);
   if (!problems.empty()) throw InputError(std::move(problems));
   return m;
 }

@@ -28,7 +28,9 @@
 // experiment must be valid on its own, and a sweep pointer must name a parameter of each one's
 // resolved configuration and not lie inside another swept pointer. A sweep's values must be
 // distinct as JSON values (500 and 500.0 are one number). A manifest expands to at most
-// kMaxExperiments experiments.
+// kMaxExperiments experiments and kMaxStudyTrials trials. The records of one experiment's
+// trials must fit within kMaxExperimentRecordBytes together (merging results.h5 reads them at
+// once).
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -46,6 +48,10 @@ inline constexpr std::size_t kMaxExperiments = 10'000;
 
 // The most trials per experiment.
 inline constexpr int kMaxTrials = 100'000;
+
+// The most trials of a study (experiments x trials): a run holds a lock on each trial it runs, and
+// `status` lists every trial.
+inline constexpr std::size_t kMaxStudyTrials = 1'000'000;
 
 struct Experiment {
   std::string name;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/fields_schema.hpp"
+#include "core/input_file.hpp"
 #include "engine/manifest.hpp"
 #include "engine/trial_config.hpp"
 
@@ -14,6 +15,9 @@ namespace {
 constexpr const char* kNamePattern = "^[A-Za-z0-9_][A-Za-z0-9._-]{0,99}(?![\\s\\S])";
 
 // Rules of a manifest that a schema cannot state, beyond the trial configuration's cross rules.
+static_assert(kMaxStudyTrials == 1'000'000 && kMaxExperimentRecordBytes == 4.0 * (1 << 30) &&
+                  kMaxJsonFileBytes == 16 * kMiB,
+              "the limits below are stated in words");
 constexpr const char* kManifestRules[] = {
     "an arm file path must name an existing, valid arm file (relative paths resolve against the "
     "manifest's directory)",
@@ -22,6 +26,11 @@ constexpr const char* kManifestRules[] = {
     "an arm merge patch in an override must give a whole arm unless the base's arm is an object",
     "experiment names are unique after the sweep's expansion, and the expanded names "
     "(name_<token>-<value>...) at most 100 safe characters",
+    "a study has at most 1000000 trials (experiments x trials), and the records of one "
+    "experiment's trials need at most 4 GiB together (merging results.h5 reads them at once); the "
+    "memory rule of a trial is reported at the field of its largest part (/iterations for the "
+    "curve and test points, /xcsf/max_population, /test/tasks or /movement/steps)",
+    "a manifest or arm file is at most 16 MiB and holds no NUL byte",
     "a sweep pointer names a parameter of the resolved configuration of the base and of every "
     "experiment (e.g. /arm/joints/3/max for a 7-joint arm, given by name or not at all) and does "
     "not lie inside another swept pointer",

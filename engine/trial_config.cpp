@@ -7,6 +7,7 @@
 #include "core/fields_json.hpp"
 #include "core/fields_schema.hpp"
 #include "core/json_reader.hpp"
+#include "engine/trial_memory.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -69,11 +70,11 @@ void ArmFieldCodec::read(const nlohmann::json& j, const std::string& at, const R
   std::filesystem::path path(value);
   if (path.is_relative()) path = std::filesystem::path(ctx.base_dir) / path;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
   if (std::filesystem::is_directory(path, ec)) {
     problems.push_back({at, "names a directory, not an arm file: \"" + path.string() + "\""});
     return;
   }
+  if (!std::filesystem::is_regular_file(path, ec)) {
     problems.push_back({at,
                         "is neither a built-in arm (paper7, paper2dof, paper3dof) nor an "
                         "existing arm file: \"" +
@@ -156,6 +157,19 @@ bool Described<engine::TrialConfig>::movement_joint_active(const Config& c) {
   if (!c.movement.enabled) return true;
   const auto model = valid_arm(c);
   return !model || model->active_index(c.movement.joint) >= 0;
+}
+
+bool Described<engine::TrialConfig>::memory_fits(const Config& c) {
+  if (!valid_arm(c)) return true;  // reported where the arm is read
+  return engine::estimate_trial_memory(c).total() <= engine::kMaxTrialBytes;
+}
+
+std::string Described<engine::TrialConfig>::memory_detail(const Config& c) {
+  return ": " + engine::describe_memory(engine::estimate_trial_memory(c));
+}
+
+const char* Described<engine::TrialConfig>::memory_key(const Config& c) {
+  return engine::largest_memory_key(engine::estimate_trial_memory(c));
 }
 
 bool Described<engine::TrialConfig>::movement_start_fits(const Config& c) {

@@ -71,6 +71,14 @@ struct MovementOptions {
   bool noise = true;                       // motor noise during the movement
 };
 
+// The most memory a trial may need by its configuration's estimate (engine/trial_memory.hpp):
+// 1 GiB, as the rule on /iterations below states. The paper's trial needs about 6 MiB.
+inline constexpr double kMaxTrialBytes = 1024.0 * 1024.0 * 1024.0;
+
+// The most memory the records of one experiment's trials may need together (trials x a trial's
+// records): merging results.h5 reads them all at once.
+inline constexpr double kMaxExperimentRecordBytes = 4 * kMaxTrialBytes;
+
 struct TrialConfig {
   arm::ArmSpec arm = arm::paper7_spec();  // a built-in name, a file, or an object
   arm::TaskSpace task_space = arm::TaskSpace::kCartesian;
@@ -160,9 +168,12 @@ struct Described<engine::TestOptions> {
                             "K: learning iterations between tests (paper: 10,000); the "
                             "iterations must be a multiple of it")
                           .unit("iterations")
-                          .at_least(1));
-    visit(t.tasks,
-          Field("tasks", paper, "T: reaching tasks per test (paper: 1,000)").in_closed(1, 1e7));
+                          .in_closed(1, 1e12));
+    visit(t.tasks, Field("tasks", paper,
+                         "T: reaching tasks per test (paper: 1,000); at most 100,000, since a "
+                         "test runs to its end before a stop request (SIGINT, SIGTERM) is "
+                         "honoured, and its tasks are held in memory")
+                       .in_closed(1, 1e5));
     visit(t.start_margin, Field("start_margin", paper,
                                 "start postures are uniform in the inner (1 - 2 start_margin) of "
                                 "each joint's range (paper: the inner 80 %)")
@@ -207,7 +218,12 @@ struct Described<engine::MovementOptions> {
     visit(m.goal,
           Field("goal", paper, "the goal, Cartesian, shoulder frame (paper: [25, 0, -70] cm)")
               .unit("m"));
-    visit(m.steps, Field("steps", paper, "control steps recorded").unit("steps").in_closed(1, 1e7));
+    visit(m.steps, Field("steps", paper,
+                         "control steps recorded (paper: 1,000); at most 100,000, since the "
+                         "movement runs after the last test to its end before a stop request "
+                         "(SIGINT, SIGTERM) is honoured, and its trace is held in memory")
+                       .unit("steps")
+                       .in_closed(1, 1e5));
     visit(m.switch_at,
           Field("switch_at", paper,
                 "step at which the joint preference replaces the centre constraint (paper: 500)")
@@ -250,9 +266,9 @@ struct Described<engine::TrialConfig> {
                 "eps0 = 0.001 lets learning start) or m"));
     visit(c.iterations, Field("iterations", paper,
                               "learning iterations, control steps of goal babbling (paper: "
-                              "500,000); a multiple of test.interval")
+                              "500,000); a multiple of test.interval and of record_interval")
                             .unit("iterations")
-                            .in_closed(0, 1e12));
+                            .in_closed(1, 1e12));
     visit(c.noise, Field("noise", paper, "motor noise"));
     visit(c.null_space_gain,
           Field("null_space_gain", paper,
@@ -262,9 +278,11 @@ struct Described<engine::TrialConfig> {
           Field("controller", FieldGroup::kProtocol, "the controller's pseudoinverse"));
     visit(c.babbling, Field("babbling", FieldGroup::kProtocol, "goal babbling"));
     visit(c.test, Field("test", paper, "the offline reaching test"));
-    visit(c.record_interval, Field("record_interval", engine, "iterations per learning-curve point")
-                                 .unit("iterations")
-                                 .at_least(1));
+    visit(c.record_interval,
+          Field("record_interval", engine,
+                "iterations per learning-curve point; the iterations must be a multiple of it")
+              .unit("iterations")
+              .in_closed(1, 1e12));
     visit(c.seed, Field("seed", engine,
                         "the trial's seed, of all its random streams; in a manifest it is set per "
                         "trial from the study's seed and must not be given"));
@@ -273,10 +291,25 @@ struct Described<engine::TrialConfig> {
 
   static bool movement_joint_active(const Config& c);
   static bool movement_start_fits(const Config& c);
+  static bool memory_fits(const Config& c);
+  static std::string memory_detail(const Config& c);
+  static const char* memory_key(const Config& c);
+  static_assert(engine::kMaxTrialBytes == 1024.0 * 1024.0 * 1024.0, "the rule below says 1 GiB");
   static constexpr CrossRule<Config> kCrossRules[] = {
       {"iterations", "must be a multiple of /test/interval",
        [](const Config& c) { return c.iterations % c.test.interval == 0; },
        [](const Config& c) { return " (" + std::to_string(c.test.interval) + ")"; }},
+      {"record_interval", "must divide /iterations",
+       [](const Config& c) { return c.iterations % c.record_interval == 0; },
+       [](const Config& c) {
+         return " (" + std::to_string(c.iterations) + "): the last " +
+                std::to_string(c.iterations % c.record_interval) +
+                " iterations would have no learning-curve point";
+       }},
+      {"iterations",
+       "must keep a trial within 1 GiB of memory (its curve and test points, receptive fields, "
+       "test tasks and movement)",
+       memory_fits, memory_detail, memory_key},
       {"movement/joint", "must name an active joint of the arm", movement_joint_active,
        [](const Config& c) { return ": \"" + c.movement.joint + "\""; }},
       {"movement/start", "needs one angle per active joint", movement_start_fits,

@@ -65,6 +65,21 @@ Xcsf::Xcsf(const XcsfDims& dims, const XcsfOptions& options, std::int64_t total_
   }
 }
 
+double Xcsf::storage_bytes(const XcsfDims& dims, const XcsfOptions& options) {
+  const double n = dims.condition_dim, m = dims.output_dim,
+               q = dims.prediction_dim + (options.offset ? 1 : 0);
+  const double capacity = static_cast<double>(options.max_population) + 4;
+  // Per field, in doubles, as reserve_storage(), MatchIndex::reset() and prepare() reserve them:
+  // geometry, genome, weights, gain and statistics; the index's box centre, half-widths, radius,
+  // Lipschitz bound and shape; the workspace's match set, distances, predictions and scratch, the
+  // tracker's memo and the tournament table.
+  const double learner = (2 * n + n * n) + (n + n * (n - 1) / 2) + m * q + q * q +
+                         static_cast<double>(sizeof(FieldStats)) / sizeof(double);
+  const double index = n + n + 1 + 1 + n * n;
+  const double workspace = 1 + 1 + m + 1 + 1 + 1;
+  return capacity * (learner + index + workspace) * sizeof(double);
+}
+
 void Xcsf::reserve_storage() {
   const auto cap = static_cast<std::size_t>(capacity_);
   geometry_.reserve(cap * geo_stride_);

@@ -157,6 +157,12 @@ class Xcsf {
   // start_condensation(). Throws InputError for invalid options or dimensions.
   Xcsf(const XcsfDims& dims, const XcsfOptions& options, std::int64_t total_iterations = 0);
 
+  // About the bytes an Xcsf of `dims` and `options` and one workspace for it reserve for the
+  // population (the fields, the matching index, the match set's scratch), all of it at
+  // construction: for refusing an absurd max_population before it is allocated. In double: it
+  // may exceed any integer type's range for absurd inputs.
+  static double storage_bytes(const XcsfDims& dims, const XcsfOptions& options);
+
   // ---- Reading the model at one input: a full matching pass, nothing changes ------------------
 
   // The system prediction (m entries) at x for input phi: fitness-weighted over the matching

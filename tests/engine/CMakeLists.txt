@@ -25,3 +25,10 @@ add_executable(engine_no_alloc_test no_alloc_test.cpp)
 target_link_libraries(engine_no_alloc_test PRIVATE xcsfarm::engine GTest::gtest_main)
 target_include_directories(engine_no_alloc_test PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(engine_no_alloc_test PROPERTIES LABELS fast)
+
+# Every integer option of the tables at its boundaries: refused by validation or run cleanly as a
+# one-trial study (a few seconds: the largest accepted values run, e.g. a 1,000,000-step movement).
+add_executable(integer_boundaries_test integer_boundaries_test.cpp)
+target_link_libraries(integer_boundaries_test PRIVATE xcsfarm::engine GTest::gtest_main)
+target_include_directories(integer_boundaries_test PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(integer_boundaries_test)

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "engine/trial_memory.hpp"
 #include "tests/support/input_problems.hpp"
 
 namespace xcsfarm::engine {
@@ -71,6 +72,9 @@ TEST(TrialConfig, BadFieldsAreNamedAllAtOnce) {
 
 TEST(TrialConfig, CrossFieldRules) {
   EXPECT_TRUE(names(problems_of(R"({"iterations": 12345})"), "/iterations", "multiple of"));
+  // A learning curve whose last record_interval would not end at the last iteration.
+  EXPECT_TRUE(names(problems_of(R"({"iterations": 30000, "record_interval": 20000})"),
+                    "/record_interval", "must divide /iterations (30000)"));
   EXPECT_TRUE(names(problems_of(R"({"arm": "paper2dof", "movement": {"enabled": true}})"),
                     "/movement/joint", "must name an active joint"));
   EXPECT_TRUE(names(problems_of(R"({"movement": {"enabled": true, "start": [0, 0]}})"),
@@ -95,15 +99,41 @@ TEST(TrialConfig, IntegersAreRangeCheckedExactly) {
     EXPECT_TRUE(names(p, "/seed", "must be in [0, 18446744073709551615]")) << seed << describe(p);
   }
   EXPECT_TRUE(names(problems_of(R"({"seed": 2.5})"), "/seed", "must be an integer"));
-  // The limits themselves, and integral doubles, are exact.
+  // The type's limits are read exactly: INT64_MAX is no int64 that wrapped, and is refused by the
+  // range alone; UINT64_MAX is a seed.
+  p = problems_of(R"({"test": {"interval": 9223372036854775807}})");
+  EXPECT_TRUE(names(p, "/test/interval", "must be in [1, 1000000000000] (got 9223372036854775807)"))
+      << describe(p);
   const TrialConfig c = trial_config_from_json(nlohmann::json::parse(
-      R"({"iterations": 0, "test": {"interval": 9223372036854775807},
-          "record_interval": 9223372036854775807, "seed": 18446744073709551615})"));
-  EXPECT_EQ(c.test.interval, std::numeric_limits<std::int64_t>::max());
-  EXPECT_EQ(c.record_interval, std::numeric_limits<std::int64_t>::max());
+      R"({"iterations": 1000000000000, "test": {"interval": 1000000000000},
+          "record_interval": 1000000000000, "seed": 18446744073709551615})"));
+  EXPECT_EQ(c.test.interval, 1'000'000'000'000);
+  EXPECT_EQ(c.record_interval, 1'000'000'000'000);
   EXPECT_EQ(c.seed, std::numeric_limits<std::uint64_t>::max());
   EXPECT_EQ(trial_config_from_json(nlohmann::json::parse(R"({"seed": 1.8e19})")).seed,
             18'000'000'000'000'000'000u);
+}
+
+TEST(TrialConfig, AnAbsurdMemoryNeedIsRefusedAtItsLargestPart) {
+  // Each part of the estimate alone beyond 1 GiB, reported at the field that makes it.
+  auto p = problems_of(R"({"iterations": 1000000000000, "record_interval": 1,
+                           "test": {"interval": 1000000000000}})");
+  EXPECT_TRUE(names(p, "/iterations", "must keep a trial within 1 GiB of memory")) << describe(p);
+  EXPECT_TRUE(names(p, "/iterations", "1000000000000 curve points")) << describe(p);
+  p = problems_of(R"({"iterations": 1000000000000, "record_interval": 1000000000000,
+                      "test": {"interval": 1}})");
+  EXPECT_TRUE(names(p, "/iterations", "1000000000000 test points")) << describe(p);
+  p = problems_of(R"({"xcsf": {"max_population": 2147483647}})");
+  EXPECT_TRUE(names(p, "/xcsf/max_population", "2147483647 receptive fields")) << describe(p);
+  // The oracle's trial reserves room for max_population local models too.
+  p = problems_of(R"({"learner": "oracle", "xcsf": {"max_population": 2147483647}})");
+  EXPECT_TRUE(names(p, "/xcsf/max_population", "must keep a trial within 1 GiB")) << describe(p);
+  // The paper's trial is far within the limit; so is the largest of each range alone.
+  const TrialConfig paper = trial_config_from_json(nlohmann::json::object());
+  EXPECT_LT(estimate_trial_memory(paper).total(), 64.0 * (1 << 20));
+  EXPECT_TRUE(problems_of(R"({"test": {"tasks": 100000},
+                              "movement": {"enabled": true, "steps": 100000}})")
+                  .empty());
 }
 
 TEST(TrialConfig, AnInvalidArmFileIsReportedAtTheField) {
