@@ -1,6 +1,7 @@
 #include "engine/manifest.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -242,6 +243,11 @@ std::string locate(const std::string& where, const nlohmann::json& base, const O
   return "/base" + where;
 }
 
+std::string lower_case(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
 // Reports a study of more than kMaxStudyTrials trials, and an experiment whose trials' records
 // would need more than kMaxExperimentRecordBytes together (both at /trials, the factor every
 // experiment shares).
@@ -340,6 +346,8 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
     }
   };
   std::map<std::string, std::string> names;  // expanded name -> where it was defined
+  // Lower-cased expanded name -> the name and where it was defined.
+  std::map<std::string, std::pair<std::string, std::string>> folded_names;
   for (const Override& o : overrides) {
     // The experiment's resolved configuration (defaults filled in, the arm inline): the sweep's
     // values replace values in it, so a sweep reaches a default or a built-in or file arm too.
@@ -382,6 +390,15 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
         } else if (const auto [it, fresh] = names.emplace(e.name, where); !fresh) {
           problems.push_back({where, "expands to the experiment name \"" + e.name + "\", which " +
                                          it->second + " already defines"});
+        } else if (const auto [other, unique] =
+                       folded_names.emplace(lower_case(e.name), std::pair{e.name, where});
+                   !unique) {
+          const auto& [first_name, first_where] = other->second;
+          problems.push_back({where, "expands to the experiment name \"" + e.name +
+                                         "\", which differs only in case from \"" + first_name +
+                                         "\" (" + first_where +
+                                         "): their directories would be one on a "
+                                         "case-insensitive file system"});
         }
         m.experiments.push_back(std::move(e));
       } catch (const InputError& error) {

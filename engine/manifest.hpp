@@ -28,9 +28,10 @@
 // experiment must be valid on its own, and a sweep pointer must name a parameter of each one's
 // resolved configuration and not lie inside another swept pointer. A sweep's values must be
 // distinct as JSON values (500 and 500.0 are one number). A manifest expands to at most
-// kMaxExperiments experiments and kMaxStudyTrials trials. The records of one experiment's
-// trials must fit within kMaxExperimentRecordBytes together (merging results.h5 reads them at
-// once).
+// kMaxExperiments experiments and kMaxStudyTrials trials. Experiment names must differ in more
+// than case: each names a directory, and on a case-insensitive file system (macOS, Windows) "n500"
+// and "N500" would be one. The records of one experiment's trials must fit within
+// kMaxExperimentRecordBytes together (merging results.h5 reads them at once).
 
 #include <cstdint>
 #include <nlohmann/json.hpp>

@@ -24,8 +24,9 @@ constexpr const char* kManifestRules[] = {
     "an arm's joint names are unique, every min is below its max, at least one joint is active "
     "and the segment lengths add up to more than 0",
     "an arm merge patch in an override must give a whole arm unless the base's arm is an object",
-    "experiment names are unique after the sweep's expansion, and the expanded names "
-    "(name_<token>-<value>...) at most 100 safe characters",
+    "experiment names are unique after the sweep's expansion, also ignoring case (each names a "
+    "directory, and on a case-insensitive file system n500 and N500 would be one), and the "
+    "expanded names (name_<token>-<value>...) at most 100 safe characters",
     "a study has at most 1000000 trials (experiments x trials), and the records of one "
     "experiment's trials need at most 4 GiB together (merging results.h5 reads them at once); the "
     "memory rule of a trial is reported at the field of its largest part (/iterations for the "
