@@ -48,6 +48,29 @@ CLI::Validator exact_integer() {
       "", "exact_integer");
 }
 
+// A check for an integer flag (after exact_integer(), which makes its text a decimal integer):
+// within [lo, hi], else "must be in [0, 1024] (0: all cores; got 5000)", or "must be at least 1
+// (got 0)" when hi is the type's maximum. CLI11's own range checks print their bounds as doubles
+// (DBL_MAX for "no upper bound").
+inline CLI::Validator integer_range(long long lo, long long hi, const std::string& note = "") {
+  return CLI::Validator(
+      [lo, hi, note](std::string& text) -> std::string {
+        long long value = 0;
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (error == std::errc() && end == text.data() + text.size() && value >= lo &&
+            value <= hi) {
+          return "";
+        }
+        const bool unbounded =
+            hi == std::numeric_limits<int>::max() || hi == std::numeric_limits<long long>::max();
+        const std::string rule =
+            unbounded ? "must be at least " + std::to_string(lo)
+                      : "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+        return rule + " (" + (note.empty() ? "" : note + "; ") + "got " + text + ")";
+      },
+      "", "integer_range");
+}
+
 // Adds an integer flag (Int or std::optional<Int>) with exact_integer<Int>(), the Int taken from
 // the variable so that the check always matches it.
 template <typename Int>

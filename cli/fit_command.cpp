@@ -22,10 +22,14 @@
 #include "core/errors.hpp"
 #include "core/input_file.hpp"
 #include "core/json_reader.hpp"
+#include "engine/trial_memory.hpp"
 #include "learners/xcsf.hpp"
 
 namespace xcsfarm::cli {
 namespace {
+
+// The most training samples, as a trial's /iterations.
+constexpr long kMaxFitIterations = 1'000'000'000'000;
 
 struct FitFlags {
   std::string train, test, config, x, p, y, x_min, x_max;
@@ -221,7 +225,10 @@ learners::XcsfOptions read_options(const std::string& path, bool centred) {
 }
 
 int run_fit(const FitFlags& f) {
-  if (f.iterations < 1) throw InputError("--iterations", "must be at least 1");
+  if (f.iterations < 1 || f.iterations > kMaxFitIterations) {
+    throw InputError("--iterations", "must be in [1, " + std::to_string(kMaxFitIterations) +
+                                         "] (got " + std::to_string(f.iterations) + ")");
+  }
   const Table train = read_csv(f.train);
   const Table test = read_csv(f.test);
   const Layout l = layout(train, f);
@@ -234,6 +241,14 @@ int run_fit(const FitFlags& f) {
                                 centred ? learners::PredictionInput::kCentredCondition
                                         : learners::PredictionInput::kSeparate};
 
+  if (const double bytes = learners::Xcsf::storage_bytes(dims, options);
+      bytes > engine::kMaxTrialBytes) {
+    throw InputError((f.config.empty() ? "--config" : f.config) + ": /max_population",
+                     "needs about " + engine::format_bytes(bytes) + " of memory for " +
+                         std::to_string(options.max_population) + " receptive fields of " +
+                         std::to_string(n) + " inputs, more than the " +
+                         engine::format_bytes(engine::kMaxTrialBytes) + " a fit may use");
+  }
   const auto start = std::chrono::steady_clock::now();
   learners::Xcsf learner(dims, options, f.iterations);
   learners::XcsfWorkspace workspace(learner);

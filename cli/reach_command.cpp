@@ -22,6 +22,10 @@
 namespace xcsfarm::cli {
 namespace {
 
+// The most control steps of one movement, as a trial's /movement/steps: the trace is held in
+// memory and written as JSON.
+constexpr int kMaxReachSteps = 100'000;
+
 struct ReachFlags {
   std::string arm = "paper7";
   std::string space = "cartesian";
@@ -46,7 +50,10 @@ arm::JointVector to_joints(const std::vector<double>& v) {
 int run_reach(const ReachFlags& f) {
   const arm::ArmModel model(resolve_arm(f.arm, "--arm"));
   const arm::TaskSpace space = arm::parse_task_space(f.space, "--task-space");
-  if (f.steps < 1 || f.steps > 10'000'000) throw InputError("--steps", "must be in [1, 10000000]");
+  if (f.steps < 1 || f.steps > kMaxReachSteps) {
+    throw InputError("--steps", "must be in [1, " + std::to_string(kMaxReachSteps) + "] (got " +
+                                    std::to_string(f.steps) + ")");
+  }
   if (!(f.gain >= 0 && f.gain <= 1)) throw InputError("--gain", "must be in [0, 1]");
   if (!(f.noise >= 0 && f.noise <= 1)) throw InputError("--noise", "must be in [0, 1]");
   arm::MotorNoiseOptions noise_options;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -77,12 +78,12 @@ int report(const engine::RunSummary& s) {
   return kExitOk;
 }
 
-engine::RunOptions run_options(const RunFlags& f, const Hooks& hooks) {
+engine::RunOptions run_options(const RunFlags& f, const Hooks& hooks, int trial_count) {
   engine::RunOptions o;
   o.after_learning = hooks.after_learning;
   o.out_dir = f.dir;
   o.jobs = f.jobs;
-  if (f.trials) o.trials = engine::parse_trial_list(*f.trials, "--trials");
+  if (f.trials) o.trials = engine::parse_trial_list(*f.trials, "--trials", trial_count);
   o.experiments = f.experiments;
   o.restart = f.restart;
   o.skip_running = f.skip_running;
@@ -96,14 +97,14 @@ engine::RunOptions run_options(const RunFlags& f, const Hooks& hooks) {
 int run_run(const RunFlags& f, const Hooks& hooks) {
   const engine::Manifest manifest = engine::load_manifest(f.manifest);
   // Checks --trials before anything runs.
-  const engine::RunOptions options = run_options(f, hooks);
+  const engine::RunOptions options = run_options(f, hooks, manifest.trials);
   engine::install_stop_handlers();
   return report(engine::run_study(manifest, options));
 }
 
 int run_resume(const RunFlags& f, const Hooks& hooks) {
   const engine::Manifest manifest = engine::load_study(f.dir);
-  const engine::RunOptions options = run_options(f, hooks);
+  const engine::RunOptions options = run_options(f, hooks, manifest.trials);
   engine::install_stop_handlers();
   return report(engine::run_study(manifest, options));
 }
@@ -219,7 +220,7 @@ int run_export(const std::string& dir, const std::string& csv_dir) {
 
 void add_run_flags(CLI::App* cmd, RunFlags& f) {
   add_integer_option(cmd, "--jobs,-j", f.jobs, "Trials run in parallel (default 0: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_range(0, engine::kMaxJobs, "0: all cores"));
   cmd->add_option("--trials", f.trials,
                   "Only these trial indices of every experiment, e.g. 0,3,5-9 (default: all)");
   cmd->add_option("--experiments", f.experiments,
@@ -227,7 +228,7 @@ void add_run_flags(CLI::App* cmd, RunFlags& f) {
       ->delimiter(',');
   add_integer_option(cmd, "--checkpoint-every", f.checkpoint_every,
                      "Offline tests between checkpoints of a trial (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(integer_range(1, std::numeric_limits<int>::max()));
   cmd->add_flag("--skip-running", f.skip_running,
                 "Leave selected trials that another live process is running to it, instead of "
                 "stopping with an error (the Slurm array scripts use it)");

@@ -1,6 +1,7 @@
 #include "engine/files.hpp"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -105,6 +106,19 @@ std::string read_file(const std::string& path) {
   text << in.rdbuf();
   if (in.bad()) throw std::runtime_error("cannot read " + path);
   return text.str();
+}
+
+std::size_t open_file_limit() {
+  struct rlimit limit {};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return 1024;
+  if (limit.rlim_cur != RLIM_INFINITY &&
+      (limit.rlim_max == RLIM_INFINITY || limit.rlim_max > limit.rlim_cur)) {
+    struct rlimit raised = limit;
+    raised.rlim_cur = limit.rlim_max;
+    if (::setrlimit(RLIMIT_NOFILE, &raised) == 0) limit = raised;
+  }
+  if (limit.rlim_cur == RLIM_INFINITY) return static_cast<std::size_t>(-1);
+  return static_cast<std::size_t>(limit.rlim_cur);
 }
 
 std::string host_name() {

@@ -3,6 +3,7 @@
 // writes (temporary file, fsync, rename, directory fsync) so that a reader never sees half a file,
 // and advisory locks that die with their process.
 
+#include <cstddef>
 #include <optional>
 #include <string>
 
@@ -23,6 +24,10 @@ void rename_file(const std::string& from, const std::string& to);
 
 // The whole content of `path`; throws std::runtime_error naming it when it cannot be read.
 std::string read_file(const std::string& path);
+
+// The files this process may have open at once: the soft limit (ulimit -n), raised first to the
+// hard limit when that is higher.
+std::size_t open_file_limit();
 
 // The host name of this machine ("unknown" when it cannot be read).
 std::string host_name();

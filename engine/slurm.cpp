@@ -92,7 +92,11 @@ void check_options(const SlurmOptions& o, const std::string& study_dir) {
   std::vector<InputProblem> problems;
   if (o.trials_per_task < 1) problems.push_back({"--trials-per-task", "must be at least 1"});
   if (o.throttle < 0) problems.push_back({"--throttle", "must be at least 0 (0: no limit)"});
-  if (o.cpus_per_task < 1) problems.push_back({"--cpus-per-task", "must be at least 1"});
+  if (o.cpus_per_task < 1 || o.cpus_per_task > kMaxJobs) {
+    problems.push_back({"--cpus-per-task", "must be in [1, " + std::to_string(kMaxJobs) +
+                                               "] (each task's --jobs; got " +
+                                               std::to_string(o.cpus_per_task) + ")"});
+  }
   if (!o.time.empty() && !slurm_time(o.time)) {
     problems.push_back({"--time", "\"" + o.time +
                                       "\" is not a Slurm time limit (MM, HH:MM:SS, D-HH, "

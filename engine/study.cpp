@@ -238,7 +238,10 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     }
   }
   if (options.checkpoint_every < 1) throw InputError("--checkpoint-every", "must be at least 1");
-  if (options.jobs < 0) throw InputError("--jobs", "must be at least 1 (or 0 for all cores)");
+  if (options.jobs < 0 || options.jobs > kMaxJobs) {
+    throw InputError("--jobs", "must be in [0, " + std::to_string(kMaxJobs) +
+                                   "] (0: all cores; got " + std::to_string(options.jobs) + ")");
+  }
 
   RunSummary summary;
   const std::string dir =
@@ -251,6 +254,20 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   std::vector<int> selection = options.trials;
   if (selection.empty()) {
     for (int t = 0; t < manifest.trials; ++t) selection.push_back(t);
+  }
+  const int jobs = options.jobs > 0 ? options.jobs : tbb::info::default_concurrency();
+  // Every selected trial's lock stays open for the whole run, beside the files the running trials
+  // and the run itself open: refused before anything is created when they would not fit.
+  const std::size_t lock_count = experiments.size() * selection.size();
+  const std::size_t limit = open_file_limit();
+  if (lock_count + 64 + 4 * static_cast<std::size_t>(jobs) > limit) {
+    throw InputError("--trials",
+                     "this run would hold " + std::to_string(lock_count) +
+                         " trial locks open at once, which with the run's other files is more "
+                         "than the " +
+                         std::to_string(limit) +
+                         " files this process may open (ulimit -n): select fewer trials per run "
+                         "(--trials, --experiments) or raise ulimit -n");
   }
 
   // Claim the study: check or create its identity, then lock every selected trial.
@@ -324,7 +341,6 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     }
   }
 
-  const int jobs = options.jobs > 0 ? options.jobs : tbb::info::default_concurrency();
   Progress progress((root / "run.log").string(), options.quiet ? nullptr : options.progress,
                     options.live, total, done_iterations, summary.selected - summary.skipped);
   {
@@ -348,7 +364,7 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     std::lock_guard<std::mutex> one_study(g_pool_mutex);
     g_pool.store(&pool, std::memory_order_release);
 #ifndef __SANITIZE_THREAD__
-    tbb::task_arena arena(jobs);
+    tbb::task_arena arena(workers);
     arena.execute([workers] {
       tbb::task_group group;
       for (int w = 0; w < workers; ++w) group.run([] { work_loop(); });
@@ -411,32 +427,54 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   return summary;
 }
 
-std::vector<int> parse_trial_list(const std::string& text, const std::string& where) {
-  std::vector<int> out;
-  const auto bad = [&](const std::string& part) {
-    return InputError(where, "\"" + part + "\" is not a trial index or range (use e.g. 0,3,5-9)");
+std::vector<int> parse_trial_list(const std::string& text, const std::string& where,
+                                  int trial_count) {
+  const std::string allowed = trial_count == 1
+                                  ? "the study has 1 trial, index 0"
+                                  : "the study has " + std::to_string(trial_count) +
+                                        " trials, indices 0 to " + std::to_string(trial_count - 1);
+  const auto bad = [&](const std::string& part, const std::string& what) {
+    return InputError(where, "\"" + part + "\" " + what +
+                                 " (use indices and ranges such as 0,3,5-9; " + allowed + ")");
   };
-  std::stringstream in(text);
-  std::string part;
-  while (std::getline(in, part, ',')) {
+  if (text.empty()) throw bad(text, "selects no trial");
+  // Marks, not a list: ranges that repeat or overlap cost no more than the study's trials.
+  std::vector<char> selected(static_cast<std::size_t>(std::max(trial_count, 0)), 0);
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    const std::string part =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (part.empty()) throw bad(text, "has an empty part between commas");
     const auto dash = part.find('-', 1);
+    // An index: digits only, below trial_count (at most 9 significant digits: stoi cannot
+    // overflow).
     const auto number = [&](const std::string& s) {
-      if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 9) {
-        throw bad(part);
+      if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) {
+        if (!s.empty() && s[0] == '-') throw bad(part, "is negative: trial indices start at 0");
+        throw bad(part, "is not a trial index or range");
+      }
+      const std::size_t digits =
+          s.find_first_not_of('0') == std::string::npos ? 1 : s.size() - s.find_first_not_of('0');
+      if (digits > 9 || std::stoi(s) >= trial_count) {
+        throw bad(part, "goes beyond the last trial");
       }
       return std::stoi(s);
     };
     if (dash == std::string::npos) {
-      out.push_back(number(part));
+      selected[static_cast<std::size_t>(number(part))] = 1;
     } else {
       const int first = number(part.substr(0, dash)), last = number(part.substr(dash + 1));
-      if (last < first) throw bad(part);
-      for (int t = first; t <= last; ++t) out.push_back(t);
+      if (last < first) throw bad(part, "ends before it starts");
+      std::fill(selected.begin() + first, selected.begin() + last + 1, 1);
     }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
   }
-  if (out.empty()) throw bad(text);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  std::vector<int> out;
+  for (int t = 0; t < trial_count; ++t) {
+    if (selected[static_cast<std::size_t>(t)] != 0) out.push_back(t);
+  }
   return out;
 }
 

@@ -18,10 +18,13 @@
 
 namespace xcsfarm::engine {
 
+// The most worker threads a run may have (--jobs).
+inline constexpr int kMaxJobs = 1024;
+
 struct RunOptions {
-  std::string out_dir;                   // the study directory; default results/<study>
-  int jobs = 0;                          // worker threads; 0: the hardware's concurrency
-  std::vector<int> trials;               // trial indices to run (each experiment); empty: all
+  std::string out_dir;      // the study directory; default results/<study>
+  int jobs = 0;             // worker threads, at most kMaxJobs; 0: the hardware's concurrency
+  std::vector<int> trials;  // trial indices to run (each experiment); empty: all
   std::vector<std::string> experiments;  // only these experiments (by name); empty: all
   bool restart = false;                  // discard a stored study instead of resuming it
   // A selected trial that another live process is running: false, the run stops with an error
@@ -59,8 +62,10 @@ struct RunSummary {
 // SIGTERM) running trials checkpoint and the call returns with them counted as interrupted.
 RunSummary run_study(const Manifest& manifest, const RunOptions& options);
 
-// Parses a trial selection: comma-separated indices and inclusive ranges, e.g. "0,3,5-9".
-// Throws InputError naming `where` for anything else.
-std::vector<int> parse_trial_list(const std::string& text, const std::string& where);
+// Parses a trial selection of a study of `trial_count` trials per experiment: comma-separated
+// indices and inclusive ranges, e.g. "0,3,5-9", each index in 0 .. trial_count - 1. Throws
+// InputError naming `where` and saying what is wrong with the part for anything else.
+std::vector<int> parse_trial_list(const std::string& text, const std::string& where,
+                                  int trial_count);
 
 }  // namespace xcsfarm::engine

@@ -190,7 +190,8 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(load_cases()), case_name);
 
-// Input that no file of the corpus can be: a directory, a device, a file beyond the size limit.
+// Input that no file of the corpus can be: a directory, a device, a file beyond the size limit,
+// the open-file limit, and flags.
 class BadInputBeyondTheCorpus : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -287,6 +288,50 @@ TEST_F(BadInputBeyondTheCorpus, FilesBeyondTheSizeLimitAreRefusedAndFilesAtItRea
   const CliResult r =
       run_in(work_, "validate " + sh_quote(at_limit), (root_ / "stderr.txt").string());
   EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
+TEST_F(BadInputBeyondTheCorpus, RangeErrorsOfFlagsStateTheRangeInWords) {
+  const std::string run = "run " + sh_quote(manifest_) + " --out " + sh_quote(work_ + "/out") + " ";
+  const std::string fit =
+      "fit --train " + sh_quote(good_csv_) + " --test " + sh_quote(good_csv_) + " ";
+  const std::pair<std::string, std::string> cases[] = {
+      {run + "--jobs -1", "--jobs: must be in [0, 1024] (0: all cores; got -1)"},
+      {run + "--jobs 5000", "--jobs: must be in [0, 1024] (0: all cores; got 5000)"},
+      {run + "--checkpoint-every 0", "--checkpoint-every: must be at least 1 (got 0)"},
+      {run + "--trials 0-25",
+       "--trials: \"0-25\" goes beyond the last trial (use indices and ranges such as 0,3,5-9; "
+       "the study has 3 trials, indices 0 to 2)"},
+      {run + "--trials 2-1", "--trials: \"2-1\" ends before it starts"},
+      {run + "--trials 1,-2", "--trials: \"-2\" is negative: trial indices start at 0"},
+      // Refused at once: the range is not expanded first.
+      {run + "--trials 0-999999999", "--trials: \"0-999999999\" goes beyond the last trial"},
+      {"slurm " + sh_quote(manifest_) + " --out " + sh_quote(work_ + "/out") +
+           " --cpus-per-task 5000",
+       "--cpus-per-task: must be in [1, 1024] (each task's --jobs; got 5000)"},
+      {fit + "--iterations 0", "--iterations: must be in [1, 1000000000000] (got 0)"},
+      {fit + "--iterations 10000000000000",
+       "--iterations: must be in [1, 1000000000000] (got 10000000000000)"},
+      {"reach --steps 0", "--steps: must be in [1, 100000] (got 0)"},
+      {"reach --steps 100001", "--steps: must be in [1, 100000] (got 100001)"},
+  };
+  for (const auto& [args, message] : cases) {
+    expect_refused(work_, args, {message});
+    // No bound printed as a double (CLI11's own range checks print DBL_MAX).
+    const CliResult r = run_in(work_, args, (root_ / "stderr.txt").string());
+    EXPECT_EQ(r.err.find("179769313"), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(r.err.find(".000000"), std::string::npos) << args << ": " << r.err;
+  }
+}
+
+TEST_F(BadInputBeyondTheCorpus, MoreTrialLocksThanOpenFilesAreRefusedBeforeAnythingIsCreated) {
+  // A run holds a lock on every selected trial: 300 of them do not fit under ulimit -n 128.
+  const std::string many = work_ + "/many.json";
+  std::ofstream(many) << R"({"study": "s", "trials": 300, "base": {"iterations": 1000,
+      "test": {"interval": 1000, "tasks": 5}, "xcsf": {"max_population": 50}}})";
+  expect_refused(work_, "run " + sh_quote(many) + " --out " + sh_quote(work_ + "/out"),
+                 {"--trials: this run would hold 300 trial locks open at once",
+                  "than the 128 files this process may open (ulimit -n)"},
+                 "ulimit -n 128 && ");
 }
 
 TEST(BadInputCorpus, ListsEveryFileOnceAndHasAtLeast40Cases) {

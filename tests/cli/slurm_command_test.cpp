@@ -191,7 +191,8 @@ TEST(SlurmCommand, BadFlagsExitTwoNamingTheFlagAndCreateNothing) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--trials-per-task 0", "--trials-per-task: must be at least 1"},
       {"--throttle -2", "--throttle"},
-      {"--cpus-per-task 0", "--cpus-per-task: must be at least 1"},
+      {"--cpus-per-task 0", "--cpus-per-task: must be in [1, 1024] (each task's --jobs; got 0)"},
+      {"--cpus-per-task 1025", "--cpus-per-task: must be in [1, 1024]"},
       {"--time tomorrow", "--time: \"tomorrow\" is not a Slurm time limit"},
       {"--mem '2 GB'", "--mem: \"2 GB\" is not a Slurm memory size"},
       {"--partition 'a;b'", "--partition"},

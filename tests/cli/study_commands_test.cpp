@@ -464,7 +464,8 @@ TEST(RunCommand, BadFlagsAndDirectoriesExitTwo) {
     EXPECT_FALSE(fs::exists(out)) << flags;
   }
   EXPECT_NE(run_cli("run '" + m + "' --out '" + out + "' --trials 3")
-                .err.find("--trials: trial index 3 is outside 0..2"),
+                .err.find("--trials: \"3\" goes beyond the last trial (use indices and ranges "
+                          "such as 0,3,5-9; the study has 3 trials, indices 0 to 2)"),
             std::string::npos);
   for (const char* command : {"status", "resume", "merge"}) {
     const CliResult r = run_cli(std::string(command) + " '" + dir + "'");

@@ -68,7 +68,7 @@ TEST(SlurmTrialList, FormatsRangesAndIsTheInverseOfParsing) {
   EXPECT_EQ(format_trial_list({4, 6, 8}), "4,6,8");
   EXPECT_EQ(format_trial_list({}), "");
   const std::vector<int> many = {0, 1, 2, 9, 10, 11, 12, 40, 99, 100};
-  EXPECT_EQ(parse_trial_list(format_trial_list(many), "t"), many);
+  EXPECT_EQ(parse_trial_list(format_trial_list(many), "t", 101), many);
 }
 
 TEST(SlurmShellQuote, SurvivesTheShell) {

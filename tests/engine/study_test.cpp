@@ -99,14 +99,36 @@ TEST(Files, LockExcludesAndNamesItsHolder) {
 }
 
 TEST(Study, TrialListsParseIndicesAndRanges) {
-  EXPECT_EQ(parse_trial_list("0,3,5-7", "--trials"), (std::vector<int>{0, 3, 5, 6, 7}));
-  EXPECT_EQ(parse_trial_list("3,1,1", "--trials"), (std::vector<int>{1, 3}));
-  for (const char* bad : {"", "a", "5-3", "-1", "1,,2", "1-", "2.5", "99999999999"}) {
+  EXPECT_EQ(parse_trial_list("0,3,5-7", "--trials", 8), (std::vector<int>{0, 3, 5, 6, 7}));
+  EXPECT_EQ(parse_trial_list("3,1,1", "--trials", 8), (std::vector<int>{1, 3}));
+  EXPECT_EQ(parse_trial_list("0-2,1-3,007", "--trials", 8), (std::vector<int>{0, 1, 2, 3, 7}));
+  // Each refusal says what is wrong with the part and what the study allows.
+  const std::pair<const char*, const char*> bad[] = {
+      {"", "\"\" selects no trial"},
+      {"a", "\"a\" is not a trial index or range"},
+      {"5-3", "\"5-3\" ends before it starts"},
+      {"-1", "\"-1\" is negative: trial indices start at 0"},
+      {"1,,2", "\"1,,2\" has an empty part between commas"},
+      {"1,", "\"1,\" has an empty part between commas"},
+      {"1-", "\"1-\" is not a trial index or range"},
+      {"2.5", "\"2.5\" is not a trial index or range"},
+      {"8", "\"8\" goes beyond the last trial"},
+      {"0-8", "\"0-8\" goes beyond the last trial"},
+      // A valid-looking range far beyond the study: refused, not expanded (it used to allocate
+      // a billion indices before the range was checked).
+      {"0-999999999", "\"0-999999999\" goes beyond the last trial"},
+      {"99999999999", "\"99999999999\" goes beyond the last trial"},
+  };
+  for (const auto& [text, message] : bad) {
     try {
-      parse_trial_list(bad, "--trials");
-      ADD_FAILURE() << "accepted \"" << bad << "\"";
+      parse_trial_list(text, "--trials", 8);
+      ADD_FAILURE() << "accepted \"" << text << "\"";
     } catch (const InputError& e) {
       EXPECT_EQ(e.problems().at(0).where, "--trials");
+      EXPECT_NE(e.problems().at(0).rule.find(message), std::string::npos) << e.what();
+      EXPECT_NE(e.problems().at(0).rule.find("the study has 8 trials, indices 0 to 7"),
+                std::string::npos)
+          << e.what();
     }
   }
 }
