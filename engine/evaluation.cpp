@@ -4,6 +4,7 @@
 
 #include "arm/kinematics.hpp"
 #include "arm/motor.hpp"
+#include "core/errors.hpp"
 
 namespace xcsfarm::engine {
 
@@ -14,14 +15,28 @@ std::vector<ReachingTask> make_test_tasks(const arm::ArmModel& model, const Test
   const double tolerance = options.success_distance * model.length();
   std::vector<ReachingTask> tasks;
   tasks.reserve(static_cast<std::size_t>(options.tasks));
+  // Draws in a row whose goal was within the success distance of the start. With goal_offset 0,
+  // or a success distance that a goal_offset's move never leaves, none would ever be drawn.
+  constexpr int kMaxRejectedInARow = 100'000;
+  int rejected = 0;
   while (static_cast<int>(tasks.size()) < options.tasks) {
+    if (rejected == kMaxRejectedInARow) {
+      throw InputError("/test/goal_offset",
+                       "gives no reaching task in " + std::to_string(kMaxRejectedInARow) +
+                           " draws: every goal lies within /test/success_distance of its start; "
+                           "raise goal_offset or lower success_distance");
+    }
     arm::JointVector x(model.dof());
     for (int i = 0; i < model.dof(); ++i) x[i] = inner(rng);
     const arm::JointVector start = model.denormalise(x);
     arm::JointVector goal = start;
     for (int i = 0; i < model.dof(); ++i) goal[i] += offset(rng) * model.range()[i];
     const Eigen::Vector3d goal_cartesian = arm::end_effector(model, model.clamp(goal));
-    if ((goal_cartesian - arm::end_effector(model, start)).norm() < tolerance) continue;
+    if ((goal_cartesian - arm::end_effector(model, start)).norm() < tolerance) {
+      ++rejected;
+      continue;
+    }
+    rejected = 0;
     tasks.push_back({start, goal_cartesian});
   }
   return tasks;

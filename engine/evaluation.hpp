@@ -33,6 +33,8 @@ struct ReachingTask {
   Eigen::Vector3d goal_cartesian;  // m, shoulder frame
 };
 
+// Throws InputError naming /test/goal_offset when 100,000 draws in a row give no task (every
+// goal within the success distance of its start: goal_offset 0, success_distance 1).
 std::vector<ReachingTask> make_test_tasks(const arm::ArmModel& model, const TestOptions& options,
                                           Rng& rng);
 

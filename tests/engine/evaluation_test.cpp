@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include "arm/kinematics.hpp"
+#include "core/errors.hpp"
 #include "engine/trial.hpp"
 
 namespace xcsfarm::engine {
@@ -113,6 +116,27 @@ TEST(OfflineTest, IncrementalMatchingChangesNothing) {
       EXPECT_EQ(a.mean_steps, b.mean_steps);
       EXPECT_GT(a.reached, 0);
       EXPECT_LT(a.reached, a.tasks) << "a learner that fails some tasks tests more steps";
+    }
+  }
+}
+
+TEST(TestTasks, OptionsThatAllowNoTaskAreRefusedInsteadOfDrawnForever) {
+  // Every goal within the success distance of its start: no task can be drawn (this used to loop
+  // for ever, in the trial's constructor, where no stop request reaches).
+  const arm::ArmModel model(arm::paper7_spec());
+  for (const auto& [goal_offset, success_distance] : {std::pair{0.0, 0.05}, std::pair{0.1, 1.0}}) {
+    TestOptions options;
+    options.goal_offset = goal_offset;
+    options.success_distance = success_distance;
+    Rng rng(3);
+    try {
+      make_test_tasks(model, options, rng);
+      ADD_FAILURE() << "drew tasks with goal_offset " << goal_offset;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.problems().at(0).where, "/test/goal_offset");
+      EXPECT_NE(e.problems().at(0).rule.find("gives no reaching task in 100000 draws"),
+                std::string::npos)
+          << e.what();
     }
   }
 }
