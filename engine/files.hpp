@@ -3,6 +3,7 @@
 // writes (temporary file, fsync, rename, directory fsync) so that a reader never sees half a file,
 // and advisory locks that die with their process.
 
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>

@@ -1,6 +1,7 @@
 #include "engine/manifest.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -10,6 +11,7 @@
 
 #include "core/checksum.hpp"
 #include "core/json_reader.hpp"
+#include "engine/trial_memory.hpp"
 
 namespace xcsfarm::engine {
 namespace {
@@ -255,6 +257,33 @@ std::string locate(const std::string& where, const nlohmann::json& base, const O
   return "/base" + where;
 }
 
+std::string lower_case(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
+// Reports an experiment whose trials' records would need more than kMaxExperimentRecordBytes
+// together (at /trials, the factor every experiment shares; the trial count is checked before).
+void check_study_size(const Manifest& m, std::vector<InputProblem>& problems) {
+  const Experiment* largest = nullptr;
+  double largest_bytes = 0.0;
+  for (const Experiment& e : m.experiments) {
+    const double bytes = estimate_trial_memory(e.config).kept * m.trials;
+    if (bytes > largest_bytes) {
+      largest_bytes = bytes;
+      largest = &e;
+    }
+  }
+  if (largest_bytes <= kMaxExperimentRecordBytes) return;
+  const TrialMemory one = estimate_trial_memory(largest->config);
+  problems.push_back(
+      {"/trials",
+       "with experiment \"" + largest->name + "\", needs about " + format_bytes(largest_bytes) +
+           " to merge its trials into results.h5 (" + std::to_string(m.trials) + " trials x " +
+           format_bytes(one.kept) + " of records each), more than the " +
+           format_bytes(kMaxExperimentRecordBytes) + " an experiment's records may take together"});
+}
+
 }  // namespace
 
 bool safe_name(const std::string& name) {
@@ -322,6 +351,8 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
     }
   };
   std::map<std::string, std::string> names;  // expanded name -> where it was defined
+  // Lower-cased expanded name -> the name and where it was defined.
+  std::map<std::string, std::pair<std::string, std::string>> folded_names;
   for (const Override& o : overrides) {
     // The experiment's resolved configuration (defaults filled in, the arm inline): the sweep's
     // values replace values in it, so a sweep reaches a default or a built-in or file arm too.
@@ -364,6 +395,15 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
         } else if (const auto [it, fresh] = names.emplace(e.name, where); !fresh) {
           problems.push_back({where, "expands to the experiment name \"" + e.name + "\", which " +
                                          it->second + " already defines"});
+        } else if (const auto [other, unique] =
+                       folded_names.emplace(lower_case(e.name), std::pair{e.name, where});
+                   !unique) {
+          const auto& [first_name, first_where] = other->second;
+          problems.push_back({where, "expands to the experiment name \"" + e.name +
+                                         "\", which differs only in case from \"" + first_name +
+                                         "\" (" + first_where +
+                                         "): their directories would be one on a "
+                                         "case-insensitive file system"});
         }
         m.experiments.push_back(std::move(e));
       } catch (const InputError& error) {
@@ -375,6 +415,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
       if (k == 0) break;
     }
   }
+  if (problems.empty()) check_study_size(m, problems);
   if (!problems.empty()) throw InputError(std::move(problems));
   return m;
 }

@@ -517,15 +517,15 @@ TEST(RunCommand, FiveThousandTrialsRunUnderAnOpenFileLimitOf256) {
   }
 }
 
-// One trial whose single movement runs 10^7 control steps (about 100 s): a stop request ends it
+// One trial whose single movement runs 2 x 10^6 control steps (about 40 s): a stop request ends it
 // within milliseconds, not at its end.
 constexpr const char* kLongMovement = R"({
   "study": "long_movement", "seed": 2, "trials": 1,
   "base": {"iterations": 1000, "record_interval": 500,
            "test": {"interval": 1000, "tasks": 10}, "xcsf": {"max_population": 50},
-           "movement": {"enabled": true, "steps": 10000000}}})";
+           "movement": {"enabled": true, "steps": 2000000}}})";
 
-TEST(RunCommand, SigtermInAMovementOfTenMillionStepsStopsWithinSeconds) {
+TEST(RunCommand, SigtermInAMovementOfTwoMillionStepsStopsWithinSeconds) {
   const std::string dir = scratch("long_movement");
   const std::string m = manifest(dir, kLongMovement), out = dir + "/study";
   const std::string log = out + "/run.log";
@@ -615,7 +615,7 @@ TEST(Commands, SigtermEndsLongTrialFitAndReachCommandsWithinSeconds) {
   const std::string dir = scratch("commands");
   const std::string config = dir + "/trial.json";
   std::ofstream(config) << R"({"iterations": 1000, "test": {"interval": 1000, "tasks": 10},
-      "xcsf": {"max_population": 50}, "movement": {"enabled": true, "steps": 10000000}})";
+      "xcsf": {"max_population": 50}, "movement": {"enabled": true, "steps": 2000000}})";
   const std::string csv = dir + "/linear.csv";
   {
     std::ofstream f(csv);
@@ -729,7 +729,8 @@ TEST(RunCommand, BadFlagsAndDirectoriesExitTwo) {
     EXPECT_FALSE(fs::exists(out)) << flags;
   }
   EXPECT_NE(run_cli("run '" + m + "' --out '" + out + "' --trials 3")
-                .err.find("--trials: trial index 3 is outside 0..2"),
+                .err.find("--trials: \"3\" goes beyond the last trial (use indices and ranges "
+                          "such as 0,3,5-9; the study has 3 trials, indices 0 to 2)"),
             std::string::npos);
   for (const char* command : {"status", "resume", "merge"}) {
     const CliResult r = run_cli(std::string(command) + " '" + dir + "'");

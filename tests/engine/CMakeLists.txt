@@ -32,3 +32,9 @@ add_executable(durability_test durability_test.cpp)
 target_link_libraries(durability_test PRIVATE xcsfarm::engine GTest::gtest_main)
 target_include_directories(durability_test PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(durability_test PROPERTIES LABELS durability)
+# Every integer option of the tables at its boundaries: refused by validation or run cleanly as a
+# one-trial study (a few seconds: the largest accepted values run, e.g. a 1,000,000-step movement).
+add_executable(integer_boundaries_test integer_boundaries_test.cpp)
+target_link_libraries(integer_boundaries_test PRIVATE xcsfarm::engine GTest::gtest_main)
+target_include_directories(integer_boundaries_test PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(integer_boundaries_test)

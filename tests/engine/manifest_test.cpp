@@ -270,11 +270,18 @@ TEST(Manifest, AtMostTenThousandListedExperimentsAndAHundredThousandTrials) {
   p = problems_of(R"({"study": "s", "trials": 1001, "sweep": {)" +
                   sweep_of("/xcsf/max_population", 100) + "}}");
   EXPECT_TRUE(names(p, "/trials", "gives 100100 trials (100 experiment(s) x 1001)")) << describe(p);
+  // Small trials: the records of 50,000 paper-sized trials would exceed the merge's memory cap.
   EXPECT_EQ(parse_manifest(nlohmann::json::parse(R"({"study": "s", "trials": 50000,
+      "base": {"iterations": 1000, "record_interval": 500, "test": {"interval": 1000, "tasks": 5},
+               "xcsf": {"max_population": 10}},
       "experiments": [{"name": "a"}, {"name": "b"}]})"))
                 .experiments.size(),
             2u);
-  EXPECT_EQ(parse_manifest(nlohmann::json{{"study", "s"}, {"trials", 100'000}}).trials, 100'000);
+  EXPECT_EQ(parse_manifest(nlohmann::json::parse(R"({"study": "s", "trials": 100000,
+      "base": {"iterations": 1000, "record_interval": 500, "test": {"interval": 1000, "tasks": 5},
+               "xcsf": {"max_population": 10}}})"))
+                .trials,
+            100'000);
 }
 
 TEST(SafeName, Rules) {
