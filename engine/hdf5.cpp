@@ -376,8 +376,7 @@ Rows read_rows(const Group& g, const std::string& name) {
 H5T_class_t dataset_class(const Group& g, const std::string& name) {
   const std::string what = g.child(name);
   const Context& ctx = g.context();
-  const Handle dataset = checked(H5Dopen2(g.id(), name.c_str(), H5P_DEFAULT), H5Dclose, ctx, what,
-                                 "not a dataset, or cannot be opened (corrupt file?)");
+  const Handle dataset = open_dataset(g, name);
   const Handle type =
       checked(H5Dget_type(dataset.get()), H5Tclose, ctx, what, "cannot read the type");
   return H5Tget_class(type.get());
@@ -497,11 +496,7 @@ void verify_entry(hid_t file, const WriteLog::Entry& e, const Context& ctx) {
 
 // Opens the written (temporary) file `path` as a reader would and verifies every logged object.
 void verify_file(const std::string& path, const WriteLog& log, const Context& ctx) {
-  try {
-    check_seal(Context{path, true});
-  } catch (const InputError& e) {
-    ctx.fail("", std::string("reads back damaged (disk full or failing?): ") + e.what());
-  }
+  // Its bytes were compared with the sealed image already; this reads them as HDF5 objects.
   const Handle fapl = file_access(ctx, false);
   const Handle file = checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, ctx, "",
                               "cannot be opened when read back (disk full or failing?)");
