@@ -433,7 +433,7 @@ Manifest load_manifest(const std::string& path) {
 }
 
 nlohmann::json upgrade_resolved(const nlohmann::json& stored) {
-  return to_json(trial_config_from_json(stored));
+  return to_json(trial_config_from_json(with_stored_defaults(stored)));
 }
 
 bool same_configuration(const std::string& stored, const Experiment& experiment) {

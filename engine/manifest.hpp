@@ -88,7 +88,8 @@ bool safe_name(const std::string& name);
 std::string config_hash(const nlohmann::json& resolved);
 
 // This engine's resolved form of `stored`, a resolved configuration that this or an earlier
-// engine wrote (study.json, a trial file): a key it lacks takes its default, a retired key is
+// engine wrote (study.json, a trial file): a key it lacks takes its default, or the value that
+// engine used where the default has changed since (with_stored_defaults), a retired key is
 // dropped. Throws InputError when it is not a valid configuration.
 nlohmann::json upgrade_resolved(const nlohmann::json& stored);
 

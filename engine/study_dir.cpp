@@ -250,7 +250,8 @@ Manifest load_study(const std::string& study_dir) {
                                    "\": its configuration does not match "
                                    "its stored hash (the file was edited or is corrupt)");
       }
-      x.config = trial_config_from_json(x.resolved, "/experiments/" + x.name + "/config");
+      x.config = trial_config_from_json(with_stored_defaults(x.resolved),
+                                        "/experiments/" + x.name + "/config");
       m.experiments.push_back(std::move(x));
     }
   } catch (const InputError&) {
@@ -315,6 +316,36 @@ std::vector<std::string> study_differences(const nlohmann::json& stored,
   }
   return out;
 }
+
+namespace {
+
+// The keys whose default changed (learners::with_stored_defaults) that some experiment's stored
+// configuration lacks and the manifest's sets otherwise: "a, b" or empty.
+std::string changed_default_keys(const nlohmann::json& stored, const nlohmann::json& current) {
+  std::map<std::string, nlohmann::json> now;
+  for (const auto& e : current.value("experiments", nlohmann::json::array())) {
+    now[e.value("name", "")] = e.value("config", nlohmann::json()).value("xcsf", nlohmann::json());
+  }
+  std::string out;
+  for (const StoredDefault& k : Described<learners::XcsfOptions>::kStoredDefaults) {
+    bool differs = false;
+    for (const auto& e : stored.value("experiments", nlohmann::json::array())) {
+      const nlohmann::json config = e.value("config", nlohmann::json());
+      const nlohmann::json xcsf =
+          config.is_object() ? config.value("xcsf", nlohmann::json()) : nlohmann::json();
+      const auto it = now.find(e.value("name", ""));
+      if (!xcsf.is_object() || xcsf.contains(k.key) || it == now.end() || !it->second.is_object()) {
+        continue;
+      }
+      differs =
+          differs || it->second.value(k.key, nlohmann::json()) != nlohmann::json::parse(k.json);
+    }
+    if (differs) out += (out.empty() ? "" : ", ") + std::string(k.key);
+  }
+  return out;
+}
+
+}  // namespace
 
 std::string trial_state_name(TrialState state) {
   return state_names().at(state);
@@ -411,6 +442,14 @@ FileLock claim_study(const Manifest& manifest, const std::string& dir, bool rest
     if (!differences.empty() && !restart) {
       std::vector<InputProblem> problems;
       for (const std::string& d : differences) problems.push_back({study_file, d});
+      const std::string changed_defaults = changed_default_keys(stored, identity);
+      if (!changed_defaults.empty()) {
+        problems.push_back(
+            {dir, "was started by an engine whose defaults of " + changed_defaults +
+                      " differ from this one's (CHANGELOG.md): `xcsf-arm resume " + dir +
+                      "` continues it as it was started; to run this manifest on it, set those "
+                      "keys to the study's values"});
+      }
       problems.push_back({dir,
                           "holds a study started from another manifest: use --restart to "
                           "discard it and start over, or --out for another directory"});

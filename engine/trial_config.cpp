@@ -141,6 +141,12 @@ nlohmann::json to_json(const TrialConfig& c) {
   return write_described(c);
 }
 
+nlohmann::json with_stored_defaults(nlohmann::json stored) {
+  if (!stored.is_object()) return stored;
+  stored["xcsf"] = learners::with_stored_defaults(stored.value("xcsf", nlohmann::json::object()));
+  return stored;
+}
+
 }  // namespace xcsfarm::engine
 
 namespace xcsfarm {

@@ -104,6 +104,12 @@ TrialConfig trial_config_from_json(const nlohmann::json& j, const std::string& p
 // The fully resolved configuration (every default filled in, the arm inline).
 nlohmann::json to_json(const TrialConfig& config);
 
+// `stored`, a resolved configuration that this or an earlier engine wrote (study.json, a trial
+// file, results.h5), with the keys it lacks whose default has changed since set to the value that
+// engine used (learners::with_stored_defaults): a stored study keeps its semantics. Read it with
+// trial_config_from_json().
+nlohmann::json with_stored_defaults(nlohmann::json stored);
+
 // The `arm` field's JSON: a built-in name (paper7, paper2dof, paper3dof), an arm file path
 // (relative to the configuration's directory) or an arm object (arm/arm_json.hpp); written back
 // as the object.

@@ -118,6 +118,8 @@ void Xcsf::prepare(XcsfWorkspace& w) const {
     c.weights.assign(w_stride_, 0.0);
     c.gain.assign(v_stride_, 0.0);
     c.rotation.assign(n_ * n_, 0.0);
+    c.parent_stretches.assign(n_, 0.0);
+    c.parent_rotation.assign(n_ * n_, 0.0);
   }
   w.open_ = false;
 }
@@ -398,7 +400,7 @@ bool Xcsf::learn_at(XcsfWorkspace& w, const double* pphi, const double* y, Rng& 
   system_prediction(w, pphi);
   double error = 0.0;
   for (int o = 0; o < m_; ++o) error += std::abs(w.system_[o] - y[o]);
-  error /= m_;
+  if (options_.error_over_outputs == OutputError::kMean) error /= m_;
   w.error_ = error;
   const bool learned = !options_.learn_only_from_failures || error >= options_.eps0;
   if (!learned) return false;
@@ -461,8 +463,8 @@ void Xcsf::cover(XcsfWorkspace& w, const double* y, Rng& rng) {
   }
   for (int a = 0; a < angle_count(n_); ++a) angle[a] = uniform(rng, 0.0, kTwoPi);
   std::copy(w.x_.data(), w.x_.data() + n_, c.geometry.begin());
-  shape_from_genome(n_, stretch, angle, c.geometry.data() + 2 * n_, c.geometry.data() + n_,
-                    c.rotation.data());
+  shape_from_genome(n_, stretch, angle, options_.rotation_order, c.geometry.data() + 2 * n_,
+                    c.geometry.data() + n_, c.rotation.data());
   std::fill(c.weights.begin(), c.weights.end(), 0.0);
   if (options_.offset) std::copy(y, y + m_, c.weights.begin() + p_ * m_);
   reset_gain(c.gain.data());
@@ -571,8 +573,8 @@ void Xcsf::update_fields(XcsfWorkspace& w, const double* phi, const double* y) {
       abs_error = 0.0;
       for (int o = 0; o < m; ++o) abs_error += std::abs(y[o] - w.errors_[o]);
     }
+    if (options_.error_over_outputs == OutputError::kMean) abs_error /= m;
     // Moyenne adaptive modifiee: plain averages for the first 1/beta samples.
-    abs_error /= m;
     const double rate = std::max(1.0 / static_cast<double>(s.experience), options_.beta);
     s.error += rate * (abs_error - s.error);
     s.set_size += rate * (numerosity_sum - s.set_size);

@@ -114,8 +114,8 @@ class XcsfWorkspace {
   // Sized for `learner`: learning with it allocates nothing.
   explicit XcsfWorkspace(const Xcsf& learner);
 
-  // The mean absolute error over the outputs of the system prediction that the last learn()
-  // compared with its sample (before any update).
+  // The absolute error of the system prediction that the last learn() compared with its sample
+  // (before any update), summed or averaged over the outputs (XcsfOptions::error_over_outputs).
   double error() const { return error_; }
   // The tracker of match(): fields examined by its last pass.
   const MatchTracker& tracker() const { return tracker_; }
@@ -127,6 +127,8 @@ class XcsfWorkspace {
   // An offspring under construction.
   struct Child {
     std::vector<double> geometry, genome, weights, gain, rotation;
+    // The parent's stretches and rotation, for mutation_shape kParent.
+    std::vector<double> parent_stretches, parent_rotation;
     XcsfFieldStats stats;
     int parent = 0;  // index of the parent field, -1 once deleted
   };
@@ -222,6 +224,16 @@ class Xcsf {
   // the offset term), numerosity and experience (K, integers), fitness, error, set_size (K);
   // attributes condition_dim, prediction_dim, output_dim and offset (0 or 1).
   ReceptiveFields export_population() const;
+  // A learner that answers match(), local_models() and predict() exactly as the one whose
+  // export_population() gave `population` did after `total_iterations` learn() calls (in
+  // condensation when they passed its start): for testing a stored population (`xcsf-arm
+  // retest`). What the export leaves out is set afresh (RLS gains V0, time stamps, event counts),
+  // so learning from it does not continue the original run. Throws InputError naming `source` and
+  // the column for a population of other dimensions, one whose shapes do not follow from its
+  // stretches and angles under `options` (another engine or configuration), or invalid values.
+  static Xcsf from_population(const XcsfDims& dims, const XcsfOptions& options,
+                              std::int64_t total_iterations, const ReceptiveFields& population,
+                              const std::string& source);
   int macro_size() const { return static_cast<int>(stats_.size()); }
   std::int64_t micro_size() const { return micro_; }
   std::int64_t iterations() const { return iteration_; }

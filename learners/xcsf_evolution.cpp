@@ -21,7 +21,11 @@ void Xcsf::run_ga(XcsfWorkspace& w, Rng& rng) {
     stamp_sum += static_cast<double>(stats_[i].time_stamp) * num;
     numerosity_sum += num;
   }
-  if (static_cast<double>(iteration_) - stamp_sum / numerosity_sum <= options_.theta_ga) return;
+  const double since = static_cast<double>(iteration_) - stamp_sum / numerosity_sum;
+  if (options_.ga_trigger == GaTrigger::kAtLeast ? since < options_.theta_ga
+                                                 : since <= options_.theta_ga) {
+    return;
+  }
   for (const int i : w.match_) stats_[i].time_stamp = iteration_;
   ++events_.ga_events;
 
@@ -87,6 +91,10 @@ void Xcsf::init_child(Child& child, int parent) const {
   child.stats.error = p.error;
   child.stats.set_size = p.set_size;
   child.stats.time_stamp = iteration_;
+  if (options_.mutation_shape == MutationShape::kParent && !condensing_) {
+    std::copy_n(stretches(parent), n_, child.parent_stretches.begin());
+    rotation_from_angles(n_, angles(parent), options_.rotation_order, child.parent_rotation.data());
+  }
 }
 
 // Uniform crossover of centre, stretches and angles; both offspring get the parents' mean
@@ -109,19 +117,25 @@ void Xcsf::crossover(Child& a, Child& b, Rng& rng) const {
   a.stats.fitness = b.stats.fitness = fitness;
 }
 
-// Per-allele mutation with probability mu (docs/DESIGN.md section 4): the centre moves by the
-// ellipsoid's own transform R S applied to u, u_k ~ U[-1, 1) for each mutated centre allele k
-// (else 0), clamped to [0, 1]; a stretch is multiplied by U[1, 2) or U[0.5, 1); an angle moves by
-// +-U(0, pi/4), wrapped to [0, 2 pi).
+// Per-allele mutation with probability mu (docs/DESIGN.md section 4): the centre moves by a
+// transform R S applied to u, u_k ~ U[-1, 1) for each mutated centre allele k (else 0), clamped to
+// [0, 1] (R S the parent's from before crossover, or the offspring's own: mutation_shape); a
+// stretch is multiplied by U[1, 2) or U[0.5, 1); an angle moves by +-U(0, pi/4), wrapped to
+// [0, 2 pi).
 void Xcsf::mutate(Child& child, Rng& rng) const {
   double* c = child.geometry.data();
   double* stretch = child.genome.data();
   double* angle = stretch + n_;
-  rotation_from_angles(n_, angle, child.rotation.data());
+  const bool parent_shape = options_.mutation_shape == MutationShape::kParent;
+  if (!parent_shape)
+    rotation_from_angles(n_, angle, options_.rotation_order, child.rotation.data());
+  const double* shape_stretch = parent_shape ? child.parent_stretches.data() : stretch;
+  const double* shape_rotation =
+      parent_shape ? child.parent_rotation.data() : child.rotation.data();
   for (int k = 0; k < n_; ++k) {
     if (uniform(rng) >= options_.mu) continue;
-    const double step = uniform(rng, -1.0, 1.0) * stretch[k];
-    const double* axis = child.rotation.data() + k * n_;
+    const double step = uniform(rng, -1.0, 1.0) * shape_stretch[k];
+    const double* axis = shape_rotation + k * n_;
     for (int j = 0; j < n_; ++j) c[j] += step * axis[j];
   }
   for (int j = 0; j < n_; ++j) c[j] = std::clamp(c[j], 0.0, 1.0);
@@ -152,8 +166,9 @@ void Xcsf::shift_offset(Child& child, double sign) const {
 void Xcsf::finish_child(Child& child) const {
   shift_offset(child, 1.0);
   const double* stretch = child.genome.data();
-  shape_from_genome(n_, stretch, stretch + n_, child.geometry.data() + 2 * n_,
-                    child.geometry.data() + n_, child.rotation.data());
+  shape_from_genome(n_, stretch, stretch + n_, options_.rotation_order,
+                    child.geometry.data() + 2 * n_, child.geometry.data() + n_,
+                    child.rotation.data());
 }
 
 bool Xcsf::can_subsume(int i) const {
@@ -162,8 +177,9 @@ bool Xcsf::can_subsume(int i) const {
 }
 
 bool Xcsf::subsumes(int i, const Child& child, double* scratch) const {
-  return can_subsume(i) && contains(n_, centre(i), shape(i), child.geometry.data(),
-                                    child.genome.data(), child.rotation.data(), scratch);
+  return can_subsume(i) &&
+         contains(n_, centre(i), shape(i), child.geometry.data(), child.genome.data(),
+                  child.rotation.data(), options_.containment_tolerance, scratch);
 }
 
 int Xcsf::find_identical(const XcsfWorkspace& w, const Child& child, bool in_match_set) const {
@@ -243,8 +259,10 @@ void Xcsf::append_field(const double* geometry, const double* genome, const doub
 // Deletion by vote (roulette over micro-classifiers): vote = set_size * numerosity, times
 // mean_fitness / (fitness / numerosity) for experienced fields (experience >= theta_del) whose
 // fitness per micro-classifier is below delta * mean_fitness. As in the authors' Java XCSF, one
-// roulette wheel serves all the deletions of one call; a field that loses a micro-classifier gets
-// its vote recomputed, and fields left empty are removed at the end.
+// roulette wheel serves all the deletions of one call, and fields left empty are removed at the
+// end; with deletion_votes kFixed (Java) the votes stay as they were at the call's start and a
+// spin that lands on an emptied field is repeated, with kUpdated a field that loses a
+// micro-classifier gets its vote recomputed.
 void Xcsf::make_room(XcsfWorkspace& w, int count, Rng& rng) {
   std::int64_t excess = micro_ + count - options_.max_population;
   if (excess <= 0 || micro_ <= 0) return;
@@ -292,8 +310,13 @@ void Xcsf::make_room(XcsfWorkspace& w, int count, Rng& rng) {
     for (; k < end; ++k) q0 += v[k];
     block_sums[b] = (q0 + q1) + (q2 + q3);
   }
+  const bool fixed_votes = options_.deletion_votes == DeletionVotes::kFixed;
+  // Fixed votes: spins that land on a field emptied in this call are repeated; past this many in
+  // a row (votes left only on emptied fields) the last field that has micro-classifiers goes.
+  constexpr int kMaxRespins = 1000;
+  int respins = 0;
   bool emptied = false;
-  for (; excess > 0 && micro_ > 0; --excess) {
+  while (excess > 0 && micro_ > 0) {
     double vote_sum = 0.0;
     for (int b = 0; b < blocks; ++b) vote_sum += block_sums[b];
     const double pick = uniform(rng) * vote_sum;
@@ -322,10 +345,23 @@ void Xcsf::make_room(XcsfWorkspace& w, int count, Rng& rng) {
     for (int k = fields - 1; victim < 0 && k >= 0; --k) {
       if (stats_[k].numerosity > 0) victim = k;
     }
+    if (fixed_votes && stats_[victim].numerosity == 0) {
+      if (++respins < kMaxRespins) continue;
+      for (int k = fields - 1; k >= 0; --k) {
+        if (stats_[k].numerosity > 0) {
+          victim = k;
+          break;
+        }
+      }
+    }
+    respins = 0;
+    --excess;
     --micro_;
     FieldStats& s = stats_[victim];
-    const double vote = --s.numerosity > 0 ? vote_of(s) : 0.0;
+    --s.numerosity;
     emptied = emptied || s.numerosity == 0;
+    if (fixed_votes) continue;
+    const double vote = s.numerosity > 0 ? vote_of(s) : 0.0;
     block_sums[block] += vote - scratch[victim];
     scratch[victim] = vote;
   }

@@ -5,7 +5,8 @@
 //   i32 x 4  n, p, m, prediction input
 //   options  u64 length, then the options as JSON text (to_json(XcsfOptions): doubles are written
 //            in the shortest form that reads back exactly; a key that a later engine adds is
-//            absent here and reads as its default)
+//            absent here and reads as its default, or as the value the writing engine used where
+//            the default has changed: with_stored_defaults)
 //   counters i64 iteration, learning iterations, the six XcsfEventCounts
 //            (covering ... match_set_sum), condensation iteration, micro; u8 condensing
 //   fields   i64 K; f64 geometry (K x geo), genome, weights, gains; per field 3 f64 + 3 i64
@@ -141,7 +142,7 @@ class Xcsf::Io {
     const auto size = r.get<std::uint64_t>();
     const std::string text = r.get_text(size);
     try {
-      return xcsf_options_from_json(nlohmann::json::parse(text), "/options");
+      return xcsf_options_from_json(with_stored_defaults(nlohmann::json::parse(text)), "/options");
     } catch (const std::exception& e) {
       r.fail(std::string("has unreadable options: ") + e.what());
     }
@@ -165,7 +166,7 @@ class Xcsf::Io {
     *window = j["stats_window"].get<std::int64_t>();
     if (*window < 1) r.fail("has an invalid statistics window");
     try {
-      return xcsf_options_from_json(j, "/options");
+      return xcsf_options_from_json(with_stored_defaults(j), "/options");
     } catch (const InputError& e) {
       r.fail(std::string("has invalid options: ") + e.what());
     }

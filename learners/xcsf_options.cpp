@@ -17,4 +17,12 @@ nlohmann::json to_json(const XcsfOptions& o) {
   return write_described(o);
 }
 
+nlohmann::json with_stored_defaults(nlohmann::json stored) {
+  if (!stored.is_object()) return stored;
+  for (const StoredDefault& d : Described<XcsfOptions>::kStoredDefaults) {
+    if (!stored.contains(d.key)) stored[d.key] = nlohmann::json::parse(d.json);
+  }
+  return stored;
+}
+
 }  // namespace xcsfarm::learners

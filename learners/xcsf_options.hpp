@@ -6,18 +6,32 @@
 // derived from that description (core/fields.hpp). JSON names are the paper's symbols:
 // {"max_population": 2000, "eps0": 0.001, "theta_ga": 200, ...}.
 
+#include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/errors.hpp"
 #include "core/fields.hpp"
+#include "learners/ellipsoid.hpp"
 
 namespace xcsfarm::learners {
 
 // The largest condensation_closest (closest-classifier matching uses a fixed-size buffer).
 inline constexpr int kMaxCondensationClosest = 64;
+
+// How a field's absolute errors over its m outputs make its error (and the system prediction's
+// error that learning only from failures compares with eps0).
+enum class OutputError { kSum, kMean };
+// Whose shape moves a mutated offspring's centre (c += R S u).
+enum class MutationShape { kParent, kOffspring };
+// When the GA runs in a match set: mean time since its last GA >= theta_GA, or > theta_GA.
+enum class GaTrigger { kAtLeast, kExceeds };
+// The deletion wheel's votes within one call of deletion.
+enum class DeletionVotes { kFixed, kUpdated };
 
 struct XcsfOptions {
   // The paper's parameters (footnote 6).
@@ -41,6 +55,15 @@ struct XcsfOptions {
   double cover_stretch_min = 0.01;
   double cover_stretch_max = 1.0;
   int condensation_closest = 20;  // at most kMaxCondensationClosest
+  // The authors' Java XCSF's semantics, where this learner once differed (docs/DESIGN.md section
+  // 4). A stored configuration that lacks one of these keys was learnt with the other value
+  // (kStoredDefaults below).
+  OutputError error_over_outputs = OutputError::kSum;
+  RotationOrder rotation_order = RotationOrder::kDescending;
+  MutationShape mutation_shape = MutationShape::kParent;
+  GaTrigger ga_trigger = GaTrigger::kAtLeast;
+  DeletionVotes deletion_votes = DeletionVotes::kFixed;
+  double containment_tolerance = 0.0;
   // Experimental switches: alternatives measured against the defaults (docs/REPRODUCTION.md).
   bool offset = false;
   bool a_priori_error = false;
@@ -61,9 +84,49 @@ XcsfOptions xcsf_options_from_json(const nlohmann::json& j, const std::string& p
 
 nlohmann::json to_json(const XcsfOptions& options);
 
+// `stored`, the JSON of options that this or an earlier engine wrote (a study's resolved
+// configuration, a checkpoint), with every key of kStoredDefaults it lacks set to the value that
+// engine used: an option whose default changed is never switched on for a run it did not start.
+nlohmann::json with_stored_defaults(nlohmann::json stored);
+
 }  // namespace xcsfarm::learners
 
 namespace xcsfarm {
+
+template <>
+struct EnumNames<learners::OutputError> {
+  static constexpr std::array<std::pair<std::string_view, learners::OutputError>, 2> kNames = {
+      {{"sum", learners::OutputError::kSum}, {"mean", learners::OutputError::kMean}}};
+};
+template <>
+struct EnumNames<learners::RotationOrder> {
+  static constexpr std::array<std::pair<std::string_view, learners::RotationOrder>, 2> kNames = {
+      {{"descending", learners::RotationOrder::kDescending},
+       {"ascending", learners::RotationOrder::kAscending}}};
+};
+template <>
+struct EnumNames<learners::MutationShape> {
+  static constexpr std::array<std::pair<std::string_view, learners::MutationShape>, 2> kNames = {
+      {{"parent", learners::MutationShape::kParent},
+       {"offspring", learners::MutationShape::kOffspring}}};
+};
+template <>
+struct EnumNames<learners::GaTrigger> {
+  static constexpr std::array<std::pair<std::string_view, learners::GaTrigger>, 2> kNames = {
+      {{"at_least", learners::GaTrigger::kAtLeast}, {"exceeds", learners::GaTrigger::kExceeds}}};
+};
+template <>
+struct EnumNames<learners::DeletionVotes> {
+  static constexpr std::array<std::pair<std::string_view, learners::DeletionVotes>, 2> kNames = {
+      {{"fixed", learners::DeletionVotes::kFixed}, {"updated", learners::DeletionVotes::kUpdated}}};
+};
+
+// A key whose value, when a stored configuration lacks it, is `json` (JSON text) instead of the
+// struct's default: the value the engine that wrote the configuration used.
+struct StoredDefault {
+  const char* key;
+  const char* json;
+};
 
 template <>
 struct Described<learners::XcsfOptions> {
@@ -164,6 +227,50 @@ struct Described<learners::XcsfOptions> {
                 "whether they match or not; 0 keeps threshold matching")
               .unit("micro-classifiers")
               .in_closed(0, learners::kMaxCondensationClosest));
+    visit(o.error_over_outputs,
+          Field("error_over_outputs", experimental,
+                "how a field's absolute errors over its m outputs make its error, compared with "
+                "eps0 for its accuracy and for subsumption, and the system prediction's error that "
+                "learning only from failures compares with eps0: their sum (the authors' Java "
+                "XCSF, so eps0 bounds the summed error) or their mean (eps0 m times as large)")
+              .note("A configuration stored before this option existed was learnt with `mean`."));
+    visit(o.rotation_order,
+          Field("rotation_order", experimental,
+                "the order of the Givens rotations of an ellipsoid (learners/ellipsoid.hpp): "
+                "descending R = G(n-2,n-1) ... G(0,1) (the authors' Java XCSF) or ascending R = "
+                "G(0,1) ... G(n-2,n-1); it decides which joint a freshly covered field is tight "
+                "in")
+              .note("A configuration stored before this option existed was learnt with "
+                    "`ascending`."));
+    visit(o.mutation_shape,
+          Field("mutation_shape", experimental,
+                "whose shape R S moves a mutated offspring's centre: its parent's, from before "
+                "crossover (the authors' Java XCSF, whose crossover leaves the transform as it "
+                "was), or the offspring's own after crossover")
+              .note("A configuration stored before this option existed was learnt with "
+                    "`offspring`."));
+    visit(o.ga_trigger,
+          Field("ga_trigger", experimental,
+                "the GA runs in a match set when the numerosity-weighted mean time since its last "
+                "GA is at least theta_GA (`at_least`, the authors' Java XCSF) or exceeds it "
+                "(`exceeds`)")
+              .note("A configuration stored before this option existed was learnt with "
+                    "`exceeds`."));
+    visit(o.deletion_votes,
+          Field("deletion_votes", experimental,
+                "one call of deletion spins one roulette wheel until enough micro-classifiers "
+                "are gone: `fixed` keeps every field's vote as it was at the call's start and "
+                "spins again when it lands on a field already emptied (the authors' Java XCSF); "
+                "`updated` recomputes a victim's vote after each deletion")
+              .note("A configuration stored before this option existed was learnt with "
+                    "`updated`."));
+    visit(o.containment_tolerance,
+          Field("containment_tolerance", experimental,
+                "subsumption's containment test accepts an axis end point of the offspring at "
+                "d^2 <= 1 + this in the subsumer (0: the authors' Java XCSF, where rounding may "
+                "leave an exact copy outside; 1e-12 counts copies as contained)")
+              .at_least(0)
+              .note("A configuration stored before this option existed was learnt with 1e-12."));
     visit(o.offset, Field("offset", experimental,
                           "each linear model has a constant offset term besides the Jacobian; "
                           "`xcsf-arm fit` turns it on for classic XCSF on centred inputs")
@@ -194,6 +301,13 @@ struct Described<learners::XcsfOptions> {
                 "older field matches, none in parent selection; false, the default, lets every "
                 "field share and compete"));
   }
+
+  // What a stored configuration without the key was learnt with (learners::with_stored_defaults).
+  static constexpr StoredDefault kStoredDefaults[] = {
+      {"error_over_outputs", "\"mean\""},  {"rotation_order", "\"ascending\""},
+      {"mutation_shape", "\"offspring\""}, {"ga_trigger", "\"exceeds\""},
+      {"deletion_votes", "\"updated\""},   {"containment_tolerance", "1e-12"},
+  };
 
   static constexpr RetiredKey kRetired[] = {
       {"stats_window",

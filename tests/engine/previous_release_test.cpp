@@ -1,12 +1,15 @@
 // A study directory written by the previous release (tests/data/previous_release/README.md)
 // resumes with this engine: what was finished is kept, what was checkpointed continues from its
-// checkpoint, and the results equal a fresh run of the same manifest by this engine.
+// checkpoint, and the results equal a fresh run by this engine of the same manifest with the
+// options whose defaults changed since set to the values that release used: a stored study keeps
+// the semantics it was started with.
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
 
+#include "core/json_reader.hpp"
 #include "engine/files.hpp"
 #include "engine/study.hpp"
 #include "engine/trial_file.hpp"
@@ -35,6 +38,16 @@ std::string copy_of_fixture(const std::string& name) {
   return dir;
 }
 
+// The fixture's manifest as the previous release read it: every option whose default has changed
+// since set to the value that release used.
+Manifest manifest_with_stored_defaults() {
+  nlohmann::json j = read_json_file(kFixture + "/manifest.json", "manifest");
+  for (const StoredDefault& d : Described<learners::XcsfOptions>::kStoredDefaults) {
+    j["base"]["xcsf"][d.key] = nlohmann::json::parse(d.json);
+  }
+  return parse_manifest(j, kFixture);
+}
+
 void expect_same_trials(const Manifest& m, const std::string& a, const std::string& b) {
   for (const Experiment& e : m.experiments) {
     for (int t = 0; t < m.trials; ++t) {
@@ -61,22 +74,54 @@ TEST(PreviousRelease, AStoredStudyResumesAndMatchesAFreshRun) {
       << log;
   EXPECT_EQ(log.find("unusable"), std::string::npos) << log;
 
-  const Manifest manifest = load_manifest(kFixture + "/manifest.json");
+  const Manifest manifest = manifest_with_stored_defaults();
   const std::string fresh = testing::scratch_dir("previous_release", "fresh");
   ASSERT_TRUE(run_study(manifest, quiet(fresh)).results_written);
   expect_same_trials(manifest, old, fresh);
+
+  // This engine's defaults learn something else: the resumed trials kept the stored semantics.
+  const Manifest now = load_manifest(kFixture + "/manifest.json");
+  const std::string current = testing::scratch_dir("previous_release", "current");
+  RunOptions o = quiet(current);
+  o.trials = {1};
+  ASSERT_TRUE(run_study(now, o).done == 2);
+  EXPECT_NE(read_trial_file(trial_result_path(old, "cartesian", 1), stored.experiments[0])
+                .records.population,
+            read_trial_file(trial_result_path(current, "cartesian", 1), now.experiments[0])
+                .records.population);
 }
 
-// The manifest as given is the stored study's too: a key the stored configurations lack means
-// its default, a retired key is ignored, so nothing counts as changed.
-TEST(PreviousRelease, TheManifestStillIdentifiesTheStoredStudy) {
+// With the values the previous release used, the manifest is the stored study's: a key the
+// stored configurations lack means that value, a retired key is ignored, so nothing counts as
+// changed.
+TEST(PreviousRelease, TheManifestWithTheStoredValuesIdentifiesTheStoredStudy) {
   const std::string old = copy_of_fixture("manifest");
-  const Manifest manifest = load_manifest(kFixture + "/manifest.json");
   RunOptions o = quiet(old);
   o.trials = {0};
-  const RunSummary s = run_study(manifest, o);
+  const RunSummary s = run_study(manifest_with_stored_defaults(), o);
   EXPECT_EQ(s.skipped, 2);
   EXPECT_EQ(s.done, 0);
+}
+
+// The manifest as given now means this engine's defaults: running it on the stored study is
+// refused, naming the options whose defaults changed and `resume`, never silently switched on.
+TEST(PreviousRelease, TheManifestAsGivenIsRefusedNamingTheChangedDefaults) {
+  const std::string old = copy_of_fixture("refused");
+  const std::string study_before = read_file(old + "/study.json");
+  RunOptions o = quiet(old);
+  try {
+    run_study(load_manifest(kFixture + "/manifest.json"), o);
+    FAIL() << "the manifest with this engine's defaults was run on the stored study";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("/xcsf/"), std::string::npos) << what;
+    EXPECT_NE(what.find("error_over_outputs, rotation_order, mutation_shape, ga_trigger, "
+                        "deletion_votes, containment_tolerance"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("xcsf-arm resume"), std::string::npos) << what;
+  }
+  EXPECT_EQ(read_file(old + "/study.json"), study_before);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@ add_executable(learners_test
   rls_test.cpp
   xcsf_options_test.cpp
   xcsf_test.cpp
+  xcsf_semantics_test.cpp
   xcsf_matching_test.cpp
   crossed_ridge_test.cpp)
 target_link_libraries(learners_test PRIVATE xcsfarm::learners GTest::gtest_main)

@@ -17,7 +17,7 @@ struct Ellipsoid {
   std::vector<double> centre, stretches, angles, shape, half, rotation;
 };
 
-Ellipsoid random_ellipsoid(int n, Rng& rng) {
+Ellipsoid random_ellipsoid(int n, Rng& rng, RotationOrder order = RotationOrder::kDescending) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Ellipsoid e{n,
               std::vector<double>(n),
@@ -31,18 +31,74 @@ Ellipsoid random_ellipsoid(int n, Rng& rng) {
     e.stretches[j] = 0.05 + 0.5 * u(rng);
   }
   for (auto& a : e.angles) a = 2.0 * M_PI * u(rng);
-  shape_from_genome(n, e.stretches.data(), e.angles.data(), e.shape.data(), e.half.data(),
+  shape_from_genome(n, e.stretches.data(), e.angles.data(), order, e.shape.data(), e.half.data(),
                     e.rotation.data());
   return e;
 }
 
+// G(i, j, theta) of learners/ellipsoid.hpp as a dense matrix.
+Eigen::MatrixXd givens(int n, int i, int j, double theta) {
+  Eigen::MatrixXd g = Eigen::MatrixXd::Identity(n, n);
+  g(i, i) = g(j, j) = std::cos(theta);
+  g(i, j) = -std::sin(theta);
+  g(j, i) = std::sin(theta);
+  return g;
+}
+
+TEST(Ellipsoid, RotationOrdersMultiplyTheGivensRotationsAsDocumented) {
+  Rng rng(2);
+  std::uniform_real_distribution<double> u(0.0, 2.0 * M_PI);
+  for (int n : {2, 3, 4, 7}) {
+    std::vector<double> angles(angle_count(n));
+    for (auto& a : angles) a = u(rng);
+    Eigen::MatrixXd ascending = Eigen::MatrixXd::Identity(n, n);
+    Eigen::MatrixXd descending = Eigen::MatrixXd::Identity(n, n);
+    int a = 0;
+    for (int i = 0; i < n; ++i) {
+      for (int j = i + 1; j < n; ++j, ++a) {
+        ascending = ascending * givens(n, i, j, angles[a]);    // G(0,1) leftmost
+        descending = givens(n, i, j, angles[a]) * descending;  // G(0,1) rightmost
+      }
+    }
+    std::vector<double> r(n * n);
+    rotation_from_angles(n, angles.data(), RotationOrder::kAscending, r.data());
+    EXPECT_LT((Eigen::Map<const Eigen::MatrixXd>(r.data(), n, n) - ascending).norm(), 1e-12) << n;
+    rotation_from_angles(n, angles.data(), RotationOrder::kDescending, r.data());
+    EXPECT_LT((Eigen::Map<const Eigen::MatrixXd>(r.data(), n, n) - descending).norm(), 1e-12) << n;
+    // From three dimensions on the orders differ (two planes share an axis).
+    if (n >= 3) {
+      EXPECT_GT((ascending - descending).norm(), 1e-3) << n;
+    }
+  }
+}
+
+// With only the angles of planes (0,1) and (1,2) set, the descending order (the authors' Java
+// XCSF) applies G(0,1) first: e_0 is turned towards e_1, which the second rotation turns further
+// towards e_2; the ascending order turns e_0 only towards e_1.
+TEST(Ellipsoid, TheDescendingOrderAppliesTheFirstPlaneFirst) {
+  const double angles[3] = {M_PI / 2, 0.0, M_PI / 2};  // planes (0,1), (0,2), (1,2)
+  double r[9];
+  rotation_from_angles(3, angles, RotationOrder::kDescending, r);
+  // R e_0 = G(1,2) G(0,1) e_0 = G(1,2) e_1 = e_2 (column 0 of the column-major R).
+  EXPECT_NEAR(r[0], 0.0, 1e-15);
+  EXPECT_NEAR(r[1], 0.0, 1e-15);
+  EXPECT_NEAR(r[2], 1.0, 1e-15);
+  rotation_from_angles(3, angles, RotationOrder::kAscending, r);
+  // R e_0 = G(0,1) G(1,2) e_0 = G(0,1) e_0 = e_1.
+  EXPECT_NEAR(r[0], 0.0, 1e-15);
+  EXPECT_NEAR(r[1], 1.0, 1e-15);
+  EXPECT_NEAR(r[2], 0.0, 1e-15);
+}
+
 TEST(Ellipsoid, RotationIsOrthonormalWithDeterminantOne) {
   Rng rng(3);
-  for (int n : {1, 2, 3, 7}) {
-    const Ellipsoid e = random_ellipsoid(n, rng);
-    const Eigen::Map<const Eigen::MatrixXd> r(e.rotation.data(), n, n);
-    EXPECT_LT((r.transpose() * r - Eigen::MatrixXd::Identity(n, n)).norm(), 1e-12) << n;
-    EXPECT_NEAR(r.determinant(), 1.0, 1e-12) << n;
+  for (const RotationOrder order : {RotationOrder::kDescending, RotationOrder::kAscending}) {
+    for (int n : {1, 2, 3, 7}) {
+      const Ellipsoid e = random_ellipsoid(n, rng, order);
+      const Eigen::Map<const Eigen::MatrixXd> r(e.rotation.data(), n, n);
+      EXPECT_LT((r.transpose() * r - Eigen::MatrixXd::Identity(n, n)).norm(), 1e-12) << n;
+      EXPECT_NEAR(r.determinant(), 1.0, 1e-12) << n;
+    }
   }
 }
 
@@ -106,16 +162,37 @@ TEST(Ellipsoid, ContainsAShrunkenCopyButNotAShiftedOne) {
     const double* c = outer.centre.data();
     const double* sh = outer.shape.data();
     const double* rot = outer.rotation.data();
-    EXPECT_TRUE(contains(n, c, sh, c, outer.stretches.data(), rot, scratch.data())) << n;
-    EXPECT_TRUE(contains(n, c, sh, c, shrunk.data(), rot, scratch.data())) << n;
-    EXPECT_FALSE(contains(n, c, sh, c, grown.data(), rot, scratch.data())) << n;
+    constexpr double kTolerance = 1e-12;
+    EXPECT_TRUE(contains(n, c, sh, c, outer.stretches.data(), rot, kTolerance, scratch.data()))
+        << n;
+    EXPECT_TRUE(contains(n, c, sh, c, shrunk.data(), rot, 0.0, scratch.data())) << n;
+    EXPECT_FALSE(contains(n, c, sh, c, grown.data(), rot, kTolerance, scratch.data())) << n;
     // Shift the shrunken copy by half its largest semi-axis along that axis: it pokes out.
     int k = 0;
     for (int j = 1; j < n; ++j) {
       if (shrunk[j] > shrunk[k]) k = j;
     }
     for (int j = 0; j < n; ++j) shifted[j] += 0.5 * shrunk[k] * rot[k * n + j];
-    EXPECT_FALSE(contains(n, c, sh, shifted.data(), shrunk.data(), rot, scratch.data())) << n;
+    EXPECT_FALSE(contains(n, c, sh, shifted.data(), shrunk.data(), rot, kTolerance, scratch.data()))
+        << n;
+  }
+}
+
+// The tolerance decides a copy a hair larger than the subsumer: its axis end points lie at
+// d^2 = (1 + 1e-14)^2, outside without a tolerance (the authors' Java XCSF), inside with 1e-12.
+TEST(Ellipsoid, TheContainmentToleranceDecidesNearCopies) {
+  Rng rng(7);
+  for (int n : {2, 7}) {
+    const Ellipsoid outer = random_ellipsoid(n, rng);
+    std::vector<double> scratch(n), larger(outer.stretches);
+    for (auto& s : larger) s *= 1.0 + 1e-14;
+    const double* c = outer.centre.data();
+    EXPECT_FALSE(contains(n, c, outer.shape.data(), c, larger.data(), outer.rotation.data(), 0.0,
+                          scratch.data()))
+        << n;
+    EXPECT_TRUE(contains(n, c, outer.shape.data(), c, larger.data(), outer.rotation.data(), 1e-12,
+                         scratch.data()))
+        << n;
   }
 }
 

@@ -1,0 +1,44 @@
+#!/usr/bin/python3
+"""Writes the manifests of this directory: Figs. 5b and 6 with the earlier readings of the six
+XCSF options whose defaults became the Java XCSF's (`*_earlier.json`, the previous release's
+semantics), and with one Java reading at a time on top of the earlier ones (`*_java_<option>.json`).
+The study seed and experiment names are configs/paper/'s, so trial k pairs with trial k there.
+
+    /usr/bin/python3 research/variants/java/make_variants.py
+"""
+import copy
+import json
+import pathlib
+
+HERE = pathlib.Path(__file__).resolve().parent
+PAPER = HERE.parents[2] / "configs" / "paper"
+EARLIER = {
+    "error_over_outputs": "mean",
+    "rotation_order": "ascending",
+    "mutation_shape": "offspring",
+    "ga_trigger": "exceeds",
+    "deletion_votes": "updated",
+    "containment_tolerance": 1e-12,
+}
+JAVA = {
+    "error_over_outputs": "sum",
+    "rotation_order": "descending",
+    "mutation_shape": "parent",
+    "ga_trigger": "at_least",
+    "deletion_votes": "fixed",
+    "containment_tolerance": 0.0,
+}
+
+
+def variant(figure, name, xcsf):
+    m = json.loads((PAPER / f"{figure}.json").read_text())
+    m = copy.deepcopy(m)
+    m["study"] = f"{figure}_{name}"
+    m["base"].setdefault("xcsf", {}).update(xcsf)
+    (HERE / f"{m['study']}.json").write_text(json.dumps(m, indent=2) + "\n")
+
+
+for figure in ("fig5b", "fig6"):
+    variant(figure, "earlier", EARLIER)
+    for key, value in JAVA.items():
+        variant(figure, f"java_{key}", {**EARLIER, key: value})
