@@ -10,7 +10,8 @@ add_library(xcsfarm_cli
   fit_command.cpp
   study_commands.cpp
   slurm_command.cpp
-  reference_command.cpp)
+  reference_command.cpp
+  retest_command.cpp)
 add_library(xcsfarm::cli ALIAS xcsfarm_cli)
 target_include_directories(xcsfarm_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xcsfarm_cli

@@ -28,6 +28,7 @@ int run(int argc, char** argv, const Hooks& hooks) {
   add_reach_command(app, action);
   add_fit_command(app, action);
   add_trial_command(app, action);
+  add_retest_command(app, action);
   add_validate_command(app, action);
   add_study_commands(app, action, hooks);
   add_slurm_command(app, action);
@@ -48,8 +49,8 @@ int run(int argc, char** argv, const Hooks& hooks) {
   try {
     return action ? action() : kExitFailure;
   } catch (const engine::StopRequested& stop) {
-    // A command that found a stop request in a long loop (merge, export, trial, fit, reach; run
-    // and resume checkpoint and report theirs themselves): it left no partial file.
+    // A command that found a stop request in a long loop (merge, export, trial, retest, fit, reach;
+    // run and resume checkpoint and report theirs themselves): it left no partial file.
     std::cerr << "xcsf-arm: stopped by " << (stop.signal == SIGINT ? "SIGINT" : "SIGTERM")
               << " before finishing; nothing partial was left behind\n";
     return 128 + stop.signal;

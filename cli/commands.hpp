@@ -12,6 +12,8 @@ void add_arm_command(CLI::App& app, std::function<int()>& action);
 void add_reach_command(CLI::App& app, std::function<int()>& action);
 void add_fit_command(CLI::App& app, std::function<int()>& action);
 void add_trial_command(CLI::App& app, std::function<int()>& action);
+// retest: the offline test rerun on stored final populations
+void add_retest_command(CLI::App& app, std::function<int()>& action);
 void add_validate_command(CLI::App& app, std::function<int()>& action);
 // run, resume, status, merge, export
 void add_study_commands(CLI::App& app, std::function<int()>& action, const Hooks& hooks);

@@ -13,6 +13,7 @@ add_library(xcsfarm_engine
   trial_file.cpp
   results_merge.cpp
   results_export.cpp
+  retest.cpp
   files.cpp
   write_faults.cpp
   progress.cpp

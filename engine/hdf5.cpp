@@ -428,6 +428,12 @@ std::string read_string_attribute(const Object& o, const std::string& name) {
 }
 
 Handle open_for_reading(const Context& ctx, const std::string& format, int schema_version) {
+  std::string found;
+  return open_for_reading(ctx, std::vector<std::string>{format}, schema_version, &found);
+}
+
+Handle open_for_reading(const Context& ctx, const std::vector<std::string>& formats,
+                        int schema_version, std::string* format) {
   std::error_code ec;
   if (!fs::is_regular_file(ctx.file, ec)) throw InputError(ctx.file, "no such file");
   check_seal(ctx);
@@ -438,9 +444,12 @@ Handle open_for_reading(const Context& ctx, const std::string& format, int schem
   Handle file = checked(H5Fopen(ctx.file.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, ctx, "",
                         "cannot be opened (truncated or corrupt file?)");
   const Group root = Group::root(file.get(), ctx);
-  if (H5Aexists(root.id(), "format") <= 0 ||
-      read_string_attribute(root.object(), "format") != format) {
-    throw InputError(ctx.file, "not an " + format + " file (root attribute format)");
+  *format = H5Aexists(root.id(), "format") > 0 ? read_string_attribute(root.object(), "format")
+                                               : std::string();
+  if (std::find(formats.begin(), formats.end(), *format) == formats.end()) {
+    std::string names;
+    for (const std::string& f : formats) names += (names.empty() ? "" : " or ") + f;
+    throw InputError(ctx.file, "not an " + names + " file (root attribute format)");
   }
   const auto version = read_attribute<std::int64_t>(root.object(), "schema_version");
   if (version != schema_version) {

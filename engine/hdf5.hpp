@@ -242,5 +242,8 @@ void write_durably(const std::string& path, const std::function<void(Group&)>& f
 // Opens the file `ctx.file` for reading after checking its seal, that it is an xcsf-arm file of
 // `format` (its root attribute `format`) and of schema version `version`.
 Handle open_for_reading(const Context& ctx, const std::string& format, int version);
+// The same for a file of any of `formats`; `*format` is set to the one it is.
+Handle open_for_reading(const Context& ctx, const std::vector<std::string>& formats, int version,
+                        std::string* format);
 
 }  // namespace xcsfarm::engine::h5

@@ -179,4 +179,25 @@ std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
   return nullptr;
 }
 
+std::unique_ptr<KinematicsLearner> learner_from_population(const arm::ArmModel& model,
+                                                           const TrialConfig& config,
+                                                           const ReceptiveFields& population,
+                                                           const std::string& source) {
+  switch (config.learner) {
+    case LearnerKind::kOracle:
+      if (population.count != 0) {
+        throw InputError(source, "holds receptive fields, but the configuration is the oracle's");
+      }
+      return make_learner(model, config);
+    case LearnerKind::kXcsf:
+      return std::make_unique<XcsfLearner>(
+          model,
+          learners::Xcsf::from_population(arm_dims(model), config.xcsf, config.iterations,
+                                          population, source),
+          learner_output_scale(config));
+  }
+  XCSFARM_CHECK(false, "unknown learner kind");
+  return nullptr;
+}
+
 }  // namespace xcsfarm::engine

@@ -109,6 +109,15 @@ std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
                                                 const std::string* image = nullptr,
                                                 const std::string& source = "checkpoint");
 
+// The final learner of a trial of `config` rebuilt from the population it left (its
+// receptive_fields(), as its trial file stores them), for testing: look_at(), models() and
+// predict() answer as that learner did (`xcsf-arm retest`). The oracle has an empty population.
+// Throws InputError naming `source` for a population of another learner, arm or configuration.
+std::unique_ptr<KinematicsLearner> learner_from_population(const arm::ArmModel& model,
+                                                           const TrialConfig& config,
+                                                           const ReceptiveFields& population,
+                                                           const std::string& source);
+
 // About the bytes that make_learner()'s new learner on `model`, a workspace for it and the
 // trial's local models (room for max_population + 4, also for the oracle) take at most, and the
 // bytes of its receptive fields as a trial records them (receptive_fields() with the extents; 0

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <type_traits>
@@ -53,14 +54,6 @@ Rows quantiles_over_trials(const Rows& values, const std::vector<std::uint8_t>& 
   }
   return out;
 }
-
-// One experiment's trial files, read.
-struct ExperimentTrials {
-  std::vector<std::optional<TrialRecords>> trials;
-  std::vector<std::uint8_t> present;
-  std::vector<std::uint64_t> seeds;
-  std::vector<std::int64_t> test_iterations, curve_iterations;
-};
 
 template <typename Record>
 std::vector<std::int64_t> iterations(const std::vector<Record>& records) {
@@ -211,20 +204,21 @@ double type7_quantile(const std::vector<double>& sorted, double p) {
   return t >= 0.5 ? b - d * (1.0 - t) : a + d * t;
 }
 
-MergeReport write_results(const std::string& study_dir, const Manifest& manifest,
-                          const std::string& out_path) {
-  MergeReport report;
-  report.expected = manifest.trials * static_cast<int>(manifest.experiments.size());
+void write_results_file(const std::string& out_path, const Manifest& manifest,
+                        const std::function<ExperimentTrials(const Experiment&)>& read,
+                        const std::vector<std::pair<std::string, std::string>>& provenance) {
   write_durably(out_path, [&](Group& root) {
     const Group experiments = root.create("experiments");
     const Group timing = root.create("timing");
     nlohmann::json names = nlohmann::json::array();
+    bool complete = true;
     for (const Experiment& e : manifest.experiments) {
-      const ExperimentTrials x = read_experiment(study_dir, manifest, e, report);
+      const ExperimentTrials x = read(e);
       write_experiment(experiments.create(e.name), e, x);
       std::vector<double> seconds(x.trials.size(), kNaN);
       for (std::size_t i = 0; i < x.trials.size(); ++i) {
         if (x.trials[i]) seconds[i] = x.trials[i]->seconds;
+        complete = complete && x.present[i] != 0;
       }
       write_vector(timing.create(e.name), "seconds", seconds);
       names.push_back(e.name);
@@ -238,8 +232,18 @@ MergeReport write_results(const std::string& study_dir, const Manifest& manifest
     write_attribute(o, "experiments", names.dump());
     write_attribute(o, "manifest", manifest.source.dump());
     write_attribute(o, "engine_version", version_string());
-    write_attribute(o, "complete", std::int32_t{report.missing.empty() ? 1 : 0});
+    write_attribute(o, "complete", std::int32_t{complete ? 1 : 0});
+    for (const auto& [name, value] : provenance) write_attribute(o, name, value);
   });
+}
+
+MergeReport write_results(const std::string& study_dir, const Manifest& manifest,
+                          const std::string& out_path) {
+  MergeReport report;
+  report.expected = manifest.trials * static_cast<int>(manifest.experiments.size());
+  write_results_file(
+      out_path, manifest,
+      [&](const Experiment& e) { return read_experiment(study_dir, manifest, e, report); }, {});
   return report;
 }
 

@@ -40,10 +40,14 @@ void add_receptive_field_extents(ReceptiveFields& population) {
   column.reals = std::move(extents);
 }
 
-Trial::Trial(TrialConfig config)
+Trial::Trial(TrialConfig config) : Trial(std::move(config), nullptr, "") {}
+
+Trial::Trial(TrialConfig config, const ReceptiveFields* population, const std::string& source)
     : config_(std::move(config)),
       model_(std::make_unique<arm::ArmModel>(config_.arm)),
-      learner_(make_learner(*model_, config_)),
+      learner_(population != nullptr
+                   ? learner_from_population(*model_, config_, *population, source)
+                   : make_learner(*model_, config_)),
       workspace_(learner_->make_workspace()),
       controller_(*model_, config_.controller),
       centre_(arm::SecondaryTask::centre(*model_, config_.null_space_gain)),
@@ -58,6 +62,12 @@ Trial::Trial(TrialConfig config)
   tests_.reserve(static_cast<std::size_t>(config_.iterations / config_.test.interval));
   q_ = model_->centre();
   draw_goal();
+  if (population != nullptr) iteration_ = config_.iterations;
+}
+
+std::unique_ptr<Trial> Trial::at_end(TrialConfig config, const ReceptiveFields& population,
+                                     const std::string& source) {
+  return std::unique_ptr<Trial>(new Trial(std::move(config), &population, source));
 }
 
 void Trial::draw_goal() {

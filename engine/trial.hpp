@@ -41,6 +41,13 @@ void add_receptive_field_extents(ReceptiveFields& population);
 class Trial {
  public:
   explicit Trial(TrialConfig config);
+  // The trial of `config` at its end, with the final population it left (as its trial file
+  // stores it; learner_from_population() names `source` in errors): test() and movement()
+  // evaluate it exactly as the trial evaluated its own learner there, on the tasks that
+  // `config.test` draws with the trial's seed (config.seed). For evaluation only (`xcsf-arm
+  // retest`): learning from it does not continue the trial.
+  static std::unique_ptr<Trial> at_end(TrialConfig config, const ReceptiveFields& population,
+                                       const std::string& source);
 
   // Runs the trial to its end (from wherever it is, e.g. after restore()). `on_test` (may be
   // empty) is called after every test point.
@@ -92,6 +99,7 @@ class Trial {
   void finish(TrialRecords& records) const;  // the learning curve, population and extents
 
  private:
+  Trial(TrialConfig config, const ReceptiveFields* population, const std::string& source);
   void learning_step();
   void draw_goal();
   Plant plant() const { return {*model_, config_.task_space, controller_}; }

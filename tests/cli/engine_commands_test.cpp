@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -194,6 +196,43 @@ TEST(FitCommand, BadCsvsNameRowAndColumn) {
   expect_bad("fit --train " + no_y + " --test " + good, "no output columns");
   expect_bad("fit --train " + empty + " --test " + good, empty + ": is empty");
   expect_bad("fit --train /nonexistent.csv --test " + good, "/nonexistent.csv");
+}
+
+// A trial file of the previous release (tests/data/previous_release/): its own test
+// configuration gives its final test point; a --test file changes it; a change to what was learnt
+// is refused with exit 2 and nothing written.
+TEST(RetestCommand, RetestsAStoredTrialFile) {
+  const std::string trial = std::string(XCSFARM_SOURCE_DIR) +
+                            "/tests/data/previous_release/study/trials/cartesian/trial-000.h5";
+  const CliResult own = run_cli("retest " + trial);
+  ASSERT_EQ(own.exit_code, 0) << own.err;
+  const nlohmann::json j = nlohmann::json::parse(own.out);
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_EQ(j[0]["experiment"], "cartesian");
+  EXPECT_EQ(j[0]["trial"], 0);
+  EXPECT_EQ(j[0]["reach"], j[0]["stored_reach"]);
+  EXPECT_EQ(j[0]["path_efficiency"], j[0]["stored_path_efficiency"]);
+  EXPECT_EQ(j[0]["tasks"], 20);
+
+  const std::string changes =
+      write_temp("retest_changes.json", R"({"test": {"tasks": 30, "max_steps": 50}})");
+  const std::string out = write_temp("retest_out.h5", "");
+  std::remove(out.c_str());
+  const CliResult changed =
+      run_cli("retest " + trial + " --test " + changes + " --out " + out + " --jobs 2");
+  ASSERT_EQ(changed.exit_code, 0) << changed.err;
+  EXPECT_EQ(nlohmann::json::parse(changed.out)[0]["tasks"], 30);
+  EXPECT_FALSE(read_file(out).empty());
+
+  const std::string learnt = write_temp("retest_learnt.json", R"({"iterations": 100})");
+  const std::string none = out + ".none";
+  const CliResult refused = run_cli("retest " + trial + " --test " + learnt + " --out " + none);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find(learnt + ": /iterations"), std::string::npos) << refused.err;
+  EXPECT_TRUE(refused.out.empty());
+  EXPECT_NE(std::system(("test -e " + none).c_str()), 0) << "a refused retest wrote " << none;
+  expect_bad("retest /nonexistent/results.h5", "/nonexistent/results.h5");
+  expect_bad("retest " + changes, "not an HDF5 file");
 }
 
 }  // namespace

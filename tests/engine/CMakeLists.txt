@@ -20,6 +20,13 @@ target_include_directories(study_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(study_test PRIVATE XCSFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(study_test PROPERTIES LABELS parallel)
 
+# Retests of a study's stored populations (runs a small study first, with two workers).
+add_executable(retest_test retest_test.cpp)
+target_link_libraries(retest_test PRIVATE xcsfarm::engine GTest::gtest_main HDF5::HDF5)
+target_include_directories(retest_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(retest_test PRIVATE XCSFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(retest_test PROPERTIES LABELS parallel)
+
 # Its own binary: it replaces the global operator new to count every heap allocation.
 add_executable(engine_no_alloc_test no_alloc_test.cpp)
 target_link_libraries(engine_no_alloc_test PRIVATE xcsfarm::engine GTest::gtest_main)
