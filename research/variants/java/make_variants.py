@@ -2,6 +2,7 @@
 """Writes the manifests of this directory: Figs. 5b and 6 with the earlier readings of the six
 XCSF options whose defaults became the Java XCSF's (`*_earlier.json`, the previous release's
 semantics), and with one Java reading at a time on top of the earlier ones (`*_java_<option>.json`).
+Also Fig. 7's 3-DoF Cartesian experiment alone with the defaults and with the earlier readings.
 The study seed and experiment names are configs/paper/'s, so trial k pairs with trial k there.
 
     /usr/bin/python3 research/variants/java/make_variants.py
@@ -42,3 +43,13 @@ for figure in ("fig5b", "fig6"):
     variant(figure, "earlier", EARLIER)
     for key, value in JAVA.items():
         variant(figure, f"java_{key}", {**EARLIER, key: value})
+
+# Fig. 7's 3-DoF Cartesian arm alone, with this release's defaults and with the earlier readings.
+fig7 = json.loads((PAPER / "fig7.json").read_text())
+fig7["experiments"] = [e for e in fig7["experiments"] if e["name"] == "dof3_cartesian"]
+fig7["experiments"][0]["config"]["arm"] = "../../../configs/arms/paper3dof.json"
+for name, xcsf in (("fig7_dof3_cartesian", {}), ("fig7_dof3_cartesian_earlier", EARLIER)):
+    m = copy.deepcopy(fig7)
+    m["study"] = name
+    m["base"]["xcsf"].update(xcsf)
+    (HERE / f"{name}.json").write_text(json.dumps(m, indent=2) + "\n")
