@@ -18,7 +18,11 @@ Figures (file names under DIR; <exp> is the experiment's name):
                                  20 % of their size (--field-scale).
   fig8_extents.png               Fig. 8: box plots of the receptive fields' extents per joint,
                                  pooled over the present trials' final populations, one panel per
-                                 experiment (Cartesian and egocentric side by side).
+                                 experiment (Cartesian and egocentric side by side): each field's
+                                 bounding-box width along the joint (the stored extents).
+  fig8_extents_stretch.png       the same for the other reading of "normalised extent": twice the
+                                 field's stretch (semi-axis) of dimension i before rotation,
+                                 capped at 1.
   fig9_10_movement_<exp>.png     Figs. 9, 10: the single movement of one trial: joint angles and
                                  the Cartesian end effector against time, the switch of the
                                  secondary task marked.
@@ -314,9 +318,20 @@ class Drawer:
             self.skip("fig8 extents", "no final population with receptive fields (the oracle "
                       "has none)")
             return
+        # The two readings of the paper's "normalised extent": the rotated field's bounding box
+        # (the stored extents), and the genotype's 2 x stretch before rotation, capped at 1.
+        readings = (
+            ("fig8_extents", "bounding-box width", lambda p: p["extents"][()]),
+            ("fig8_extents_stretch", "2 x stretch before rotation",
+             lambda p: np.minimum(1.0, 2.0 * p["stretches"][()])),
+        )
+        for stem, what, values in readings:
+            self.extent_figure(drawn, stem, what, values)
+
+    def extent_figure(self, drawn, stem, what, values):
         fig, axes = grid(len(drawn), width=6.4, height=4.2, sharey=True)
         for ax, (exp, trials) in zip(axes, drawn):
-            data = np.vstack([exp.population(t)["extents"][()] for t in trials])
+            data = np.vstack([values(exp.population(t)) for t in trials])
             names = [j[0] for j in exp.active_joints()]
             ax.boxplot([data[:, k] for k in range(data.shape[1])], labels=names, whis=1.5,
                        flierprops={"marker": "x", "markersize": 4, "alpha": 0.5},
@@ -326,8 +341,9 @@ class Drawer:
             ax.grid(axis="y", alpha=0.3)
             ax.set_title(f"{exp.label} ({exp.describe()})\n{len(data)} fields of "
                          f"{trials_text(exp, len(trials))}", fontsize="medium")
-        fig.suptitle("Receptive-field extents per joint (final populations)", fontsize="medium")
-        self.save(fig, "fig8_extents")
+        fig.suptitle(f"Receptive-field extents per joint (final populations): {what}",
+                     fontsize="medium")
+        self.save(fig, stem)
 
     # Figs. 9, 10 -----------------------------------------------------------------------------
 

@@ -113,7 +113,7 @@ def run_engine(engine, work, manifest, trials=None):
 
 def expected_figures(names, per_kind):
     """File stems of plot.py: per_kind maps 'curve', 'fields', 'movement' to experiment labels."""
-    stems = {"fig5_6_offline_performance", "fig8_extents"}
+    stems = {"fig5_6_offline_performance", "fig8_extents", "fig8_extents_stretch"}
     stems |= {f"fig4_learning_curve_{n}" for n in names}
     stems |= {f"fig7_receptive_fields_{n}" for n in per_kind.get("fields", [])}
     stems |= {f"fig9_10_movement_{n}" for n in per_kind.get("movement", [])}
