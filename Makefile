@@ -40,10 +40,11 @@ test-asan: setup
 	cmake --build --preset asan -j $(JOBS)
 	ctest --preset asan $(CTEST_ARGS)
 
-# Only what runs threads: the scheduler's engine and end-to-end tests (and the binary they run).
+# Only what runs threads: the scheduler's engine and end-to-end tests, the retest (and the binary
+# they run).
 test-tsan: setup
 	cmake --preset tsan
-	cmake --build --preset tsan -j $(JOBS) --target xcsf-arm study_test study_cli_test
+	cmake --build --preset tsan -j $(JOBS) --target xcsf-arm study_test study_cli_test retest_test
 	ctest --preset tsan -L parallel $(CTEST_ARGS)
 
 # The parsers of user input under libFuzzer (clang, ASan + UBSan): FUZZ_SECONDS per target.
