@@ -19,6 +19,7 @@ struct RetestFlags {
   std::string source;
   std::string test;
   std::string out;
+  std::string tasks;
   int jobs = 0;
 };
 
@@ -30,10 +31,12 @@ int run_retest(const RetestFlags& f) {
   }
   options.jobs =
       f.jobs > 0 ? f.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  options.tasks = !f.tasks.empty();
   const engine::RetestSource source = engine::read_retest_source(f.source);
   engine::install_stop_handlers();
   const engine::RetestResult result = engine::retest(source, options);
   if (!f.out.empty()) engine::write_retest_results(f.out, source, options, result);
+  if (!f.tasks.empty()) engine::write_retest_tasks(f.tasks, result);
   nlohmann::json out = nlohmann::json::array();
   for (const engine::RetestedTrial& t : result.trials) {
     nlohmann::json j = {{"experiment", t.experiment},
@@ -74,6 +77,9 @@ void add_retest_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--out", f->out,
                   "Write the retest as a results file (the layout of results.h5, one test point "
                   "per trial) with the source's provenance");
+  cmd->add_option("--tasks", f->tasks,
+                  "Write every task as CSV: how it ended, its start posture (normalised) and the "
+                  "learnt model's Jacobian error there");
   add_integer_option(cmd, "--jobs,-j", f->jobs, "Trials tested in parallel (default 0: all cores)")
       ->check(integer_range(0, engine::kMaxJobs, "0: all cores"));
   cmd->callback([f, &action] { action = [f] { return run_retest(*f); }; });

@@ -46,12 +46,6 @@ std::vector<ReachingTask> make_test_tasks(const arm::ArmModel& model, const Test
 
 namespace {
 
-struct TaskOutcome {
-  bool reached = false;
-  int steps = 0;
-  double efficiency = 0.0;
-};
-
 TaskOutcome run_task(const EvaluationContext& c, const KinematicsLearner& learner,
                      LearnerWorkspace& ws, const ReachingTask& task, Rng& rng,
                      arm::MotorNoise& noise, LocalModelSet& models) {
@@ -84,9 +78,11 @@ TaskOutcome run_task(const EvaluationContext& c, const KinematicsLearner& learne
 }  // namespace
 
 TestResult run_offline_test(const EvaluationContext& context, const KinematicsLearner& learner,
-                            const std::vector<ReachingTask>& tasks, std::uint64_t seed) {
+                            const std::vector<ReachingTask>& tasks, std::uint64_t seed,
+                            std::vector<TaskOutcome>* outcomes) {
   TestResult result;
   result.tasks = static_cast<int>(tasks.size());
+  if (outcomes != nullptr) outcomes->clear();
   const arm::ArmModel& model = context.plant.model;
   arm::MotorNoise noise(model, context.noise);
   LocalModelSet models(3, model.dof());
@@ -99,6 +95,7 @@ TestResult run_offline_test(const EvaluationContext& context, const KinematicsLe
     Rng rng(seq);
     noise = arm::MotorNoise(model, context.noise);  // no cached normal draw carries over
     const TaskOutcome outcome = run_task(context, learner, *ws, tasks[i], rng, noise, models);
+    if (outcomes != nullptr) outcomes->push_back(outcome);
     if (!outcome.reached) continue;
     ++result.reached;
     efficiency_sum += outcome.efficiency;

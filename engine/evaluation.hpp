@@ -45,11 +45,20 @@ struct EvaluationContext {
   const TestOptions& options;
 };
 
+// How one task of a test ended.
+struct TaskOutcome {
+  bool reached = false;
+  int steps = 0;            // to success, or max_steps
+  double efficiency = 0.0;  // path efficiency of a reached task, else 0
+};
+
 // Runs every task on the const learner. Motor noise, when on, comes from one random stream per task
 // seeded by (seed, 3, task index): the result does not depend on how tasks are scheduled, and every
 // test point of a trial sees the same noise on the same tasks (common random numbers), so test
 // points differ only by what was learnt.
+// With `outcomes`, every task's outcome is stored there too, in task order.
 TestResult run_offline_test(const EvaluationContext& context, const KinematicsLearner& learner,
-                            const std::vector<ReachingTask>& tasks, std::uint64_t seed);
+                            const std::vector<ReachingTask>& tasks, std::uint64_t seed,
+                            std::vector<TaskOutcome>* outcomes = nullptr);
 
 }  // namespace xcsfarm::engine

@@ -3,13 +3,19 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <exception>
+#include <limits>
 #include <thread>
 
+#include "arm/task_space.hpp"
 #include "core/errors.hpp"
 #include "core/json_reader.hpp"
+#include "core/local_models.hpp"
+#include "engine/files.hpp"
 #include "engine/hdf5.hpp"
 #include "engine/results_layout.hpp"
+#include "engine/stop.hpp"
 #include "engine/trial.hpp"
 #include "engine/trial_config.hpp"
 #include "engine/trial_file.hpp"
@@ -141,6 +147,39 @@ Experiment retest_experiment(const RetestSource& source, const RetestSource::Sto
   return x;
 }
 
+// Every task's start posture, normalised, and the learnt model's error there (RetestTask).
+std::vector<RetestTask> task_records(const Trial& trial, const std::vector<TaskOutcome>& outcomes) {
+  const arm::ArmModel& model = trial.model();
+  const KinematicsLearner& learner = trial.learner();
+  const std::unique_ptr<LearnerWorkspace> ws = learner.make_workspace();
+  LocalModelSet models(3, model.dof());
+  std::vector<RetestTask> out;
+  out.reserve(outcomes.size());
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    check_stop_every(static_cast<long long>(i), 256);
+    const arm::JointVector& q = trial.test_tasks()[i].start;
+    RetestTask t;
+    t.outcome = outcomes[i];
+    t.start = model.normalise(q);
+    learner.look_at(q, *ws);
+    learner.models(*ws, models);
+    t.models = models.size();
+    Eigen::Vector3d xi;
+    arm::Jacobian truth;
+    arm::task_kinematics(model, trial.config().task_space, q, xi, &truth);
+    Eigen::MatrixXd mean = Eigen::MatrixXd::Zero(3, model.dof());
+    double activity = 0.0;
+    for (int k = 0; k < models.size(); ++k) {
+      mean += models.activity(k) * models.jacobian(k);
+      activity += models.activity(k);
+    }
+    t.jacobian_error = activity > 0.0 ? (mean / activity - truth).norm() / truth.norm()
+                                      : std::numeric_limits<double>::quiet_NaN();
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
 std::string population_source(const RetestSource& s, const std::string& experiment, int trial) {
   if (s.format == "xcsf-arm trial") return s.path + ": /population";
   return s.path + ": /experiments/" + experiment + "/populations/" + trial_group_name(trial);
@@ -230,7 +269,9 @@ RetestResult retest(const RetestSource& source, const RetestOptions& options) {
         RetestedTrial& out = result.trials[j];
         out.experiment = job.experiment->name;
         out.trial = job.trial;
-        out.test = trial->test();
+        std::vector<TaskOutcome> outcomes;
+        out.test = trial->test(options.tasks ? &outcomes : nullptr);
+        if (options.tasks) out.tasks = task_records(*trial, outcomes);
         if (config.movement.enabled) out.movement = trial->movement();
         out.stored_reach = job.stored->reach;
         out.stored_path_efficiency = job.stored->path_efficiency;
@@ -251,6 +292,35 @@ RetestResult retest(const RetestSource& source, const RetestOptions& options) {
     if (e) std::rethrow_exception(e);
   }
   return result;
+}
+
+void write_retest_tasks(const std::string& path, const RetestResult& result) {
+  std::string csv = "experiment,trial,task,reached,steps,path_efficiency,models,jacobian_error";
+  const int n = result.trials.empty() || result.trials[0].tasks.empty()
+                    ? 0
+                    : static_cast<int>(result.trials[0].tasks[0].start.size());
+  for (int j = 1; j <= n; ++j) csv.append(",x").append(std::to_string(j));
+  csv += "\n";
+  char number[64];
+  const auto put = [&](double v) {
+    std::snprintf(number, sizeof number, "%.17g", v);
+    csv += ',';
+    csv += number;
+  };
+  for (const RetestedTrial& t : result.trials) {
+    for (std::size_t i = 0; i < t.tasks.size(); ++i) {
+      const RetestTask& task = t.tasks[i];
+      csv.append(t.experiment).append(1, ',').append(std::to_string(t.trial));
+      csv.append(1, ',').append(std::to_string(i));
+      csv.append(task.outcome.reached ? ",1," : ",0,").append(std::to_string(task.outcome.steps));
+      put(task.outcome.efficiency);
+      csv.append(1, ',').append(std::to_string(task.models));
+      put(task.jacobian_error);
+      for (Eigen::Index j = 0; j < task.start.size(); ++j) put(task.start[j]);
+      csv += "\n";
+    }
+  }
+  write_file_atomically(path, csv);
 }
 
 void write_retest_results(const std::string& out_path, const RetestSource& source,

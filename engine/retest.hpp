@@ -15,7 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "arm/arm_model.hpp"
 #include "core/receptive_fields.hpp"
+#include "engine/evaluation.hpp"
 #include "engine/manifest.hpp"
 #include "engine/records.hpp"
 
@@ -62,6 +64,17 @@ struct RetestOptions {
   nlohmann::json changes = nlohmann::json::object();  // read_retest_changes()
   std::string changes_source = "--test";              // names the changes in messages
   int jobs = 1;                                       // trials tested at a time (>= 1)
+  bool tasks = false;  // also record every task (RetestedTrial::tasks)
+};
+
+// One task of a retest: how it ended, where it started and how the learnt model there compares
+// with the arm's: the activity-weighted mean of the local models at the start posture against
+// the true task Jacobian, ||J_learnt - J||_F / ||J||_F (NaN where no model is active).
+struct RetestTask {
+  TaskOutcome outcome;
+  arm::JointVector start;  // normalised: each active joint's range mapped to [0, 1]
+  int models = 0;          // local models active at the start posture
+  double jacobian_error = 0.0;
 };
 
 struct RetestedTrial {
@@ -72,6 +85,7 @@ struct RetestedTrial {
   double stored_reach = 0.0;  // the trial's own final test point
   double stored_path_efficiency = 0.0;
   double seconds = 0.0;
+  std::vector<RetestTask> tasks;  // with RetestOptions::tasks, in task order
 };
 
 struct RetestResult {
@@ -86,6 +100,12 @@ struct RetestResult {
 // JSON pointer when the changed configuration is invalid, or the source and the population when
 // a population does not fit its configuration; StopRequested on SIGINT or SIGTERM.
 RetestResult retest(const RetestSource& source, const RetestOptions& options);
+
+// Writes the tasks of every trial of `result` (retested with RetestOptions::tasks) as CSV:
+// experiment,trial,task,reached,steps,path_efficiency,models,jacobian_error,x1..xn (the start
+// posture normalised per active joint); numbers with %.17g. Throws std::runtime_error naming the
+// file when it cannot be written (nothing is left at `path` then).
+void write_retest_tasks(const std::string& path, const RetestResult& result);
 
 // Writes `result` as a results file (docs/RESULTS.md: one test point per trial, at the trial's
 // last iteration; no learning curve; the stored populations; the movements when enabled) with the

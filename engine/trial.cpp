@@ -116,8 +116,12 @@ void Trial::learn(std::int64_t iterations) {
 }
 
 TestPoint Trial::test() const {
+  return test(nullptr);
+}
+
+TestPoint Trial::test(std::vector<TaskOutcome>* outcomes) const {
   const EvaluationContext context{plant(), centre_, config_.noise, config_.test};
-  return {iteration_, run_offline_test(context, *learner_, tasks_, config_.seed)};
+  return {iteration_, run_offline_test(context, *learner_, tasks_, config_.seed, outcomes)};
 }
 
 MovementTrace Trial::movement() const {

@@ -93,8 +93,11 @@ class Trial {
   std::int64_t iteration() const { return iteration_; }
 
   // Lower-level steps, in the order run() uses them.
-  void learn(std::int64_t iterations);       // that many learning iterations (recording the curve)
-  TestPoint test() const;                    // an offline test at the current iteration
+  void learn(std::int64_t iterations);  // that many learning iterations (recording the curve)
+  TestPoint test() const;               // an offline test at the current iteration
+  // The same, storing every task's outcome in `outcomes` (task order).
+  TestPoint test(std::vector<TaskOutcome>* outcomes) const;
+  const std::vector<ReachingTask>& test_tasks() const { return tasks_; }
   MovementTrace movement() const;            // the single movement on the current learner
   void finish(TrialRecords& records) const;  // the learning curve, population and extents
 

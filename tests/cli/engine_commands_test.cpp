@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -218,11 +219,18 @@ TEST(RetestCommand, RetestsAStoredTrialFile) {
       write_temp("retest_changes.json", R"({"test": {"tasks": 30, "max_steps": 50}})");
   const std::string out = write_temp("retest_out.h5", "");
   std::remove(out.c_str());
-  const CliResult changed =
-      run_cli("retest " + trial + " --test " + changes + " --out " + out + " --jobs 2");
+  const std::string tasks = out + ".tasks.csv";
+  const CliResult changed = run_cli("retest " + trial + " --test " + changes + " --out " + out +
+                                    " --tasks " + tasks + " --jobs 2");
   ASSERT_EQ(changed.exit_code, 0) << changed.err;
   EXPECT_EQ(nlohmann::json::parse(changed.out)[0]["tasks"], 30);
   EXPECT_FALSE(read_file(out).empty());
+  const std::string csv = read_file(tasks);
+  EXPECT_EQ(csv.rfind("experiment,trial,task,reached,steps,path_efficiency,models,"
+                      "jacobian_error,x1,x2,x3,x4,x5,x6,x7\n",
+                      0),
+            0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 31);  // the header and 30 tasks
 
   const std::string learnt = write_temp("retest_learnt.json", R"({"iterations": 100})");
   const std::string none = out + ".none";

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -208,6 +209,51 @@ TEST(Retest, WritesAResultsFileWithTheSourcesProvenance) {
   EXPECT_EQ(h5::read_string_attribute(root.object(), "retest_source"), source_path);
   EXPECT_EQ(h5::read_string_attribute(root.object(), "retest_changes"), o.changes.dump());
   EXPECT_EQ(h5::read_string_attribute(root.object(), "study"), "retest");
+}
+
+// Every task's outcome adds up to the test point; the oracle's model is the true Jacobian, so its
+// error is 0 at every start posture; XCSF's is positive where it has a model.
+TEST(Retest, RecordsEveryTaskAndTheModelsErrorAtItsStart) {
+  const Study& s = study();
+  RetestOptions o;
+  o.tasks = true;
+  const RetestResult r = retest(read_retest_source(s.dir + "/results.h5"), o);
+  for (const RetestedTrial& t : r.trials) {
+    SCOPED_TRACE(t.experiment + " trial " + std::to_string(t.trial));
+    ASSERT_EQ(static_cast<int>(t.tasks.size()), t.test.result.tasks);
+    int reached = 0;
+    double efficiency = 0.0;
+    for (const RetestTask& task : t.tasks) {
+      reached += task.outcome.reached ? 1 : 0;
+      efficiency += task.outcome.efficiency;
+      EXPECT_EQ(task.start.size(), 7);
+      EXPECT_GE(task.start.minCoeff(), 0.1 - 1e-12);  // inside the inner 80 % of each range
+      EXPECT_LE(task.start.maxCoeff(), 0.9 + 1e-12);
+      if (t.experiment == "oracle") {
+        EXPECT_EQ(task.models, 1);
+        EXPECT_EQ(task.jacobian_error, 0.0);
+      } else if (task.models > 0) {
+        EXPECT_GT(task.jacobian_error, 0.0);
+      } else {
+        EXPECT_TRUE(std::isnan(task.jacobian_error));
+      }
+    }
+    EXPECT_EQ(reached, t.test.result.reached);
+    EXPECT_EQ(efficiency / t.test.result.tasks, t.test.result.path_efficiency_all);
+    // Recording the tasks changes no test point.
+    expect_same_point(t.test, stored(s, experiment_index(s, t.experiment), t.trial).tests.back());
+  }
+  const std::string csv = testing::scratch_dir("retest", "tasks") + "/tasks.csv";
+  write_retest_tasks(csv, r);
+  std::ifstream in(csv);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header,
+            "experiment,trial,task,reached,steps,path_efficiency,models,jacobian_error,x1,x2,x3,"
+            "x4,x5,x6,x7");
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, 6 * 25);
 }
 
 }  // namespace
