@@ -4,7 +4,6 @@
 
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
@@ -29,8 +28,7 @@ int run_retest(const RetestFlags& f) {
     options.changes = engine::read_retest_changes(f.test);
     options.changes_source = f.test;
   }
-  options.jobs =
-      f.jobs > 0 ? f.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  options.jobs = f.jobs;
   options.tasks = !f.tasks.empty();
   const engine::RetestSource source = engine::read_retest_source(f.source);
   engine::install_stop_handlers();

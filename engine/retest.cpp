@@ -153,6 +153,7 @@ std::vector<RetestTask> task_records(const Trial& trial, const std::vector<TaskO
   const KinematicsLearner& learner = trial.learner();
   const std::unique_ptr<LearnerWorkspace> ws = learner.make_workspace();
   LocalModelSet models(3, model.dof());
+  Eigen::MatrixXd mean(3, model.dof());
   std::vector<RetestTask> out;
   out.reserve(outcomes.size());
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
@@ -167,7 +168,7 @@ std::vector<RetestTask> task_records(const Trial& trial, const std::vector<TaskO
     Eigen::Vector3d xi;
     arm::Jacobian truth;
     arm::task_kinematics(model, trial.config().task_space, q, xi, &truth);
-    Eigen::MatrixXd mean = Eigen::MatrixXd::Zero(3, model.dof());
+    mean.setZero();
     double activity = 0.0;
     for (int k = 0; k < models.size(); ++k) {
       mean += models.activity(k) * models.jacobian(k);
@@ -283,7 +284,9 @@ RetestResult retest(const RetestSource& source, const RetestOptions& options) {
       }
     }
   };
-  const int workers = std::max(1, std::min<int>(options.jobs, static_cast<int>(jobs.size())));
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int wanted = options.jobs > 0 ? options.jobs : cores;
+  const int workers = std::max(1, std::min<int>(wanted, static_cast<int>(jobs.size())));
   std::vector<std::thread> threads;
   for (int w = 1; w < workers; ++w) threads.emplace_back(work);
   work();

@@ -63,7 +63,7 @@ nlohmann::json read_retest_changes(const std::string& path);
 struct RetestOptions {
   nlohmann::json changes = nlohmann::json::object();  // read_retest_changes()
   std::string changes_source = "--test";              // names the changes in messages
-  int jobs = 1;                                       // trials tested at a time (>= 1)
+  int jobs = 1;        // trials tested at a time; 0: as many as the hardware runs at once
   bool tasks = false;  // also record every task (RetestedTrial::tasks)
 };
 

@@ -109,7 +109,7 @@ Xcsf Xcsf::from_population(const XcsfDims& dims, const XcsfOptions& options,
   Xcsf x(dims, options, total_iterations);
   const int n = x.n_, m = x.m_, p = x.p_;
   const auto k = population.count;
-  const auto fail = [&](const std::string& where, const std::string& rule) {
+  const auto fail = [&source](const std::string& where, const std::string& rule) {
     fail_population(source, where, rule);
   };
   for (const auto& [name, want] : {std::pair<const char*, int>{"condition_dim", n},

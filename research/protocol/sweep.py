@@ -28,7 +28,9 @@ except ImportError as missing:
     sys.exit(f"sweep.py: {missing}; run it with /usr/bin/python3")
 
 # The readings: (option of the test object, values); the defaults are goal_offset 0.1,
-# success_distance 0.05, max_steps 300, start_margin 0.1 (docs/OPTIONS.md).
+# success_distance 0.05, max_steps 300, start_margin 0.1 (docs/OPTIONS.md). A default value is
+# retested once per source, without changes, and shared by the four options.
+DEFAULTS = {"goal_offset": 0.1, "success_distance": 0.05, "max_steps": 300, "start_margin": 0.1}
 READINGS = [
     ("goal_offset", [0.025, 0.05, 0.075, 0.1, 0.15]),
     ("success_distance", [0.03, 0.05, 0.07]),
@@ -49,12 +51,15 @@ def reading_name(option, value):
 
 
 def retest(engine, source, option, value, out_dir, tag):
-    out = out_dir / f"retest-{tag}-{option}-{value}.h5"
+    default = DEFAULTS[option] == value
+    out = out_dir / (f"retest-{tag}-defaults.h5" if default else f"retest-{tag}-{option}-{value}.h5")
     if not out.exists():
-        changes = out_dir / f"test-{option}-{value}.json"
-        changes.write_text(json.dumps({"test": {option: value}}) + "\n")
-        subprocess.run([engine, "retest", str(source), "--test", str(changes), "--out", str(out),
-                        "--jobs", "0"], check=True, stdout=subprocess.DEVNULL)
+        command = [engine, "retest", str(source), "--out", str(out), "--jobs", "0"]
+        if not default:
+            changes = out_dir / f"test-{option}-{value}.json"
+            changes.write_text(json.dumps({"test": {option: value}}) + "\n")
+            command += ["--test", str(changes)]
+        subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
     rows = {}
     with h5py.File(out, "r") as f:
         for name in json.loads(f.attrs["experiments"]):
