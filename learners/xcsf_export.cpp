@@ -112,10 +112,12 @@ Xcsf Xcsf::from_population(const XcsfDims& dims, const XcsfOptions& options,
   const auto fail = [&source](const std::string& where, const std::string& rule) {
     fail_population(source, where, rule);
   };
-  for (const auto& [name, want] : {std::pair<const char*, int>{"condition_dim", n},
-                                   {"prediction_dim", p},
-                                   {"output_dim", m},
-                                   {"offset", options.offset ? 1 : 0}}) {
+  for (const auto& [key, want] : {std::pair<const char*, int>{"condition_dim", n},
+                                  {"prediction_dim", p},
+                                  {"output_dim", m},
+                                  {"offset", options.offset ? 1 : 0}}) {
+    // A named copy: clang before 16 cannot capture a structured binding in a lambda.
+    const std::string name = key;
     const auto it = std::find_if(population.attributes.begin(), population.attributes.end(),
                                  [&](const auto& a) { return a.first == name; });
     if (it == population.attributes.end() || it->second != want) {
