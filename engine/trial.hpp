@@ -91,6 +91,7 @@ class Trial {
   const arm::ArmModel& model() const { return *model_; }
   const KinematicsLearner& learner() const { return *learner_; }
   std::int64_t iteration() const { return iteration_; }
+  const arm::JointVector& posture() const { return q_; }  // goal babbling's current posture
 
   // Lower-level steps, in the order run() uses them.
   void learn(std::int64_t iterations);  // that many learning iterations (recording the curve)

@@ -163,6 +163,16 @@ int main(int argc, char** argv) {
     std::cout << " " << quantile(col, 0.5) << " (" << quantile(col, 0.25) << ")";
   }
   std::cout << "\n";
+  // Fig. 8's other reading: twice the stretch of dimension i before rotation, capped at 1.
+  std::cout << "twice-stretch median (q1) per joint:";
+  for (int jn = 0; jn < n; ++jn) {
+    std::vector<double> col;
+    for (std::int64_t k = 0; k < pop.count(); ++k) {
+      col.push_back(std::min(1.0, 2 * pop.real("stretches", k, static_cast<std::size_t>(jn))));
+    }
+    std::cout << " " << quantile(col, 0.5) << " (" << quantile(col, 0.25) << ")";
+  }
+  std::cout << "\n";
   // The population's shapes and estimates: per field the smallest and geometric-mean stretch,
   // error estimate, experience, numerosity, fitness per micro-classifier.
   std::vector<double> smin, sgeo, err, expv, num, fit, lv, le;

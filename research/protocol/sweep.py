@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """The final reach as a function of the test protocol the paper does not state, by `xcsf-arm
 retest` of stored final populations: one reading changed at a time from the defaults (goal
-offset, success distance, step budget, start margin), every trial of every source retested.
+offset, success distance, step budget, start margin, and the controller's null-space gain, which
+the paper does not state either), every trial of every source retested.
 
     /usr/bin/python3 research/protocol/sweep.py --engine build/release/cli/xcsf-arm \\
         --out research/protocol/out results/fig5b/results.h5 results/fig6/results.h5 \\
@@ -27,21 +28,26 @@ try:
 except ImportError as missing:
     sys.exit(f"sweep.py: {missing}; run it with /usr/bin/python3")
 
-# The readings: (option of the test object, values); the defaults are goal_offset 0.1,
-# success_distance 0.05, max_steps 300, start_margin 0.1 (docs/OPTIONS.md). A default value is
-# retested once per source, without changes, and shared by the four options.
-DEFAULTS = {"goal_offset": 0.1, "success_distance": 0.05, "max_steps": 300, "start_margin": 0.1}
+# The readings: (option of the test object, or the top-level null_space_gain; values); the
+# defaults are goal_offset 0.1, success_distance 0.05, max_steps 300, start_margin 0.1 and
+# null_space_gain 0.1 (docs/OPTIONS.md). A default value is retested once per source, without
+# changes, and shared by the options.
+DEFAULTS = {"goal_offset": 0.1, "success_distance": 0.05, "max_steps": 300, "start_margin": 0.1,
+            "null_space_gain": 0.1}
+TOP_LEVEL = {"null_space_gain"}  # options of the trial configuration, not of its test object
 READINGS = [
     ("goal_offset", [0.025, 0.05, 0.075, 0.1, 0.15]),
     ("success_distance", [0.03, 0.05, 0.07]),
     ("max_steps", [100, 300, 1000]),
     ("start_margin", [0.2, 0.1, 0.0]),  # inner 60 %, 80 %, 100 % of each joint's range
+    ("null_space_gain", [0.0, 0.01, 0.03, 0.1]),  # at test time only: learning used 0.1
 ]
 LABELS = {
     "goal_offset": "goal offset (fraction of each joint's range)",
     "success_distance": "success distance (fraction of the arm length)",
     "max_steps": "step budget",
     "start_margin": "start postures: inner share of each joint's range",
+    "null_space_gain": "null-space gain s in the test",
 }
 PAPER_WORST = {"cartesian": 0.991, "egocentric": 0.989}
 
@@ -57,7 +63,8 @@ def retest(engine, source, option, value, out_dir, tag):
         command = [engine, "retest", str(source), "--out", str(out), "--jobs", "0"]
         if not default:
             changes = out_dir / f"test-{option}-{value}.json"
-            changes.write_text(json.dumps({"test": {option: value}}) + "\n")
+            change = {option: value} if option in TOP_LEVEL else {"test": {option: value}}
+            changes.write_text(json.dumps(change) + "\n")
             command += ["--test", str(changes)]
         subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
     rows = {}

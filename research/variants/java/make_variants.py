@@ -2,7 +2,7 @@
 """Writes the manifests of this directory: Figs. 5b and 6 with the earlier readings of the six
 XCSF options whose defaults became the Java XCSF's (`*_earlier.json`, the previous release's
 semantics), and with one Java reading at a time on top of the earlier ones (`*_java_<option>.json`).
-Also Fig. 7's 3-DoF Cartesian experiment alone with the defaults and with the earlier readings.
+Also Figs. 9-10 with the earlier readings, and Fig. 7's 3-DoF Cartesian experiment alone with the defaults and with the earlier readings.
 The study seed and experiment names are configs/paper/'s, so trial k pairs with trial k there.
 
     /usr/bin/python3 research/variants/java/make_variants.py
@@ -43,6 +43,8 @@ for figure in ("fig5b", "fig6"):
     variant(figure, "earlier", EARLIER)
     for key, value in JAVA.items():
         variant(figure, f"java_{key}", {**EARLIER, key: value})
+# Figs. 9 and 10 with the earlier readings (configs/paper/fig9_10.json has the defaults).
+variant("fig9_10", "earlier", EARLIER)
 
 # Fig. 7's 3-DoF Cartesian arm alone, with this release's defaults and with the earlier readings.
 fig7 = json.loads((PAPER / "fig7.json").read_text())
