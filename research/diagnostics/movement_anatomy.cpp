@@ -2,11 +2,12 @@
 // learnt model asks of each joint and what that does to the hand, against the arm's exact
 // Jacobian at the same posture. Usage:
 //
-//   movement_anatomy TRIAL_FILE.h5 [STEPS.csv]
+//   movement_anatomy TRIAL_FILE.h5 [STEPS.csv|- [CHANGES.json]]
 //
 // TRIAL_FILE is a finished trial with `movement.enabled` (trials/<experiment>/trial-NNN.h5 of
 // configs/paper/fig9_10.json). The movement is replayed exactly as the trial ran it (the same
-// trace, checked against the stored reach step). At each step t, at the posture q_t:
+// trace; CHANGES.json, a JSON object such as {"null_space_gain": 0.01}, is merged onto the stored
+// configuration first, as `xcsf-arm retest --test` does). At each step t, at the posture q_t:
 //   models     the number of local models the controller uses there;
 //   jac_err    ||J - J_true||_F / ||J_true||_F of their activity-weighted mean Jacobian;
 //   the command split into its task part (the same controller with the secondary gain 0) and its
@@ -36,7 +37,7 @@ using diagnostics::median;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: movement_anatomy TRIAL_FILE.h5 [STEPS.csv]\n";
+    std::cerr << "usage: movement_anatomy TRIAL_FILE.h5 [STEPS.csv [CHANGES.json]]\n";
     return 2;
   }
   const engine::RetestSource source = engine::read_retest_source(argv[1]);
@@ -49,8 +50,9 @@ int main(int argc, char** argv) {
   for (const auto& t : e.trials) {
     if (t) stored = &*t;
   }
-  engine::TrialConfig config =
-      engine::trial_config_from_json(engine::with_stored_defaults(e.config));
+  nlohmann::json stored_config = engine::with_stored_defaults(e.config);
+  if (argc > 3) stored_config.merge_patch(diagnostics::read_json(argv[3]));
+  engine::TrialConfig config = engine::trial_config_from_json(stored_config);
   config.seed = stored->seed;
   if (!config.movement.enabled) {
     std::cerr << "movement_anatomy: the trial has no movement (movement.enabled is false)\n";
@@ -74,7 +76,7 @@ int main(int argc, char** argv) {
   const auto ws = trial->learner().make_workspace();
   LocalModelSet models(3, n), exact(3, n);
   std::ofstream csv;
-  if (argc > 2) {
+  if (argc > 2 && std::string(argv[2]) != "-") {
     csv.open(argv[2]);
     csv << "t,distance,models,jac_err,task_norm,null_norm,null_hand,oracle_task_norm,"
            "oracle_null_norm,limiting,scale";

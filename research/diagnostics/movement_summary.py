@@ -2,7 +2,7 @@
 """movement_anatomy over trial files: one row per trial and the medians (a Markdown table).
 
     /usr/bin/python3 research/diagnostics/movement_summary.py results/fig9_10/trials/cartesian/trial-*.h5
-        [--tool build/diagnostics/movement_anatomy]
+        [--tool build/diagnostics/movement_anatomy] [--changes CHANGES.json]
 
 Columns: the step at which the goal is first within the success distance (-1: never), the mean
 distance over the 100 steps before the switch, the largest distance from 20 steps after the switch
@@ -10,7 +10,8 @@ on, the learnt model's relative Jacobian error along the path (median) before th
 cosine between the hand's motion by the task part of the command and the way to the goal (median
 while reaching), the hand motion the learnt null-space command causes (median, m per step, before
 and after the switch), and the joint that most often sets the velocity-limit factor before the
-switch.
+switch. --changes merges a JSON object onto every trial's stored configuration first (for example
+{"null_space_gain": 0}: the same populations without null-space motion).
 """
 import argparse
 import json
@@ -22,10 +23,12 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("trials", nargs="+")
     parser.add_argument("--tool", default="build/diagnostics/movement_anatomy")
+    parser.add_argument("--changes")
     args = parser.parse_args()
     rows = []
     for path in args.trials:
-        out = subprocess.run([args.tool, path], check=True, capture_output=True, text=True).stdout
+        command = [args.tool, path] + (["-", args.changes] if args.changes else [])
+        out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
         line = next(l for l in out.splitlines() if l.startswith("json "))
         r = json.loads(line[5:])
         r["trial"] = path.rsplit("/", 1)[-1]
