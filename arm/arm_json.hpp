@@ -5,6 +5,7 @@
 //     "name": "paper7",
 //     "velocity_limit": 0.01,                  // rad per step, every joint
 //     "shoulder_in_view": [0.15, -0.10, 0.0],  // m, shoulder in the egocentric frame
+//     "tool": [0.10, 0.0, 0.0],                // m, optional: a held tool, last joint's frame
 //     "joints": [
 //       {"name": "q1", "axis": "y", "min": -1.0, "max": 2.9, "length": 0.0},
 //       ...
@@ -13,9 +14,9 @@
 //     ]
 //   }
 //
-// "name", "velocity_limit" and "shoulder_in_view" default to the paper's values; every joint needs
-// "name", "axis", "min" and "max"; "length" defaults to 0, "active" to true, "max_velocity" to the
-// arm's velocity_limit. Unknown keys are rejected.
+// "name", "velocity_limit" and "shoulder_in_view" default to the paper's values, "tool" to none;
+// every joint needs "name", "axis", "min" and "max"; "length" defaults to 0, "active" to true,
+// "max_velocity" to the arm's velocity_limit. Unknown keys are rejected.
 
 #include <nlohmann/json.hpp>
 #include <string>

@@ -49,6 +49,7 @@ std::vector<InputProblem> validate(const ArmSpec& spec) {
     add("/velocity_limit", "must be a finite number greater than 0");
   }
   if (!spec.shoulder_in_view.allFinite()) add("/shoulder_in_view", "must be finite");
+  if (spec.tool && !spec.tool->allFinite()) add("/tool", "must be finite");
   const auto n = spec.joints.size();
   if (n == 0 || n > static_cast<std::size_t>(kMaxJoints)) {
     add("/joints",

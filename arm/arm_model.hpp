@@ -49,6 +49,11 @@ struct ArmSpec {
   // The shoulder (origin of the Cartesian task space) in the egocentric frame, whose origin is the
   // centre of view (paper section 4.2: [15, -10, 0] cm). Axes are parallel to the shoulder frame.
   Eigen::Vector3d shoulder_in_view{0.15, -0.10, 0.0};
+  // A rigid extension of the end effector (a held tool), m, in the frame of the last joint after
+  // its rotation and segment: the end effector is the chain's end plus this vector rotated into
+  // the shoulder frame. Not part of length() (the paper's arm length). Unset: no tool (and no key
+  // in the arm's JSON, so that a tool-less arm reads and hashes as before tools existed).
+  std::optional<Eigen::Vector3d> tool = std::nullopt;
 };
 
 // The paper's 7-DoF anthropomorphic arm as read in docs/DESIGN.md section 3: upper arm 0.40 m,
@@ -89,7 +94,7 @@ class ArmModel {
   // Angle of every joint of the chain (joint_count entries): the active ones from `q`, the others
   // at their fixed centres.
   double full_angle(int joint, const JointVector& q) const;
-  // Sum of the segment lengths (the paper's "arm length"), m.
+  // Sum of the segment lengths (the paper's "arm length"; the tool is not counted), m.
   double length() const { return length_; }
 
   // Maps a posture to [0, 1]^dof by each joint's range, and back.
@@ -163,6 +168,11 @@ struct Described<arm::ArmSpec> {
                 "the shoulder (origin of the Cartesian task space) in the egocentric frame, "
                 "whose origin is the centre of view (paper section 4.2: [15, -10, 0] cm)")
               .unit("m"));
+    visit(a.tool, Field("tool", FieldGroup::kExperimental,
+                        "a rigid extension of the end effector (a held tool) in the frame of the "
+                        "last joint after its rotation and segment; not part of the arm length; "
+                        "absent: none")
+                      .unit("m"));
     visit(a.joints, Field("joints", paper, "the joints from the shoulder outward")
                         .required()
                         .count(1, arm::kMaxJoints));

@@ -60,6 +60,8 @@ void forward_kinematics(const ArmModel& model, const JointVector& q, Eigen::Vect
     rotation = rotation * axis_rotation(joint.axis, model.full_angle(i, q));
     p += rotation.col(0) * joint.length;
   }
+  // The tool moves the end effector, so it enters every column w_i x (p - o_i) below.
+  if (model.spec().tool) p += rotation * *model.spec().tool;
   position = p;
   if (jacobian == nullptr) return;
   jacobian->resize(3, model.dof());

@@ -20,11 +20,11 @@
 //
 // The member's C++ type says what its JSON is: bool, an integer type (its range is checked
 // exactly), double, std::string, an enum with EnumNames<E>, Eigen::Vector3d (three numbers),
-// std::vector<double>, std::optional<double> (absent means unset), another described struct (an
-// object) or a std::vector of one (an array of objects). A field whose JSON needs more than its
-// type says (an arm given by name, file or object) passes a codec as a third argument (see
-// core/fields_json.hpp). The struct's default member initialisers are the defaults, or
-// Described<T>::defaults() where the struct has one.
+// std::vector<double>, std::optional<double> or <Eigen::Vector3d> (absent means unset), another
+// described struct (an object) or a std::vector of one (an array of objects). A field whose JSON
+// needs more than its type says (an arm given by name, file or object) passes a codec as a third
+// argument (see core/fields_json.hpp). The struct's default member initialisers are the defaults,
+// or Described<T>::defaults() where the struct has one.
 //
 // Rules that span fields are data too, so that the validator applies them and the reference lists
 // them: `static constexpr CrossRule<T> kCrossRules[] = {...};` in Described<T>. So are keys that

@@ -120,7 +120,11 @@ void read_member(JsonReader& r, M& member, const Field& f, const ReadContext& ct
     if (r.numbers(key, values, static_cast<int>(j->size()))) member = std::move(values);
   } else if constexpr (IsOptional<M>::value) {
     typename M::value_type value{};
-    if (r.number(key, value, rule_of(f))) member = value;
+    if constexpr (FixedVector3<typename M::value_type>) {
+      if (r.numbers(key, value, 3)) member = value;
+    } else {
+      if (r.number(key, value, rule_of(f))) member = value;
+    }
   } else if constexpr (DescribedStruct<M>) {
     const nlohmann::json* j = r.field(key);
     if (j == nullptr) return;
@@ -210,7 +214,7 @@ nlohmann::json write_member(const M& member) {
       if constexpr (sizeof...(codec) == 1) {
         out[f.key()] = CodecOf<decltype(codec)...>::type::write(m);
       } else if constexpr (IsOptional<std::remove_cvref_t<decltype(m)>>::value) {
-        if (m) out[f.key()] = *m;
+        if (m) out[f.key()] = write_member(*m);
       } else {
         out[f.key()] = write_member(m);
       }
@@ -244,7 +248,9 @@ void validate_fields(const T& value, const std::string& pointer,
         problems.push_back({at, f.range().rule()});
       }
     } else if constexpr (IsOptional<M>::value) {
-      if (m && !(std::isfinite(*m) && f.range().contains(*m))) {
+      if constexpr (FixedVector3<typename M::value_type>) {
+        if (m && !m->allFinite()) problems.push_back({at, "must be finite"});
+      } else if (m && !(std::isfinite(*m) && f.range().contains(*m))) {
         problems.push_back({at, f.range().rule()});
       }
     } else if constexpr (std::same_as<M, std::string>) {

@@ -297,7 +297,10 @@ std::string options_reference() {
   for (const std::vector<ReferenceRow>* rows : {&trial, &arm}) {
     for (const ReferenceRow& r : *rows) {
       if (r.group != FieldGroup::kExperimental) continue;
-      out << "- `" << r.pointer << "` (default `" << r.default_value << "`): " << r.doc;
+      out << "- `" << r.pointer << "` ("
+          << (r.default_value.empty() ? std::string("unset by default")
+                                      : "default `" + r.default_value + "`")
+          << "): " << r.doc;
       if (!r.note.empty()) out << ". " << r.note;
       out << "\n";
     }

@@ -77,6 +77,17 @@ TEST(ArmJson, RoundTrip) {
   EXPECT_EQ(to_json(back), to_json(spec));
 }
 
+TEST(ArmJson, ReadsATool) {
+  nlohmann::json j = to_json(paper7_spec());
+  j["tool"] = {0.10, 0.0, -0.02};
+  const ArmSpec spec = arm_spec_from_json(j);
+  ASSERT_TRUE(spec.tool.has_value());
+  EXPECT_EQ(*spec.tool, Eigen::Vector3d(0.10, 0.0, -0.02));
+  EXPECT_EQ(arm_spec_from_json(to_json(spec)).tool, spec.tool);
+  EXPECT_FALSE(paper7_spec().tool.has_value());           // none unless given
+  EXPECT_FALSE(to_json(paper7_spec()).contains("tool"));  // and no key: hashes are unchanged
+}
+
 // The shipped configs equal the built-in arms.
 TEST(ArmJson, ShippedConfigsEqualBuiltins) {
   for (const std::string name : {"paper7", "paper2dof", "paper3dof"}) {
@@ -116,6 +127,8 @@ TEST(ArmJson, BadInputNamesTheField) {
       {R"({"joints": 3})", "/joints", "array"},
       {R"({"velocity_limit": -1, "joints": []})", "/velocity_limit", "greater than 0"},
       {R"({"shoulder_in_view": [1, 2], "joints": []})", "/shoulder_in_view", "3 elements"},
+      {R"({"tool": [0.1, 0], "joints": []})", "/tool", "3 elements"},
+      {R"({"tool": "0.1", "joints": []})", "/tool", "array"},
       {R"({"jonits": []})", "/jonits", "unknown key"},
       {R"([1, 2])", "/", "must be an object"},
   };

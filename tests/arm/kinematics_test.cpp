@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numbers>
+#include <vector>
 
 #include "arm/task_space.hpp"
 #include "tests/arm/test_util.hpp"
@@ -114,6 +116,64 @@ TEST(ReducedArm, EqualsFullArmWithInactiveJointsAtTheirCentres) {
     q_full[3] = q[2];
     EXPECT_NEAR((end_effector(reduced, q) - end_effector(full, q_full)).norm(), 0.0, 1e-14);
   }
+}
+
+// A tool along the last segment is that segment made longer; a tool across it is a further
+// segment behind a fixed joint turned by pi/2 about z: two constructions of the same hand.
+TEST(Tool, AlongTheLastSegmentLengthensIt) {
+  ArmSpec tool = paper7_spec();
+  tool.tool = Eigen::Vector3d(0.10, 0.0, 0.0);
+  ArmSpec longer = paper7_spec();
+  longer.joints.back().length += 0.10;
+  const ArmModel with_tool(tool), with_longer(longer);
+  EXPECT_NEAR(
+      (end_effector(with_tool, JointVector::Zero(7)) - Eigen::Vector3d(1.10, 0.0, 0.0)).norm(), 0.0,
+      1e-12);
+  Rng rng(3);
+  for (int k = 0; k < 200; ++k) {
+    const JointVector q = random_posture(with_tool, rng);
+    EXPECT_NEAR((end_effector(with_tool, q) - end_effector(with_longer, q)).norm(), 0.0, 1e-14);
+  }
+  EXPECT_EQ(with_tool.length(), ArmModel(paper7_spec()).length());  // the tool is not counted
+}
+
+TEST(Tool, AcrossTheLastSegmentIsAFixedBend) {
+  ArmSpec tool = paper7_spec();
+  tool.tool = Eigen::Vector3d(0.0, 0.05, 0.0);
+  ArmSpec bent = paper7_spec();
+  JointSpec bend;
+  bend.name = "bend";
+  bend.axis = Axis::kZ;
+  bend.min = kPi / 2 - 0.1;
+  bend.max = kPi / 2 + 0.1;  // inactive: fixed at the centre, pi / 2
+  bend.length = 0.05;
+  bend.active = false;
+  bent.joints.push_back(bend);
+  const ArmModel with_tool(tool), with_bend(bent);
+  EXPECT_NEAR(
+      (end_effector(with_tool, JointVector::Zero(7)) - Eigen::Vector3d(1.0, 0.05, 0.0)).norm(), 0.0,
+      1e-12);
+  Rng rng(4);
+  for (int k = 0; k < 200; ++k) {
+    const JointVector q = random_posture(with_tool, rng);
+    EXPECT_NEAR((end_effector(with_tool, q) - end_effector(with_bend, q)).norm(), 0.0, 1e-14);
+  }
+}
+
+TEST(Tool, JacobiansMatchFiniteDifferences) {
+  ArmSpec spec = paper7_spec();
+  spec.tool = Eigen::Vector3d(0.10, -0.03, 0.07);
+  const ArmModel model(spec);
+  expect_jacobian_matches_differences(model, TaskSpace::kCartesian);
+  expect_jacobian_matches_differences(model, TaskSpace::kEgocentric);
+}
+
+TEST(Tool, ANonFiniteToolIsRefused) {
+  ArmSpec spec = paper7_spec();
+  spec.tool = Eigen::Vector3d(0.1, std::numeric_limits<double>::quiet_NaN(), 0.0);
+  const std::vector<InputProblem> problems = validate(spec);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].where, "/tool");
 }
 
 }  // namespace
