@@ -72,7 +72,9 @@ std::unique_ptr<Trial> Trial::at_end(TrialConfig config, const ReceptiveFields& 
 
 void Trial::draw_goal() {
   arm::JointVector x(model_->dof());
-  for (int i = 0; i < model_->dof(); ++i) x[i] = unit_(rng_);
+  // margin + (1 - 2 margin) u is u itself, bit for bit, for the default margin 0.
+  const double margin = config_.babbling.goal_margin;
+  for (int i = 0; i < model_->dof(); ++i) x[i] = margin + (1.0 - 2.0 * margin) * unit_(rng_);
   goal_cartesian_ = arm::end_effector(*model_, model_->denormalise(x));
   goal_ = arm::to_task(*model_, config_.task_space, goal_cartesian_);
   goal_steps_ = 0;

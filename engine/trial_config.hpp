@@ -46,6 +46,7 @@ double length_unit_per_metre(LengthUnit unit);
 struct BabblingOptions {
   double reach_distance = 0.05;  // fraction of the arm length (Cartesian distance)
   int max_steps = 200;           // control steps per goal
+  double goal_margin = 0.0;      // goal postures in the inner (1 - 2 margin) of each range
 };
 
 // The offline reaching test (paper section 4.1), run on a const learner: no learner state changes.
@@ -144,8 +145,8 @@ struct Described<engine::BabblingOptions> {
   static constexpr const char* kName = "babbling";
   static constexpr const char* kDoc =
       "Goal babbling during learning (paper section 4): goals are end effectors of postures "
-      "uniform within the limits, and a new goal is drawn when the old one is reached or its step "
-      "budget is spent.";
+      "uniform within the limits (or within goal_margin of them), and a new goal is drawn when the "
+      "old one is reached or its step budget is spent.";
   template <typename Self, typename Visit>
   static void fields(Self& b, Visit&& visit) {
     visit(b.reach_distance,
@@ -158,6 +159,12 @@ struct Described<engine::BabblingOptions> {
                              "controller can stall at joint limits)")
                            .unit("steps")
                            .at_least(1));
+    visit(b.goal_margin,
+          Field("goal_margin", FieldGroup::kExperimental,
+                "goal postures are uniform in the inner (1 - 2 goal_margin) of each joint's range; "
+                "0, the default, is the whole range (the paper's goal babbling)")
+              .unit("fraction of each joint's range")
+              .in_right_open(0, 0.5));
   }
 };
 

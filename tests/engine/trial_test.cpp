@@ -111,6 +111,29 @@ TEST(Trial, OracleTrialReachesEverything) {
   EXPECT_TRUE(r.population.columns.empty());
 }
 
+// Goals drawn from the inner 40 % of every range keep goal babbling off the joint limits, where
+// goals from the whole range pin a joint at a limit in about half of the steps.
+TEST(Trial, GoalMarginKeepsBabblingOffTheLimits) {
+  const auto pinned_share = [](double margin) {
+    TrialConfig c = small_config(4);
+    c.learner = LearnerKind::kOracle;
+    c.babbling.goal_margin = margin;
+    Trial trial(c);
+    int pinned = 0;
+    constexpr int kSteps = 20'000;
+    for (int k = 0; k < kSteps; ++k) {
+      trial.learn(1);
+      const arm::JointVector x = trial.model().normalise(trial.posture());
+      if ((x.array() < 0.05).any() || (x.array() > 0.95).any()) ++pinned;
+    }
+    return static_cast<double>(pinned) / kSteps;
+  };
+  const double whole_range = pinned_share(0.0);
+  const double inner = pinned_share(0.3);
+  EXPECT_GT(whole_range, 0.3);
+  EXPECT_LT(inner, 0.05);
+}
+
 TEST(Trial, MovementIsRecorded) {
   TrialConfig c = small_config(4);
   c.learner = LearnerKind::kOracle;
