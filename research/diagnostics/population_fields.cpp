@@ -1,7 +1,7 @@
 // The stored final fields by shape: are elongated fields ("needles") as accurate as their error
 // estimates say, how experienced and how numerous are they? Usage:
 //
-//   population_fields SOURCE [NEEDLE_RATIO]
+//   population_fields SOURCE [NEEDLE_RATIO [BABBLE_STEPS]]
 //
 // SOURCE is a trial file or a study's results.h5 (every experiment, every present trial pooled per
 // experiment). A field's semi-axes are 1 / sqrt of its shape matrix's eigenvalues (normalised
@@ -13,6 +13,11 @@
 //          29 points uniform inside the field (clipped to the joint ranges) with a random
 //          prediction input phi in [-1, 1]^n scaled to a largest entry of 1 (a command at the
 //          velocity limit); the centre alone as `centre`.
+//   babbled the same measure on goal-babbling samples instead of uniform points: with BABBLE_STEPS
+//          > 0, the experiment's configuration babbles that many steps with the oracle (the goal
+//          scheme of learning, driven by the exact model), and each field's error is averaged
+//          over the samples (posture, executed motion, observed hand motion) it matches; fields
+//          matching fewer than 10 are left out of this median.
 // Prints per experiment and class (needles, the others): fields, numerosity share, and the medians
 // of est, true, true / est, experience, numerosity, fitness per micro-classifier, and the
 // geometric-mean semi-axis; and the correlations of log elongation with log est and log true.
@@ -37,12 +42,14 @@ namespace {
 
 struct FieldRow {
   double elongation, est, truth, centre, experience, numerosity, fitness, geo_axis;
+  double babbled = -1.0;  // mean error on the babbling samples it matches; -1: fewer than 10
+  int babbled_samples = 0;
   int long_joint;  // the joint with the largest component of the longest semi-axis
 };
 
 void print_class(const char* name, const std::vector<FieldRow>& rows, double numerosity_total,
                  int n) {
-  std::vector<double> est, truth, ratio, exp, num, fit, geo;
+  std::vector<double> est, truth, ratio, exp, num, fit, geo, babbled, babbled_samples;
   std::vector<int> along(n, 0);
   double numerosity = 0.0;
   for (const FieldRow& r : rows) {
@@ -54,14 +61,22 @@ void print_class(const char* name, const std::vector<FieldRow>& rows, double num
     num.push_back(r.numerosity);
     fit.push_back(r.fitness / r.numerosity);
     geo.push_back(r.geo_axis);
+    if (r.babbled >= 0) {
+      babbled.push_back(r.babbled);
+      babbled_samples.push_back(r.babbled_samples);
+    }
     numerosity += r.numerosity;
   }
   std::cout << "  " << name << ": " << rows.size() << " fields, numerosity share "
             << (numerosity_total > 0 ? numerosity / numerosity_total : 0.0) << "; median est "
             << median(est) << " true " << median(truth) << " true/est " << median(ratio)
             << " experience " << median(exp) << " numerosity " << median(num) << " fitness/micro "
-            << median(fit) << " geo-mean semi-axis " << median(geo)
-            << "; longest axis mostly along";
+            << median(fit) << " geo-mean semi-axis " << median(geo);
+  if (!babbled.empty()) {
+    std::cout << "; on babbling samples (" << babbled.size() << " fields, median "
+              << median(babbled_samples) << " samples): error " << median(babbled);
+  }
+  std::cout << "; longest axis mostly along";
   for (int j = 0; j < n; ++j) std::cout << " q" << j + 1 << " " << along[j];
   std::cout << "\n";
 }
@@ -70,17 +85,44 @@ void print_class(const char* name, const std::vector<FieldRow>& rows, double num
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: population_fields SOURCE [NEEDLE_RATIO]\n";
+    std::cerr << "usage: population_fields SOURCE [NEEDLE_RATIO [BABBLE_STEPS]]\n";
     return 2;
   }
   const engine::RetestSource source = engine::read_retest_source(argv[1]);
   const double needle = argc > 2 ? std::stod(argv[2]) : 5.0;
+  const std::int64_t babble_steps = argc > 3 ? std::stoll(argv[3]) : 0;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u01(0, 1);
   std::normal_distribution<double> g(0, 1);
   for (const engine::RetestSource::StoredExperiment& e : source.experiments) {
     const engine::TrialConfig config =
         engine::trial_config_from_json(engine::with_stored_defaults(e.config));
+    // Goal-babbling samples of this configuration, driven by the exact model: normalised posture,
+    // prediction input (executed motion over the velocity limit) and observed hand motion in
+    // learner units.
+    std::vector<Eigen::VectorXd> sample_x, sample_phi;
+    std::vector<Eigen::Vector3d> sample_y;
+    if (babble_steps > 0) {
+      engine::TrialConfig oracle = config;
+      oracle.learner = engine::LearnerKind::kOracle;
+      oracle.iterations = babble_steps;
+      oracle.test.interval = babble_steps;
+      oracle.record_interval = babble_steps;
+      engine::Trial babble(oracle);
+      const arm::ArmModel& model = babble.model();
+      const Eigen::Vector3d scale = engine::learner_output_scale(config);
+      for (std::int64_t k = 0; k < babble_steps; ++k) {
+        const arm::JointVector q0 = babble.posture();
+        babble.learn(1);
+        const arm::JointVector q1 = babble.posture();
+        Eigen::Vector3d xi0, xi1;
+        arm::task_kinematics(model, config.task_space, q0, xi0, nullptr);
+        arm::task_kinematics(model, config.task_space, q1, xi1, nullptr);
+        sample_x.push_back(model.normalise(q0));
+        sample_phi.push_back((q1 - q0).cwiseQuotient(model.max_velocity()));
+        sample_y.push_back(arm::task_difference(config.task_space, xi1, xi0).cwiseProduct(scale));
+      }
+    }
     std::vector<FieldRow> needles, others;
     std::vector<double> log_elong, log_est, log_true;
     double numerosity_total = 0.0;
@@ -134,6 +176,18 @@ int main(int argc, char** argv) {
         Eigen::Index joint = 0;
         es.eigenvectors().col(longest).cwiseAbs().maxCoeff(&joint);
         r.long_joint = static_cast<int>(joint);
+        if (!sample_x.empty()) {
+          double sum_babbled = 0.0;
+          int matched = 0;
+          for (std::size_t k = 0; k < sample_x.size(); ++k) {
+            const Eigen::VectorXd d = sample_x[k] - c;
+            if (d.dot(D * d) > 1.0) continue;
+            sum_babbled += (W * sample_phi[k] - sample_y[k]).cwiseAbs().sum() / outputs;
+            ++matched;
+          }
+          r.babbled_samples = matched;
+          if (matched >= 10) r.babbled = sum_babbled / matched;
+        }
         (r.elongation >= needle ? needles : others).push_back(r);
         log_elong.push_back(std::log(r.elongation));
         log_est.push_back(std::log(r.est));
