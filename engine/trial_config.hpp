@@ -145,8 +145,8 @@ struct Described<engine::BabblingOptions> {
   static constexpr const char* kName = "babbling";
   static constexpr const char* kDoc =
       "Goal babbling during learning (paper section 4): goals are end effectors of postures "
-      "uniform within the limits (or within goal_margin of them), and a new goal is drawn when the "
-      "old one is reached or its step budget is spent.";
+      "uniform within the limits (goal_margin keeps them off the limits), and a new goal is drawn "
+      "when the old one is reached or its step budget is spent.";
   template <typename Self, typename Visit>
   static void fields(Self& b, Visit&& visit) {
     visit(b.reach_distance,
@@ -162,7 +162,7 @@ struct Described<engine::BabblingOptions> {
     visit(b.goal_margin,
           Field("goal_margin", FieldGroup::kExperimental,
                 "goal postures are uniform in the inner (1 - 2 goal_margin) of each joint's range; "
-                "0, the default, is the whole range (the paper's goal babbling)")
+                "0, the default, is the whole range (the project's reading of the paper)")
               .unit("fraction of each joint's range")
               .in_right_open(0, 0.5));
   }
