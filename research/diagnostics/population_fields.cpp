@@ -97,6 +97,11 @@ int main(int argc, char** argv) {
   for (const engine::RetestSource::StoredExperiment& e : source.experiments) {
     const engine::TrialConfig config =
         engine::trial_config_from_json(engine::with_stored_defaults(e.config));
+    const arm::ArmModel model(config.arm);
+    const int n = model.dof();
+    const Eigen::Vector3d scale = engine::learner_output_scale(config);
+    const double outputs =
+        config.xcsf.error_over_outputs == learners::OutputError::kSum ? 1.0 : 3.0;
     // Goal-babbling samples of this configuration, driven by the exact model: normalised posture,
     // prediction input (executed motion over the velocity limit) and observed hand motion in
     // learner units.
@@ -109,18 +114,18 @@ int main(int argc, char** argv) {
       oracle.test.interval = babble_steps;
       oracle.record_interval = babble_steps;
       engine::Trial babble(oracle);
-      const arm::ArmModel& model = babble.model();
-      const Eigen::Vector3d scale = engine::learner_output_scale(config);
+      arm::JointVector q0 = babble.posture();
+      Eigen::Vector3d xi0, xi1;
+      arm::task_kinematics(model, config.task_space, q0, xi0, nullptr);
       for (std::int64_t k = 0; k < babble_steps; ++k) {
-        const arm::JointVector q0 = babble.posture();
         babble.learn(1);
         const arm::JointVector q1 = babble.posture();
-        Eigen::Vector3d xi0, xi1;
-        arm::task_kinematics(model, config.task_space, q0, xi0, nullptr);
         arm::task_kinematics(model, config.task_space, q1, xi1, nullptr);
         sample_x.push_back(model.normalise(q0));
         sample_phi.push_back((q1 - q0).cwiseQuotient(model.max_velocity()));
         sample_y.push_back(arm::task_difference(config.task_space, xi1, xi0).cwiseProduct(scale));
+        q0 = q1;
+        xi0 = xi1;
       }
     }
     std::vector<FieldRow> needles, others;
@@ -128,12 +133,6 @@ int main(int argc, char** argv) {
     double numerosity_total = 0.0;
     for (const auto& stored : e.trials) {
       if (!stored || stored->population.count == 0) continue;
-      const auto trial = engine::Trial::at_end(config, stored->population, argv[1]);
-      const arm::ArmModel& model = trial->model();
-      const int n = model.dof();
-      const Eigen::Vector3d scale = engine::learner_output_scale(config);
-      const double outputs =
-          config.xcsf.error_over_outputs == learners::OutputError::kSum ? 1.0 : 3.0;
       const diagnostics::Fields pop(stored->population);
       for (std::int64_t f = 0; f < pop.count(); ++f) {
         numerosity_total += pop.integer("numerosity", f);
@@ -196,7 +195,6 @@ int main(int argc, char** argv) {
     }
     std::cout << e.name << " (needle: elongation >= " << needle
               << "; fields with experience >= 50)\n";
-    const int n = arm::ArmModel(config.arm).dof();
     print_class("needles", needles, numerosity_total, n);
     print_class("others", others, numerosity_total, n);
     std::cout << "  corr(log elongation, log est) " << diagnostics::correlation(log_elong, log_est)

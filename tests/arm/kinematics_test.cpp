@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -118,6 +119,15 @@ TEST(ReducedArm, EqualsFullArmWithInactiveJointsAtTheirCentres) {
   }
 }
 
+// Two arms place the hand at the same point at 200 random postures.
+void expect_same_hand(const ArmModel& a, const ArmModel& b, std::uint64_t seed) {
+  Rng rng(seed);
+  for (int k = 0; k < 200; ++k) {
+    const JointVector q = random_posture(a, rng);
+    EXPECT_NEAR((end_effector(a, q) - end_effector(b, q)).norm(), 0.0, 1e-14);
+  }
+}
+
 // A tool along the last segment is that segment made longer; a tool across it is a further
 // segment behind a fixed joint turned by pi/2 about z: two constructions of the same hand.
 TEST(Tool, AlongTheLastSegmentLengthensIt) {
@@ -129,11 +139,7 @@ TEST(Tool, AlongTheLastSegmentLengthensIt) {
   EXPECT_NEAR(
       (end_effector(with_tool, JointVector::Zero(7)) - Eigen::Vector3d(1.10, 0.0, 0.0)).norm(), 0.0,
       1e-12);
-  Rng rng(3);
-  for (int k = 0; k < 200; ++k) {
-    const JointVector q = random_posture(with_tool, rng);
-    EXPECT_NEAR((end_effector(with_tool, q) - end_effector(with_longer, q)).norm(), 0.0, 1e-14);
-  }
+  expect_same_hand(with_tool, with_longer, 3);
   EXPECT_EQ(with_tool.length(), ArmModel(paper7_spec()).length());  // the tool is not counted
 }
 
@@ -153,11 +159,7 @@ TEST(Tool, AcrossTheLastSegmentIsAFixedBend) {
   EXPECT_NEAR(
       (end_effector(with_tool, JointVector::Zero(7)) - Eigen::Vector3d(1.0, 0.05, 0.0)).norm(), 0.0,
       1e-12);
-  Rng rng(4);
-  for (int k = 0; k < 200; ++k) {
-    const JointVector q = random_posture(with_tool, rng);
-    EXPECT_NEAR((end_effector(with_tool, q) - end_effector(with_bend, q)).norm(), 0.0, 1e-14);
-  }
+  expect_same_hand(with_tool, with_bend, 4);
 }
 
 TEST(Tool, JacobiansMatchFiniteDifferences) {
