@@ -1,6 +1,7 @@
 add_library(xcsfarm_arm
   arm_model.cpp
   arm_json.cpp
+  body_change.cpp
   kinematics.cpp
   task_space.cpp
   motor.cpp

@@ -1,6 +1,8 @@
 #include "arm/arm_model.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <utility>
 
@@ -50,6 +52,13 @@ std::vector<InputProblem> validate(const ArmSpec& spec) {
   }
   if (!spec.shoulder_in_view.allFinite()) add("/shoulder_in_view", "must be finite");
   if (spec.tool && !spec.tool->allFinite()) add("/tool", "must be finite");
+  if (spec.sensor_offset && !spec.sensor_offset->allFinite()) {
+    add("/sensor_offset", "must be finite");
+  }
+  if (spec.sensor_rotation &&
+      !(spec.sensor_rotation->allFinite() && spec.sensor_rotation->norm() <= std::numbers::pi)) {
+    add("/sensor_rotation", "must be finite, with an angle (its norm) of at most pi");
+  }
   const auto n = spec.joints.size();
   if (n == 0 || n > static_cast<std::size_t>(kMaxJoints)) {
     add("/joints",
@@ -79,6 +88,17 @@ std::vector<InputProblem> validate(const ArmSpec& spec) {
     if (j.max_velocity && !(std::isfinite(*j.max_velocity) && *j.max_velocity > 0)) {
       add(at + "/max_velocity", "must be a finite number greater than 0");
     }
+    if (j.gain && !(std::isfinite(*j.gain) && std::abs(*j.gain) <= 10)) {
+      add(at + "/gain", "must be a finite number in [-10, 10]");
+    }
+    if (j.locked_at) {
+      if (!j.active) {
+        add(at + "/locked_at", "must be unset on an inactive joint (it is fixed already)");
+      } else if (!(std::isfinite(*j.locked_at) && *j.locked_at >= j.min && *j.locked_at <= j.max)) {
+        add(at + "/locked_at", "must be an angle within min and max (" + format_number(j.min) +
+                                   ", " + format_number(j.max) + ")");
+      }
+    }
     active += j.active ? 1 : 0;
   }
   if (n > 0 && active == 0) add("/joints", "must have at least one active joint");
@@ -107,6 +127,29 @@ ArmModel::ArmModel(ArmSpec spec) : spec_(std::move(spec)) {
   }
   centre_ = 0.5 * (lower_ + upper_);
   range_ = upper_ - lower_;
+  motor_gain_ = JointVector::Ones(n);
+  lock_angle_ = centre_;
+  locked_.assign(static_cast<std::size_t>(n), false);
+  for (int i = 0; i < n; ++i) {
+    const JointSpec& j = active_joint(i);
+    if (j.gain) motor_gain_[i] = *j.gain;
+    if (j.locked_at) {
+      locked_[static_cast<std::size_t>(i)] = true;
+      lock_angle_[i] = *j.locked_at;
+      motor_gain_[i] = 0.0;
+      has_locks_ = true;
+    }
+    has_motor_change_ = has_motor_change_ || j.gain || j.locked_at;
+  }
+  if (spec_.sensor_rotation) {
+    const double angle = spec_.sensor_rotation->norm();
+    if (angle > 0) {
+      sensor_rotation_ =
+          Eigen::AngleAxisd(angle, *spec_.sensor_rotation / angle).toRotationMatrix();
+    }
+  }
+  if (spec_.sensor_offset) sensor_offset_ = *spec_.sensor_offset;
+  has_sensor_change_ = spec_.sensor_rotation || spec_.sensor_offset;
 }
 
 int ArmModel::active_index(const std::string& name) const {
@@ -136,6 +179,11 @@ JointVector ArmModel::clamp(const JointVector& q) const {
   for (int i = 0; i < dof(); ++i) {
     const double v = (i < q.size() && std::isfinite(q[i])) ? q[i] : centre_[i];
     out[i] = std::min(std::max(v, lower_[i]), upper_[i]);
+  }
+  if (has_locks_) {
+    for (int i = 0; i < dof(); ++i) {
+      if (locked_[static_cast<std::size_t>(i)]) out[i] = lock_angle_[i];
+    }
   }
   return out;
 }

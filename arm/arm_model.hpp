@@ -40,6 +40,12 @@ struct JointSpec {
                          // rotation (the segment to the next joint or the end effector)
   bool active = true;    // inactive joints stay fixed at (min + max) / 2
   std::optional<double> max_velocity = std::nullopt;  // rad per step; unset: velocity_limit
+  // A changed motor (body changes, docs/DESIGN.md section 3): the executed motion is gain x the
+  // command (motor noise included). Unset: 1.
+  std::optional<double> gain = std::nullopt;
+  // A stuck joint: it stays at this angle (within min and max) whatever it is commanded; the
+  // posture still holds it. Unset: free.
+  std::optional<double> locked_at = std::nullopt;
 };
 
 struct ArmSpec {
@@ -54,6 +60,13 @@ struct ArmSpec {
   // the shoulder frame. Not part of length() (the paper's arm length). Unset: no tool (and no key
   // in the arm's JSON, so that a tool-less arm reads and hashes as before tools existed).
   std::optional<Eigen::Vector3d> tool = std::nullopt;
+  // A moved sensor (a displaced or turned camera): the task-space reading is taken from the point
+  // R p + sensor_offset instead of p, where p is the end effector in the task space's frame (the
+  // shoulder frame for the Cartesian space, the view frame for the egocentric one) and R rotates
+  // by the rotation vector sensor_rotation (axis x angle, rad). The true position, which decides
+  // whether a goal is reached, is unchanged. Unset: the true reading.
+  std::optional<Eigen::Vector3d> sensor_offset = std::nullopt;
+  std::optional<Eigen::Vector3d> sensor_rotation = std::nullopt;
 };
 
 // The paper's 7-DoF anthropomorphic arm as read in docs/DESIGN.md section 3: upper arm 0.40 m,
@@ -100,8 +113,18 @@ class ArmModel {
   // Maps a posture to [0, 1]^dof by each joint's range, and back.
   JointVector normalise(const JointVector& q) const;
   JointVector denormalise(const JointVector& x) const;
-  // `q` clamped to the joint limits, with non-finite entries replaced by the joint's centre.
+  // `q` clamped to the joint limits, with non-finite entries replaced by the joint's centre, and
+  // every locked joint at its lock angle.
   JointVector clamp(const JointVector& q) const;
+
+  // The changed body's motors and sensor (JointSpec::gain and locked_at, ArmSpec::sensor_*).
+  // The effective gain of each active joint: its gain, 0 when locked, else 1.
+  const JointVector& motor_gain() const { return motor_gain_; }
+  bool has_motor_change() const { return has_motor_change_; }  // a gain or a lock anywhere
+  bool has_locks() const { return has_locks_; }
+  bool has_sensor_change() const { return has_sensor_change_; }
+  const Eigen::Matrix3d& sensor_rotation() const { return sensor_rotation_; }
+  const Eigen::Vector3d& sensor_offset() const { return sensor_offset_; }
 
  private:
   ArmSpec spec_;
@@ -109,6 +132,11 @@ class ArmModel {
   std::vector<int> active_of_joint_;  // -1 for inactive joints
   JointVector lower_, upper_, centre_, range_, max_velocity_;
   double length_ = 0.0;
+  JointVector motor_gain_, lock_angle_;
+  std::vector<bool> locked_;
+  bool has_motor_change_ = false, has_locks_ = false, has_sensor_change_ = false;
+  Eigen::Matrix3d sensor_rotation_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d sensor_offset_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace xcsfarm::arm
@@ -143,6 +171,14 @@ struct Described<arm::JointSpec> {
                                 "this joint's velocity limit; absent: the arm's velocity_limit")
                               .unit("rad per step")
                               .greater_than(0));
+    visit(j.gain, Field("gain", FieldGroup::kExperimental,
+                        "a changed motor: the executed motion is gain x the command, motor noise "
+                        "included (0.5 a weak motor, -1 a reversed one); absent: 1")
+                      .in_closed(-10, 10));
+    visit(j.locked_at, Field("locked_at", FieldGroup::kExperimental,
+                             "a stuck joint: it stays at this angle, within min and max, whatever "
+                             "it is commanded (the posture still holds it); absent: free")
+                           .unit("rad"));
   }
 };
 
@@ -173,6 +209,17 @@ struct Described<arm::ArmSpec> {
                         "last joint after its rotation and segment; not part of the arm length; "
                         "absent: none")
                       .unit("m"));
+    visit(a.sensor_offset,
+          Field("sensor_offset", FieldGroup::kExperimental,
+                "a displaced sensor: the task-space reading is taken from R p + sensor_offset, p "
+                "the end effector in the task space's frame (shoulder frame for cartesian, view "
+                "frame for egocentric); reaching is judged on the true position; absent: none")
+              .unit("m"));
+    visit(a.sensor_rotation,
+          Field("sensor_rotation", FieldGroup::kExperimental,
+                "a turned sensor: R of sensor_offset's reading, as a rotation vector (unit axis "
+                "x angle, at most pi); absent: none")
+              .unit("rad"));
     visit(a.joints, Field("joints", paper, "the joints from the shoulder outward")
                         .required()
                         .count(1, arm::kMaxJoints));

@@ -72,7 +72,10 @@ void execute(const ArmModel& model, const JointVector& q, const JointVector& com
       out.noisy += draw;
     }
   }
-  out.posture = model.clamp(start + out.noisy);
+  // A changed motor executes gain x (command + noise); a locked joint is put back by clamp().
+  out.posture = model.has_motor_change()
+                    ? model.clamp(start + model.motor_gain().cwiseProduct(out.noisy))
+                    : model.clamp(start + out.noisy);
   out.executed = out.posture - start;
 }
 

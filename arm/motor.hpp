@@ -66,7 +66,9 @@ struct MotorStep {
   JointVector posture;    // the new posture, within the limits
 };
 
-// One control step from posture `q`. `noise` may be null (no noise); `rng` is used only with noise.
+// One control step from posture `q`: the posture becomes clamp(q + gain x noisy), with the
+// model's motor gains (1 unless the body's motors are changed, 0 for a locked joint). `noise` may
+// be null (no noise); `rng` is used only with noise.
 void execute(const ArmModel& model, const JointVector& q, const JointVector& command,
              MotorNoise* noise, Rng* rng, MotorStep& out);
 

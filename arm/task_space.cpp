@@ -58,9 +58,18 @@ Eigen::Matrix3d egocentric_derivative(const Eigen::Vector3d& p) {
   return g;
 }
 
-Eigen::Vector3d to_task(const ArmModel& model, TaskSpace space, const Eigen::Vector3d& cartesian) {
+Eigen::Vector3d true_task(const ArmModel& model, TaskSpace space,
+                          const Eigen::Vector3d& cartesian) {
   if (space == TaskSpace::kCartesian) return cartesian;
   return egocentric_from_view(cartesian + model.spec().shoulder_in_view);
+}
+
+Eigen::Vector3d to_task(const ArmModel& model, TaskSpace space, const Eigen::Vector3d& cartesian) {
+  if (!model.has_sensor_change()) return true_task(model, space, cartesian);
+  const Eigen::Vector3d frame =
+      space == TaskSpace::kCartesian ? cartesian : cartesian + model.spec().shoulder_in_view;
+  const Eigen::Vector3d sensed = model.sensor_rotation() * frame + model.sensor_offset();
+  return space == TaskSpace::kCartesian ? sensed : egocentric_from_view(sensed);
 }
 
 Eigen::Vector3d task_difference(TaskSpace space, const Eigen::Vector3d& to,
@@ -75,6 +84,20 @@ void task_kinematics(const ArmModel& model, TaskSpace space, const JointVector& 
   Eigen::Vector3d p;
   forward_kinematics(model, q, p, jacobian);
   if (cartesian != nullptr) *cartesian = p;
+  if (model.has_sensor_change()) {
+    // The reading of the point R frame + offset: its Jacobian is R J, before eq. 6's derivative.
+    const Eigen::Vector3d frame =
+        space == TaskSpace::kCartesian ? p : Eigen::Vector3d(p + model.spec().shoulder_in_view);
+    const Eigen::Vector3d sensed = model.sensor_rotation() * frame + model.sensor_offset();
+    if (jacobian != nullptr) *jacobian = model.sensor_rotation() * (*jacobian);
+    if (space == TaskSpace::kCartesian) {
+      xi = sensed;
+      return;
+    }
+    xi = egocentric_from_view(sensed);
+    if (jacobian != nullptr) *jacobian = egocentric_derivative(sensed) * (*jacobian);
+    return;
+  }
   if (space == TaskSpace::kCartesian) {
     xi = p;
     return;

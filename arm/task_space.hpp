@@ -37,15 +37,20 @@ Eigen::Vector3d egocentric_from_view(const Eigen::Vector3d& p);
 // rows are zero, so the controller sees no usable direction in those coordinates there.
 Eigen::Matrix3d egocentric_derivative(const Eigen::Vector3d& p);
 
-// A Cartesian end-effector position (shoulder frame) expressed in `space`.
+// A Cartesian position (shoulder frame) in `space` as the arm's sensor reads it: through
+// ArmSpec::sensor_offset and sensor_rotation when the body has them, else true_task(). What the
+// controller is given as a goal and sees as the end effector.
 Eigen::Vector3d to_task(const ArmModel& model, TaskSpace space, const Eigen::Vector3d& cartesian);
+// The same position's true coordinates in `space`, whatever the sensor.
+Eigen::Vector3d true_task(const ArmModel& model, TaskSpace space, const Eigen::Vector3d& cartesian);
 
 // `to - from` in `space`, with rho's difference wrapped in the egocentric space.
 Eigen::Vector3d task_difference(TaskSpace space, const Eigen::Vector3d& to,
                                 const Eigen::Vector3d& from);
 
-// End effector in `space`, and when `jacobian` is given the task Jacobian d xi / d q (3 x dof).
-// Returns the Cartesian position in `cartesian` as well, when given.
+// End effector in `space` as the sensor reads it (to_task()), and when `jacobian` is given the
+// Jacobian of that reading d xi / d q (3 x dof). Returns the true Cartesian position in
+// `cartesian` as well, when given.
 void task_kinematics(const ArmModel& model, TaskSpace space, const JointVector& q,
                      Eigen::Vector3d& xi, Jacobian* jacobian, Eigen::Vector3d* cartesian = nullptr);
 

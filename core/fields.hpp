@@ -27,7 +27,8 @@
 // or Described<T>::defaults() where the struct has one.
 //
 // Rules that span fields are data too, so that the validator applies them and the reference lists
-// them: `static constexpr CrossRule<T> kCrossRules[] = {...};` in Described<T>. So are keys that
+// them: `static constexpr CrossRule<T> kCrossRules[] = {...};` in Described<T> (and, for a rule
+// whose pointer depends on the value, `static void check(...)`, see HasCheck). So are keys that
 // were removed: `static constexpr RetiredKey kRetired[] = {...};` (accepted and ignored).
 
 #include <array>
@@ -231,6 +232,14 @@ concept DescribedStruct = requires {
 template <typename T>
 concept HasCrossRules = DescribedStruct<T> && requires {
   Described<T>::kCrossRules;
+};
+
+// A rule that a cross rule cannot state, because its pointer depends on the value (an element of
+// an array): `static void check(const T&, const std::string& pointer, std::vector<InputProblem>&)`
+// in Described<T>, run after the cross rules.
+template <typename T>
+concept HasCheck = DescribedStruct<T> && requires {
+  &Described<T>::check;
 };
 
 template <typename T>

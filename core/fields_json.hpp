@@ -170,7 +170,10 @@ class ReadVisitor {
   template <typename M, typename Codec>
   void operator()(M& member, const Field& f, const Codec&) const {
     const nlohmann::json* j = r_.field(f.key());
-    if (j == nullptr) return;
+    if (j == nullptr) {
+      if (f.is_required()) r_.problem(f.key(), "is required");
+      return;
+    }
     Codec::read(*j, r_.pointer_to(f.key()), ctx_, member, problems_);
   }
 
@@ -200,6 +203,8 @@ void cross_check(const T& value, const std::string& pointer, std::vector<InputPr
       problems.push_back({pointer + "/" + key, std::move(text)});
     }
   }
+  // Rules whose pointer depends on the value (an element of an array), in code.
+  if constexpr (HasCheck<T>) Described<T>::check(value, pointer, problems);
 }
 
 template <typename M>

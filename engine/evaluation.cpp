@@ -30,7 +30,8 @@ std::vector<ReachingTask> make_test_tasks(const arm::ArmModel& model, const Test
     }
     arm::JointVector x(model.dof());
     for (int i = 0; i < model.dof(); ++i) x[i] = inner(rng);
-    const arm::JointVector start = model.denormalise(x);
+    arm::JointVector start = model.denormalise(x);
+    if (model.has_locks()) start = model.clamp(start);
     arm::JointVector goal = start;
     for (int i = 0; i < model.dof(); ++i) goal[i] += offset(rng) * model.range()[i];
     const Eigen::Vector3d goal_cartesian = arm::end_effector(model, model.clamp(goal));
@@ -39,9 +40,19 @@ std::vector<ReachingTask> make_test_tasks(const arm::ArmModel& model, const Test
       continue;
     }
     rejected = 0;
-    tasks.push_back({start, goal_cartesian});
+    tasks.push_back({start, goal_cartesian, goal});
   }
   return tasks;
+}
+
+std::vector<ReachingTask> retarget_tasks(const arm::ArmModel& model,
+                                         const std::vector<ReachingTask>& tasks) {
+  std::vector<ReachingTask> out;
+  out.reserve(tasks.size());
+  for (const ReachingTask& t : tasks) {
+    out.push_back({model.clamp(t.start), arm::end_effector(model, model.clamp(t.goal)), t.goal});
+  }
+  return out;
 }
 
 namespace {
@@ -50,7 +61,7 @@ TaskOutcome run_task(const EvaluationContext& c, const KinematicsLearner& learne
                      LearnerWorkspace& ws, const ReachingTask& task, Rng& rng,
                      arm::MotorNoise& noise, LocalModelSet& models) {
   const arm::ArmModel& model = c.plant.model;
-  const double tolerance = c.options.success_distance * model.length();
+  const double tolerance = c.options.success_distance * c.arm_length;
   const Eigen::Vector3d goal = arm::to_task(model, c.plant.space, task.goal_cartesian);
   arm::JointVector q = task.start;
   Eigen::Vector3d xi, cartesian, next;

@@ -5,10 +5,10 @@
 //
 // A task: a start posture uniform in the inner (1 - 2 start_margin) of every joint's range, and as
 // goal the end effector of the start posture moved by U(-goal_offset, goal_offset) x range per
-// joint (clamped). Tasks whose goal is already within the success distance of the start are drawn
-// again, so every task needs a movement. A task succeeds once the Cartesian distance to the goal is
-// below success_distance x arm length, in either task space; it ends there or after max_steps
-// steps.
+// joint (clamped; on a body with locked joints the start is clamped too). Tasks whose goal is
+// already within the success distance of the start are drawn again, so every task needs a movement.
+// A task succeeds once the Cartesian distance to the goal is below success_distance x arm length,
+// in either task space; it ends there or after max_steps steps.
 //
 // Path efficiency of a reached task: the straight-line Cartesian distance from the start to where
 // the end effector was when the task succeeded, over the Cartesian distance it travelled until then
@@ -30,8 +30,15 @@ namespace xcsfarm::engine {
 
 struct ReachingTask {
   arm::JointVector start;          // rad
-  Eigen::Vector3d goal_cartesian;  // m, shoulder frame
+  Eigen::Vector3d goal_cartesian;  // m, shoulder frame: the end effector of `goal` clamped
+  arm::JointVector goal;           // rad, the goal posture before clamping
 };
+
+// `tasks` (drawn on another body) for the changed body `model`: the same start and goal
+// postures, clamped to its limits and locks, and the goal's end effector on it, so that every
+// task stays reachable. A task's start and goal may then lie closer than the success distance.
+std::vector<ReachingTask> retarget_tasks(const arm::ArmModel& model,
+                                         const std::vector<ReachingTask>& tasks);
 
 // Throws InputError naming /test/goal_offset when 100,000 draws in a row give no task (every
 // goal within the success distance of its start: goal_offset 0, success_distance 1).
@@ -43,6 +50,9 @@ struct EvaluationContext {
   const arm::SecondaryTask& secondary;  // the centre constraint
   arm::MotorNoiseOptions noise;         // used when options.noise
   const TestOptions& options;
+  // The unit of the success distance: the arm length of the body before any change (so that
+  // reach before and after a body change is judged alike).
+  double arm_length;
 };
 
 // How one task of a test ended.

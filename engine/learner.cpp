@@ -19,17 +19,22 @@ class OracleWorkspace : public LearnerWorkspace {
 
 class OracleLearner : public KinematicsLearner {
  public:
-  OracleLearner(const arm::ArmModel& model, arm::TaskSpace space) : model_(model), space_(space) {}
+  // `follows`: the oracle of the changed body (true) or the stale one (false).
+  OracleLearner(const arm::ArmModel& model, arm::TaskSpace space, bool follows)
+      : model_(&model), space_(space), follows_(follows) {}
 
   std::unique_ptr<LearnerWorkspace> make_workspace() const override {
     return std::make_unique<OracleWorkspace>();
   }
   void look_at(const arm::JointVector& q, LearnerWorkspace& ws) const override {
     Eigen::Vector3d xi;
-    arm::task_kinematics(model_, space_, q, xi, &workspace_as<OracleWorkspace>(ws).jacobian);
+    arm::Jacobian& jacobian = workspace_as<OracleWorkspace>(ws).jacobian;
+    arm::task_kinematics(*model_, space_, q, xi, &jacobian);
+    // What a command does: a changed motor scales its column, a locked joint zeroes it.
+    if (model_->has_motor_change()) jacobian = jacobian * model_->motor_gain().asDiagonal();
   }
   void models(const LearnerWorkspace& ws, LocalModelSet& out) const override {
-    out.reset(3, model_.dof());
+    out.reset(3, model_->dof());
     out.add(1.0, workspace_as<OracleWorkspace>(ws).jacobian);
   }
   Eigen::Vector3d predict(const LearnerWorkspace& ws,
@@ -39,12 +44,16 @@ class OracleLearner : public KinematicsLearner {
   bool learn(LearnerWorkspace&, const arm::JointVector&, const Eigen::Vector3d&, Rng&) override {
     return false;
   }
+  void body_changed(const arm::ArmModel& body) override {
+    if (follows_) model_ = &body;
+  }
   LearnerStatistics statistics() const override { return {1, 1}; }
   std::string save() const override { return {}; }
 
  private:
-  const arm::ArmModel& model_;
+  const arm::ArmModel* model_;
   arm::TaskSpace space_;
+  bool follows_;
 };
 
 // ---- XCSF on the arm (paper section 3.2) ----------------------------------------------------
@@ -135,12 +144,12 @@ double learner_storage_bytes(const arm::ArmModel& model, const TrialConfig& conf
   // activity and a Jacobian (3 x dof) each.
   const double models = (static_cast<double>(config.xcsf.max_population) + 4) *
                         (1 + 3.0 * model.dof()) * sizeof(double);
-  if (config.learner == LearnerKind::kOracle) return models;
+  if (config.learner != LearnerKind::kXcsf) return models;
   return learners::Xcsf::storage_bytes(arm_dims(model), config.xcsf) + models;
 }
 
 double receptive_field_bytes(const arm::ArmModel& model, const TrialConfig& config) {
-  if (config.learner == LearnerKind::kOracle) return 0.0;
+  if (config.learner != LearnerKind::kXcsf) return 0.0;
   const learners::XcsfDims dims = arm_dims(model);
   const double n = dims.condition_dim, m = dims.output_dim, p = dims.prediction_dim;
   // Per field: centres, stretches, angles, shapes, Jacobians, offsets, five scalars and the
@@ -154,10 +163,12 @@ std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
                                                 const std::string& source) {
   switch (config.learner) {
     case LearnerKind::kOracle:
+    case LearnerKind::kStaleOracle:
       if (image != nullptr && !image->empty()) {
         throw InputError(source, "holds a learner, but the configuration asks for the oracle");
       }
-      return std::make_unique<OracleLearner>(model, config.task_space);
+      return std::make_unique<OracleLearner>(model, config.task_space,
+                                             config.learner == LearnerKind::kOracle);
     case LearnerKind::kXcsf: {
       if (image == nullptr) {
         return std::make_unique<XcsfLearner>(
@@ -185,6 +196,7 @@ std::unique_ptr<KinematicsLearner> learner_from_population(const arm::ArmModel& 
                                                            const std::string& source) {
   switch (config.learner) {
     case LearnerKind::kOracle:
+    case LearnerKind::kStaleOracle:
       if (population.count != 0) {
         throw InputError(source, "holds receptive fields, but the configuration is the oracle's");
       }

@@ -17,7 +17,8 @@
 // each with its own workspace.
 //
 // Two learners are built in: XCSF (learners/xcsf.hpp, adapted to the arm's units here) and the
-// oracle (the arm's analytic Jacobian as one local model of weight 1). make_learner() is the one
+// oracle (the arm's analytic Jacobian as one local model of weight 1, its columns scaled by the
+// motors' gains; the stale oracle keeps the body it was made for). make_learner() is the one
 // place that knows them.
 
 #include <Eigen/Core>
@@ -89,6 +90,12 @@ class KinematicsLearner {
   // look. Returns whether it triggered learning (XCSF learns only from failures).
   virtual bool learn(LearnerWorkspace& ws, const arm::JointVector& q_dot,
                      const Eigen::Vector3d& xi_dot, Rng& rng) = 0;
+
+  // The trial's body changed (an event, engine/trial_config.hpp): `body` is the arm from now on,
+  // valid while the trial lives. A learner that learns keeps its own view of the body it
+  // started on (its input normalisation included) and ignores this, as does the stale oracle;
+  // the oracle follows it.
+  virtual void body_changed(const arm::ArmModel& body) { (void)body; }
 
   virtual LearnerStatistics statistics() const = 0;
   // Counters of this learner's own for reports (the `trial` command's output): XCSF gives

@@ -28,7 +28,7 @@ constexpr double kQuantileProbabilities[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The test and curve iterations the configuration implies (for an experiment without any trial
-// file): tests every test.interval, curve points every record_interval.
+// file): tests as test_iterations() schedules them, curve points every record_interval.
 std::vector<std::int64_t> multiples(std::int64_t step, std::int64_t last) {
   std::vector<std::int64_t> out;
   for (std::int64_t i = step; step > 0 && i <= last; i += step) out.push_back(i);
@@ -93,7 +93,7 @@ ExperimentTrials read_experiment(const std::string& study_dir, const Manifest& m
     ++report.present;
   }
   if (reference.empty()) {
-    x.test_iterations = multiples(e.config.test.interval, e.config.iterations);
+    x.test_iterations = test_iterations(e.config);
     x.curve_iterations = multiples(e.config.record_interval, e.config.iterations);
   }
   return x;

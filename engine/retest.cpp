@@ -167,7 +167,7 @@ std::vector<RetestTask> task_records(const Trial& trial, const std::vector<TaskO
     t.models = models.size();
     Eigen::Vector3d xi;
     arm::Jacobian truth;
-    arm::task_kinematics(model, trial.config().task_space, q, xi, &truth);
+    arm::task_kinematics(trial.body(), trial.config().task_space, q, xi, &truth);
     mean.setZero();
     double activity = 0.0;
     for (int k = 0; k < models.size(); ++k) {

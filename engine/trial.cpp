@@ -42,27 +42,62 @@ void add_receptive_field_extents(ReceptiveFields& population) {
 
 Trial::Trial(TrialConfig config) : Trial(std::move(config), nullptr, "") {}
 
+std::vector<Trial::Body> Trial::make_bodies(const TrialConfig& config) {
+  std::vector<Body> out;
+  for (arm::ArmSpec& spec : bodies(config)) {
+    Body b;
+    b.model = std::make_unique<arm::ArmModel>(std::move(spec));
+    b.controller = std::make_unique<arm::Controller>(*b.model, config.controller);
+    b.centre = arm::SecondaryTask::centre(*b.model, config.null_space_gain);
+    if (out.empty()) {
+      Rng task_rng = stream(config.seed, 2);
+      b.tasks = make_test_tasks(*b.model, config.test, task_rng);
+    } else {
+      b.tasks = retarget_tasks(*b.model, out.front().tasks);
+    }
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
 Trial::Trial(TrialConfig config, const ReceptiveFields* population, const std::string& source)
     : config_(std::move(config)),
-      model_(std::make_unique<arm::ArmModel>(config_.arm)),
+      bodies_(make_bodies(config_)),
+      model_(bodies_.front().model.get()),
+      test_at_(test_iterations(config_)),
       learner_(population != nullptr
                    ? learner_from_population(*model_, config_, *population, source)
                    : make_learner(*model_, config_)),
       workspace_(learner_->make_workspace()),
-      controller_(*model_, config_.controller),
-      centre_(arm::SecondaryTask::centre(*model_, config_.null_space_gain)),
       noise_(*model_, config_.noise),
       rng_(stream(config_.seed, 1)),
       models_(3, model_->dof()) {
-  Rng task_rng = stream(config_.seed, 2);
-  tasks_ = make_test_tasks(*model_, config_.test, task_rng);
   models_.reserve(static_cast<std::size_t>(config_.xcsf.max_population) + 4);
   // Every record has its place from the start: learning iterations allocate nothing.
   curve_.reserve(static_cast<std::size_t>(config_.iterations / config_.record_interval));
-  tests_.reserve(static_cast<std::size_t>(config_.iterations / config_.test.interval));
+  tests_.reserve(test_at_.size());
   q_ = model_->centre();
   draw_goal();
-  if (population != nullptr) iteration_ = config_.iterations;
+  if (population != nullptr) {
+    iteration_ = config_.iterations;
+    sync_body(true);
+  }
+}
+
+void Trial::sync_body(bool restoring) {
+  std::size_t body = 0;
+  while (body < config_.events.size() && config_.events[body].at <= iteration_) ++body;
+  if (body == body_) return;
+  body_ = body;
+  const arm::ArmModel& model = *current().model;
+  learner_->body_changed(model);
+  // The motors' noise on the changed body, its normal distribution's state carried over.
+  const std::normal_distribution<double> normal = noise_.distribution();
+  noise_ = arm::MotorNoise(model, config_.noise);
+  noise_.distribution() = normal;
+  if (restoring) return;
+  q_ = model.clamp(q_);
+  goal_ = arm::to_task(model, config_.task_space, goal_cartesian_);
 }
 
 std::unique_ptr<Trial> Trial::at_end(TrialConfig config, const ReceptiveFields& population,
@@ -71,28 +106,32 @@ std::unique_ptr<Trial> Trial::at_end(TrialConfig config, const ReceptiveFields& 
 }
 
 void Trial::draw_goal() {
-  arm::JointVector x(model_->dof());
+  const arm::ArmModel& body = *current().model;
+  arm::JointVector x(body.dof());
   // margin + (1 - 2 margin) u is u itself, bit for bit, for the default margin 0.
   const double margin = config_.babbling.goal_margin;
-  for (int i = 0; i < model_->dof(); ++i) x[i] = margin + (1.0 - 2.0 * margin) * unit_(rng_);
-  goal_cartesian_ = arm::end_effector(*model_, model_->denormalise(x));
-  goal_ = arm::to_task(*model_, config_.task_space, goal_cartesian_);
+  for (int i = 0; i < body.dof(); ++i) x[i] = margin + (1.0 - 2.0 * margin) * unit_(rng_);
+  arm::JointVector posture = body.denormalise(x);
+  if (body.has_locks()) posture = body.clamp(posture);
+  goal_cartesian_ = arm::end_effector(body, posture);
+  goal_ = arm::to_task(body, config_.task_space, goal_cartesian_);
   goal_steps_ = 0;
 }
 
 void Trial::learning_step() {
+  const arm::ArmModel& body = *current().model;
   Eigen::Vector3d xi, cartesian;
-  arm::task_kinematics(*model_, config_.task_space, q_, xi, nullptr, &cartesian);
+  arm::task_kinematics(body, config_.task_space, q_, xi, nullptr, &cartesian);
   const double reach = config_.babbling.reach_distance * model_->length();
   if ((cartesian - goal_cartesian_).norm() < reach || goal_steps_ >= config_.babbling.max_steps) {
     draw_goal();
   }
   ++goal_steps_;
   // The control step leaves the learner looking at q_: the prediction and the sample follow.
-  control_step(plant(), *learner_, *workspace_, centre_, q_, xi, goal_, &noise_, &rng_, models_,
-               step_);
+  control_step(plant(), *learner_, *workspace_, current().centre, q_, xi, goal_, &noise_, &rng_,
+               models_, step_);
   Eigen::Vector3d xi_next;
-  arm::task_kinematics(*model_, config_.task_space, step_.posture, xi_next, nullptr);
+  arm::task_kinematics(body, config_.task_space, step_.posture, xi_next, nullptr);
   const Eigen::Vector3d observed = arm::task_difference(config_.task_space, xi_next, xi);
   const Eigen::Vector3d predicted = learner_->predict(*workspace_, step_.executed);
   error_sum_ += (predicted - observed).cwiseAbs().mean();
@@ -108,6 +147,7 @@ void Trial::learning_step() {
     learned_ = 0;
     window_ = 0;
   }
+  if (body_ < config_.events.size()) sync_body(false);
 }
 
 void Trial::learn(std::int64_t iterations) {
@@ -122,23 +162,28 @@ TestPoint Trial::test() const {
 }
 
 TestPoint Trial::test(std::vector<TaskOutcome>* outcomes) const {
-  const EvaluationContext context{plant(), centre_, config_.noise, config_.test};
-  return {iteration_, run_offline_test(context, *learner_, tasks_, config_.seed, outcomes)};
+  const EvaluationContext context{plant(), current().centre, config_.noise, config_.test,
+                                  model_->length()};
+  return {iteration_,
+          run_offline_test(context, *learner_, current().tasks, config_.seed, outcomes)};
 }
 
 MovementTrace Trial::movement() const {
   const MovementOptions& m = config_.movement;
   MovementTrace trace;
   trace.switch_at = m.switch_at;
-  const int n = model_->dof();
+  // On the body of the trial's end (the movement runs after learning): the tolerance in units
+  // of the first body's arm length.
+  const arm::ArmModel& body = *current().model;
+  const int n = body.dof();
   arm::JointVector q = arm::JointVector::Zero(n);
   for (int i = 0; i < n && i < static_cast<int>(m.start.size()); ++i) q[i] = m.start[i];
-  q = model_->clamp(q);
-  arm::SecondaryTask preferred = centre_;
-  preferred.prefer(*model_, m.joint, m.angle, "/movement/joint");
+  q = body.clamp(q);
+  arm::SecondaryTask preferred = current().centre;
+  preferred.prefer(body, m.joint, m.angle, "/movement/joint");
   Rng rng = stream(config_.seed, 4);
-  arm::MotorNoise noise(*model_, config_.noise);
-  const Eigen::Vector3d goal = arm::to_task(*model_, config_.task_space, m.goal);
+  arm::MotorNoise noise(body, config_.noise);
+  const Eigen::Vector3d goal = arm::to_task(body, config_.task_space, m.goal);
   const double tolerance = config_.test.success_distance * model_->length();
   trace.q.resize(m.steps, n);
   trace.cartesian.resize(m.steps, 3);
@@ -150,16 +195,16 @@ MovementTrace Trial::movement() const {
   for (int t = 0; t < m.steps; ++t) {
     check_stop_every(t, 1024);
     Eigen::Vector3d xi, cartesian;
-    arm::task_kinematics(*model_, config_.task_space, q, xi, nullptr, &cartesian);
+    arm::task_kinematics(body, config_.task_space, q, xi, nullptr, &cartesian);
     trace.q.row(t) = q.transpose();
     trace.cartesian.row(t) = cartesian.transpose();
     trace.egocentric.row(t) =
-        arm::to_task(*model_, arm::TaskSpace::kEgocentric, cartesian).transpose();
+        arm::true_task(body, arm::TaskSpace::kEgocentric, cartesian).transpose();
     const double distance = (cartesian - m.goal).norm();
     trace.distance[static_cast<std::size_t>(t)] = distance;
     if (trace.reached_at < 0 && distance < tolerance) trace.reached_at = t;
-    control_step(plant(), *learner_, *ws, t < m.switch_at ? centre_ : preferred, q, xi, goal,
-                 m.noise ? &noise : nullptr, &rng, models, step);
+    control_step(plant(), *learner_, *ws, t < m.switch_at ? current().centre : preferred, q, xi,
+                 goal, m.noise ? &noise : nullptr, &rng, models, step);
     q = step.posture;
   }
   return trace;
@@ -174,7 +219,7 @@ void Trial::finish(TrialRecords& records) const {
 
 const TestPoint& Trial::advance() {
   XCSFARM_CHECK(!done(), "the trial is already done");
-  if (!test_pending()) learn(config_.test.interval - iteration_ % config_.test.interval);
+  if (!test_pending()) learn(test_at_[tests_.size()] - iteration_);
   tests_.push_back(test());
   return tests_.back();
 }
@@ -186,9 +231,9 @@ const TestPoint* Trial::advance(std::int64_t max_iterations) {
     tests_.push_back(test());
     return &tests_.back();
   }
-  const std::int64_t to_test = config_.test.interval - iteration_ % config_.test.interval;
-  learn(std::min(max_iterations, to_test));
-  if (iteration_ % config_.test.interval != 0) return nullptr;
+  const std::int64_t next = test_at_[tests_.size()];
+  learn(std::min(max_iterations, next - iteration_));
+  if (iteration_ != next) return nullptr;
   tests_.push_back(test());
   return &tests_.back();
 }
@@ -323,15 +368,17 @@ std::unique_ptr<Trial> Trial::restore(TrialConfig config, const std::string& ima
   t.curve_.resize(curve_count);
   for (CurvePoint& c : t.curve_) get_record(r, c);
   const auto test_count = r.get<std::uint64_t>();
-  if (test_count > static_cast<std::uint64_t>(t.iteration_ / t.config_.test.interval)) {
-    r.fail("more test points than iterations");
-  }
+  const auto reached = static_cast<std::uint64_t>(
+      std::upper_bound(t.test_at_.begin(), t.test_at_.end(), t.iteration_) - t.test_at_.begin());
+  if (test_count > reached) r.fail("more test points than iterations");
   t.tests_.resize(test_count);
   for (TestPoint& p : t.tests_) get_record(r, p);
   const std::string learner = r.get_bytes();
   t.learner_ = make_learner(*t.model_, t.config_, &learner, source);
   t.workspace_ = t.learner_->make_workspace();
   if (!r.at_end()) r.fail("trailing bytes");
+  if (t.iteration_ > t.config_.iterations) r.fail("more iterations than the configuration's");
+  t.sync_body(true);
   return trial;
 }
 

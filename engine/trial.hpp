@@ -14,6 +14,15 @@
 // budget is spent, draw a new goal, the end effector of a posture uniform within the limits;
 // (2) one control step (engine/control_step.hpp) toward it under the centre constraint; (3) learn
 // from the sample (q, q_dot executed, xi_dot observed).
+//
+// Body changes (config.events): once an event's `at` iterations are done the trial drives the
+// changed body (its kinematics, limits, motors and sensor; its centre constraint and controller;
+// the test tasks re-aimed at it, engine/evaluation.hpp) and tells the learner (body_changed()).
+// The learner keeps its view of the first body: XCSF normalises postures by the first body's
+// ranges and learns from the executed joint motion, so a changed motor's gain is not part of
+// what it can learn. Distances stay in units of the first body's arm length. The current
+// babbling goal is kept and re-read through the changed sensor; a locked joint is moved to its
+// lock angle.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -58,8 +67,10 @@ class Trial {
   // True when learning has reached a test point whose test has not been run: a stop request
   // (StopRequested, engine/stop.hpp) ended that test. The next advance() runs it.
   bool test_pending() const {
-    return static_cast<std::int64_t>(tests_.size()) < iteration_ / config_.test.interval;
+    return tests_.size() < test_at_.size() && test_at_[tests_.size()] <= iteration_;
   }
+  // The iterations the trial is tested at (test_iterations(config)).
+  const std::vector<std::int64_t>& test_schedule() const { return test_at_; }
   // Learns up to the next test point and tests there (or runs a pending test); returns that test
   // point.
   const TestPoint& advance();
@@ -88,7 +99,10 @@ class Trial {
                                         const std::string& source);
 
   const TrialConfig& config() const { return config_; }
+  // The arm before any body change (the learner's view of it).
   const arm::ArmModel& model() const { return *model_; }
+  // The arm the trial drives now: model() changed by the events whose iteration is reached.
+  const arm::ArmModel& body() const { return *current().model; }
   const KinematicsLearner& learner() const { return *learner_; }
   std::int64_t iteration() const { return iteration_; }
   const arm::JointVector& posture() const { return q_; }  // goal babbling's current posture
@@ -98,25 +112,39 @@ class Trial {
   TestPoint test() const;               // an offline test at the current iteration
   // The same, storing every task's outcome in `outcomes` (task order).
   TestPoint test(std::vector<TaskOutcome>* outcomes) const;
-  const std::vector<ReachingTask>& test_tasks() const { return tasks_; }
+  const std::vector<ReachingTask>& test_tasks() const { return current().tasks; }
   MovementTrace movement() const;            // the single movement on the current learner
   void finish(TrialRecords& records) const;  // the learning curve, population and extents
 
  private:
   Trial(TrialConfig config, const ReceptiveFields* population, const std::string& source);
+  // The body before the first event (bodies_[0]) or after event k - 1 (bodies_[k]), with what
+  // the trial builds on it.
+  struct Body {
+    std::unique_ptr<arm::ArmModel> model;
+    std::unique_ptr<arm::Controller> controller;
+    arm::SecondaryTask centre;
+    std::vector<ReachingTask> tasks;
+  };
+  const Body& current() const { return bodies_[body_]; }
   void learning_step();
   void draw_goal();
-  Plant plant() const { return {*model_, config_.task_space, controller_}; }
+  // Switches to the body of the events that iteration_ has reached. `restoring`: the posture and
+  // the goal come from a checkpoint that was saved after the switch, and are left as they are.
+  void sync_body(bool restoring);
+  Plant plant() const { return {*current().model, config_.task_space, *current().controller}; }
+
+  static std::vector<Body> make_bodies(const TrialConfig& config);
 
   TrialConfig config_;
-  std::unique_ptr<arm::ArmModel> model_;
+  std::vector<Body> bodies_;
+  const arm::ArmModel* model_;  // bodies_[0].model
+  std::size_t body_ = 0;
+  std::vector<std::int64_t> test_at_;
   std::unique_ptr<KinematicsLearner> learner_;
   std::unique_ptr<LearnerWorkspace> workspace_;  // of the learning steps
-  arm::Controller controller_;
-  arm::SecondaryTask centre_;
   arm::MotorNoise noise_;
   Rng rng_;
-  std::vector<ReachingTask> tasks_;
   LocalModelSet models_;
   arm::MotorStep step_;
   std::uniform_real_distribution<double> unit_{0.0, 1.0};

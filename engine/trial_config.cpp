@@ -1,5 +1,6 @@
 #include "engine/trial_config.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <utility>
 
@@ -141,6 +142,33 @@ nlohmann::json to_json(const TrialConfig& c) {
   return write_described(c);
 }
 
+std::vector<std::int64_t> test_iterations(const TrialConfig& c) {
+  std::vector<std::int64_t> at;
+  for (std::int64_t t = c.test.interval; t <= c.iterations; t += c.test.interval) at.push_back(t);
+  if (c.test.after_event_interval > 0) {
+    for (const BodyEvent& e : c.events) {
+      for (std::int64_t t = e.at; t <= c.iterations && t - e.at <= c.test.after_event_span;
+           t += c.test.after_event_interval) {
+        at.push_back(t);
+      }
+    }
+  }
+  std::sort(at.begin(), at.end());
+  at.erase(std::unique(at.begin(), at.end()), at.end());
+  return at;
+}
+
+std::vector<arm::ArmSpec> bodies(const TrialConfig& c) {
+  std::vector<arm::ArmSpec> out{c.arm};
+  std::vector<InputProblem> problems;
+  for (std::size_t k = 0; k < c.events.size(); ++k) {
+    out.push_back(arm::apply_body_change(out.back(), c.events[k].change,
+                                         "/events/" + std::to_string(k) + "/change", problems));
+  }
+  if (!problems.empty()) throw InputError(std::move(problems));
+  return out;
+}
+
 nlohmann::json with_stored_defaults(nlohmann::json stored) {
   if (!stored.is_object()) return stored;
   stored["xcsf"] = learners::with_stored_defaults(stored.value("xcsf", nlohmann::json::object()));
@@ -158,6 +186,31 @@ std::optional<arm::ArmModel> valid_arm(const engine::TrialConfig& c) {
   return arm::ArmModel(c.arm);
 }
 }  // namespace
+
+void Described<engine::TrialConfig>::check(const Config& c, const std::string& pointer,
+                                           std::vector<InputProblem>& problems) {
+  if (c.events.empty() || !arm::validate(c.arm).empty()) return;
+  arm::ArmSpec body = c.arm;
+  for (std::size_t k = 0; k < c.events.size(); ++k) {
+    const engine::BodyEvent& e = c.events[k];
+    const std::string at = pointer + "/events/" + std::to_string(k);
+    if (e.at >= c.iterations) {
+      problems.push_back(
+          {at + "/at", "must be below /iterations (" + std::to_string(c.iterations) + ")"});
+    }
+    if (k > 0 && e.at < c.events[k - 1].at) {
+      problems.push_back({at + "/at", "must not be below the previous event's (" +
+                                          std::to_string(c.events[k - 1].at) + ")"});
+    }
+    if (e.change.kind == arm::BodyChangeKind::kShoulderShift &&
+        c.task_space != arm::TaskSpace::kEgocentric) {
+      problems.push_back({at + "/change/shoulder_shift",
+                          "has no effect in the cartesian task space (only the egocentric one "
+                          "sees the shoulder's place in the view)"});
+    }
+    body = arm::apply_body_change(body, e.change, at + "/change", problems);
+  }
+}
 
 bool Described<engine::TrialConfig>::movement_joint_active(const Config& c) {
   if (!c.movement.enabled) return true;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "arm/arm_model.hpp"
+#include "arm/body_change.hpp"
 #include "arm/controller.hpp"
 #include "arm/motor.hpp"
 #include "arm/task_space.hpp"
@@ -23,6 +24,9 @@ namespace xcsfarm::engine {
 enum class LearnerKind {
   kXcsf,    // the paper's learner
   kOracle,  // the arm's analytic Jacobian as one local model of weight 1: the ceiling
+  // The oracle of the body before the first event: what a fixed, non-learning model does when the
+  // body changes.
+  kStaleOracle,
 };
 
 std::string learner_name(LearnerKind kind);
@@ -58,6 +62,17 @@ struct TestOptions {
   double success_distance = 0.05;  // reached: closer than this fraction of the arm length
   int max_steps = 300;             // control steps before an unreached task is given up
   bool noise = true;               // motor noise, from the test's own random stream
+  // Denser tests after each body change: from its iteration on, every after_event_interval
+  // iterations for after_event_span of them (0: none), besides the tests every `interval`.
+  std::int64_t after_event_interval = 0;
+  std::int64_t after_event_span = 20'000;
+};
+
+// A body change (arm/body_change.hpp) applied from iteration `at` on (after `at` learning
+// iterations): to learning, to the offline tests from the one at `at`, and to the single movement.
+struct BodyEvent {
+  std::int64_t at = 0;
+  arm::BodyChange change;
 };
 
 // The single movement of paper section 4.4 (Figs. 9 and 10), run after learning when enabled.
@@ -95,7 +110,17 @@ struct TrialConfig {
   std::int64_t record_interval = 1'000;  // iterations per learning-curve point
   std::uint64_t seed = 1;                // the trial's seed (all its random streams)
   MovementOptions movement;
+  std::vector<BodyEvent> events;  // in order of `at`
 };
+
+// The iterations at which a trial of `config` is tested, in increasing order: every
+// test.interval, and the denser tests after each event (TestOptions::after_event_interval).
+std::vector<std::int64_t> test_iterations(const TrialConfig& config);
+
+// The arm of `config` after each of its events: element k is the body from events[k].at on
+// (element 0 of the result is the arm before any event, so there are events.size() + 1). Throws
+// InputError for an event that does not apply (engine: checked when the configuration is read).
+std::vector<arm::ArmSpec> bodies(const TrialConfig& config);
 
 // Reads a trial configuration over the defaults; `base_dir` resolves relative arm file paths.
 // Throws InputError listing every problem, each named by its JSON pointer below `pointer`.
@@ -130,8 +155,10 @@ namespace xcsfarm {
 
 template <>
 struct EnumNames<engine::LearnerKind> {
-  static constexpr std::array<std::pair<std::string_view, engine::LearnerKind>, 2> kNames = {
-      {{"xcsf", engine::LearnerKind::kXcsf}, {"oracle", engine::LearnerKind::kOracle}}};
+  static constexpr std::array<std::pair<std::string_view, engine::LearnerKind>, 3> kNames = {
+      {{"xcsf", engine::LearnerKind::kXcsf},
+       {"oracle", engine::LearnerKind::kOracle},
+       {"stale_oracle", engine::LearnerKind::kStaleOracle}}};
 };
 
 template <>
@@ -210,6 +237,43 @@ struct Described<engine::TestOptions> {
     visit(t.noise, Field("noise", protocol,
                          "motor noise during the test, from the test's own random stream (the "
                          "same at every test point)"));
+    visit(t.after_event_interval,
+          Field("after_event_interval", FieldGroup::kEngine,
+                "denser tests after each body change (/events): from its iteration on, every "
+                "this many iterations for after_event_span of them; 0, the default: none")
+              .unit("iterations")
+              .in_closed(0, 1e12));
+    visit(t.after_event_span, Field("after_event_span", FieldGroup::kEngine,
+                                    "how long after each body change the denser tests go on")
+                                  .unit("iterations")
+                                  .in_closed(0, 1e12));
+  }
+};
+
+template <>
+struct Described<engine::BodyEvent> {
+  static constexpr const char* kName = "bodyEvent";
+  static constexpr const char* kDoc =
+      "A body change applied from an iteration on (arm/body_change.hpp): to learning, the offline "
+      "tests and the single movement.";
+  template <typename Self, typename Visit>
+  static void fields(Self& e, Visit&& visit) {
+    constexpr FieldGroup g = FieldGroup::kExperimental;
+    visit(e.at, Field("at", g,
+                      "the change holds once this many learning iterations are done, from the "
+                      "test at this iteration on; in [1, iterations)")
+                    .unit("iterations")
+                    .required()
+                    .in_closed(1, 1e12));
+    visit(e.change,
+          Field("change", g,
+                "one of {\"tool\": [x, y, z]}, {\"segment_length\": {\"segment\", \"length\" or "
+                "\"scale\"}}, {\"joint_lock\": {\"joint\", \"angle\"}}, {\"joint_gain\": "
+                "{\"joint\", \"gain\"}}, {\"joint_limits\": {\"joint\", \"min\", \"max\"}}, "
+                "{\"sensor_offset\": [x, y, z]}, {\"sensor_rotation\": {\"axis\", \"angle\"}}, "
+                "{\"shoulder_shift\": [x, y, z]} (m, rad)")
+              .required(),
+          arm::BodyChangeCodec{});
   }
 };
 
@@ -269,7 +333,8 @@ struct Described<engine::TrialConfig> {
                               "cartesian (shoulder frame) or egocentric (eq. 6)"));
     visit(c.learner, Field("learner", paper,
                            "xcsf, the paper's learner; oracle, the arm's analytic Jacobian (the "
-                           "ceiling of controller and protocol)"));
+                           "ceiling of controller and protocol), which follows body changes; "
+                           "stale_oracle, the Jacobian of the body before the first event"));
     visit(c.xcsf, Field("xcsf", paper, "XCSF's options"));
     visit(c.learner_length_unit,
           Field("learner_length_unit", FieldGroup::kExperimental,
@@ -298,7 +363,15 @@ struct Described<engine::TrialConfig> {
                         "the trial's seed, of all its random streams; in a manifest it is set per "
                         "trial from the study's seed and must not be given"));
     visit(c.movement, Field("movement", paper, "the single movement"));
+    visit(c.events, Field("events", FieldGroup::kExperimental,
+                          "body changes during the trial, in order of their iteration (each "
+                          "must apply to the arm as the earlier ones left it); shoulder_shift "
+                          "only in the egocentric space"));
   }
+
+  // The events' rules that need the arm: each named by its own pointer.
+  static void check(const Config& c, const std::string& pointer,
+                    std::vector<InputProblem>& problems);
 
   static bool movement_joint_active(const Config& c);
   static bool movement_start_fits(const Config& c);

@@ -1,5 +1,6 @@
 #include "engine/trial_memory.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -15,6 +16,14 @@ TrialMemory estimate_trial_memory(const TrialConfig& c) {
   TrialMemory m;
   m.curve_points = static_cast<double>(c.iterations / c.record_interval);
   m.test_points = static_cast<double>(c.iterations / c.test.interval);
+  // The denser tests after body changes, at most one per after_event_interval of each span.
+  if (c.test.after_event_interval > 0) {
+    for (const BodyEvent& e : c.events) {
+      const double span = static_cast<double>(
+          std::min(c.test.after_event_span, std::max<std::int64_t>(0, c.iterations - e.at)));
+      m.test_points += std::floor(span / static_cast<double>(c.test.after_event_interval)) + 1;
+    }
+  }
   m.fields = static_cast<double>(c.xcsf.max_population);
   m.tasks = static_cast<double>(c.test.tasks);
   m.movement_steps = c.movement.enabled ? static_cast<double>(c.movement.steps) : 0.0;
@@ -27,7 +36,9 @@ TrialMemory estimate_trial_memory(const TrialConfig& c) {
   const double fields = receptive_field_bytes(model, c);
   // The learner, and its receptive fields recorded while it is held.
   m.learner = learner_storage_bytes(model, c) + fields;
-  m.test_tasks = m.tasks * static_cast<double>(sizeof(ReachingTask));
+  // One task set per body (each event's body re-aims the same tasks).
+  m.test_tasks = m.tasks * static_cast<double>(sizeof(ReachingTask)) *
+                 static_cast<double>(c.events.size() + 1);
   // q (dof), the end effector in both task spaces (3 + 3) and the distance per step, and the
   // same again as the trial file's columns and as its bytes, read back to seal it.
   const double per_step = (model.dof() + 7) * static_cast<double>(sizeof(double));

@@ -3,7 +3,8 @@ add_executable(arm_test
   kinematics_test.cpp
   task_space_test.cpp
   motor_test.cpp
-  controller_test.cpp)
+  controller_test.cpp
+  body_change_test.cpp)
 target_link_libraries(arm_test PRIVATE xcsfarm::arm GTest::gtest_main)
 target_compile_definitions(arm_test PRIVATE XCSFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(arm_test PROPERTIES LABELS fast)

@@ -225,6 +225,42 @@ TEST(RunCommand, RunsResumesAndReports) {
   }
 }
 
+// Body changes through every study command: two events (a tool, then a lock), with denser tests
+// after each, for XCSF and the stale oracle. A trial failed after the first event resumes to the
+// uninterrupted run's results.
+TEST(RunCommand, AStudyWithBodyChangesRunsResumesMergesAndExports) {
+  constexpr const char* kEvents = R"({
+    "study": "events", "seed": 3, "trials": 2,
+    "base": {"iterations": 6000, "record_interval": 500, "xcsf": {"max_population": 100},
+             "test": {"interval": 2000, "tasks": 10, "after_event_interval": 500,
+                      "after_event_span": 1000},
+             "events": [{"at": 3000, "change": {"tool": [0.1, 0, 0]}},
+                        {"at": 4500, "change": {"joint_lock": {"joint": "q4", "angle": 1.0}}}]},
+    "sweep": {"/learner": ["xcsf", "stale_oracle"]}})";
+  const std::string dir = scratch("events");
+  const std::string m = manifest(dir, kEvents), out = dir + "/study";
+  const CliResult reference = run_cli("run '" + m + "' --out '" + dir + "/reference' -q --jobs 2");
+  ASSERT_EQ(reference.exit_code, 0) << reference.err;
+  const CliResult failed = run_cli_testing("run '" + m + "' --out '" + out + "' -q --jobs 2",
+                                           "XCSFARM_FAIL_AT=learner-xcsf/1@4000");
+  EXPECT_EQ(failed.exit_code, 1) << failed.err;
+  const CliResult resumed = run_cli("resume '" + out + "' -q");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  if (have_h5diff()) {
+    EXPECT_EQ(h5diff(dir + "/reference/results.h5", out + "/results.h5"), 0);
+  }
+  const CliResult merged = run_cli("merge '" + out + "' --out '" + dir + "/merged.h5'");
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_NE(merged.out.find("4 of 4 trial(s)"), std::string::npos) << merged.out;
+  const CliResult csv = run_cli("export '" + out + "' --csv '" + dir + "/csv'");
+  ASSERT_EQ(csv.exit_code, 0) << csv.err;
+  // The tests at 2000, 3000 (the first event), 3500, 4000, 4500 (the second), 5000, 5500, 6000.
+  const std::string reach = read_file(dir + "/csv/learner-xcsf_reach.csv");
+  for (const char* iteration : {"\n3000,", "\n3500,", "\n4500,", "\n5500,"}) {
+    EXPECT_NE(reach.find(iteration), std::string::npos) << iteration << " in\n" << reach;
+  }
+}
+
 TEST(RunCommand, OneAndTwoJobsWriteIdenticalResults) {
   if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
   const std::string dir = scratch("jobs");

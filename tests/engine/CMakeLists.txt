@@ -2,6 +2,7 @@ add_executable(engine_test
   trial_config_test.cpp
   evaluation_test.cpp
   trial_test.cpp
+  events_test.cpp
   checkpoint_test.cpp
   manifest_test.cpp
   results_h5_test.cpp

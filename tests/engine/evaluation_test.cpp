@@ -103,8 +103,11 @@ TEST(OfflineTest, IncrementalMatchingChangesNothing) {
       const arm::Controller controller(trial.model(), config.controller);
       const arm::SecondaryTask centre =
           arm::SecondaryTask::centre(trial.model(), config.null_space_gain);
-      const EvaluationContext context{
-          {trial.model(), space, controller}, centre, config.noise, config.test};
+      const EvaluationContext context{{trial.model(), space, controller},
+                                      centre,
+                                      config.noise,
+                                      config.test,
+                                      trial.model().length()};
       Rng task_rng(4);
       const std::vector<ReachingTask> tasks = make_test_tasks(trial.model(), config.test, task_rng);
       const TestResult a = run_offline_test(context, trial.learner(), tasks, config.seed);

@@ -1,0 +1,270 @@
+#include "arm/body_change.hpp"
+
+#include <array>
+#include <cmath>
+#include <utility>
+
+#include "core/fields_json.hpp"
+#include "core/fields_schema.hpp"
+
+namespace xcsfarm::arm {
+namespace {
+
+constexpr std::array<std::pair<const char*, BodyChangeKind>, 8> kKinds = {{
+    {"tool", BodyChangeKind::kTool},
+    {"segment_length", BodyChangeKind::kSegmentLength},
+    {"joint_lock", BodyChangeKind::kJointLock},
+    {"joint_gain", BodyChangeKind::kJointGain},
+    {"joint_limits", BodyChangeKind::kJointLimits},
+    {"sensor_offset", BodyChangeKind::kSensorOffset},
+    {"sensor_rotation", BodyChangeKind::kSensorRotation},
+    {"shoulder_shift", BodyChangeKind::kShoulderShift},
+}};
+
+bool is_vector_kind(BodyChangeKind kind) {
+  return kind == BodyChangeKind::kTool || kind == BodyChangeKind::kSensorOffset ||
+         kind == BodyChangeKind::kShoulderShift;
+}
+
+std::string kind_list() {
+  std::string out;
+  for (const auto& [name, kind] : kKinds) out += (out.empty() ? "" : ", ") + std::string(name);
+  return out;
+}
+
+template <typename T>
+void read_part(const nlohmann::json& j, const std::string& at, T& out,
+               std::vector<InputProblem>& problems) {
+  try {
+    out = read_described<T>(j, at);
+  } catch (const InputError& e) {
+    problems.insert(problems.end(), e.problems().begin(), e.problems().end());
+  }
+}
+
+// The index into spec.joints of segment `segment` (of positive length, from the shoulder), or -1.
+int segment_joint(const ArmSpec& spec, int segment) {
+  int seen = 0;
+  for (std::size_t i = 0; i < spec.joints.size(); ++i) {
+    if (!(spec.joints[i].length > 0)) continue;
+    if (seen++ == segment) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int segment_count(const ArmSpec& spec) {
+  int count = 0;
+  for (const JointSpec& j : spec.joints) count += j.length > 0 ? 1 : 0;
+  return count;
+}
+
+// The index into spec.joints of the active joint `name`, or -1 with a problem at `at`.
+int active_joint(const ArmSpec& spec, const std::string& name, const std::string& at,
+                 std::vector<InputProblem>& problems) {
+  for (std::size_t i = 0; i < spec.joints.size(); ++i) {
+    if (spec.joints[i].name != name) continue;
+    if (spec.joints[i].active) return static_cast<int>(i);
+    problems.push_back({at, "names an inactive joint (fixed at its centre): \"" + name + "\""});
+    return -1;
+  }
+  problems.push_back({at, "names no joint of the arm: \"" + name + "\""});
+  return -1;
+}
+
+}  // namespace
+
+std::string body_change_name(BodyChangeKind kind) {
+  for (const auto& [name, k] : kKinds) {
+    if (k == kind) return name;
+  }
+  return "?";
+}
+
+BodyChange body_change_from_json(const nlohmann::json& j, const std::string& at,
+                                 std::vector<InputProblem>& problems) {
+  BodyChange change;
+  if (!j.is_object() || j.size() != 1) {
+    problems.push_back(
+        {at, "must be an object with exactly one key, the change (" + kind_list() + ")"});
+    return change;
+  }
+  const std::string key = j.begin().key();
+  const nlohmann::json& value = j.begin().value();
+  const std::string where = at + "/" + pointer_token(key);
+  bool known = false;
+  for (const auto& [name, kind] : kKinds) {
+    if (key == name) {
+      change.kind = kind;
+      known = true;
+    }
+  }
+  if (!known) {
+    problems.push_back({where, "is not a body change (one of " + kind_list() + ")"});
+    return change;
+  }
+  if (is_vector_kind(change.kind)) {
+    bool ok = value.is_array() && value.size() == 3;
+    for (std::size_t i = 0; ok && i < 3; ++i) {
+      ok = value[i].is_number() && std::isfinite(value[i].get<double>());
+      if (ok) change.vector[static_cast<Eigen::Index>(i)] = value[i].get<double>();
+    }
+    if (!ok) problems.push_back({where, "must be an array of three finite numbers (m)"});
+    return change;
+  }
+  switch (change.kind) {
+    case BodyChangeKind::kSegmentLength:
+      read_part(value, where, change.segment_length, problems);
+      break;
+    case BodyChangeKind::kJointLock:
+      read_part(value, where, change.joint_lock, problems);
+      break;
+    case BodyChangeKind::kJointGain:
+      read_part(value, where, change.joint_gain, problems);
+      break;
+    case BodyChangeKind::kJointLimits:
+      read_part(value, where, change.joint_limits, problems);
+      break;
+    case BodyChangeKind::kSensorRotation:
+      read_part(value, where, change.sensor_rotation, problems);
+      break;
+    default:
+      break;
+  }
+  return change;
+}
+
+nlohmann::json to_json(const BodyChange& c) {
+  const std::string key = body_change_name(c.kind);
+  if (is_vector_kind(c.kind)) {
+    return {{key, nlohmann::json::array({c.vector.x(), c.vector.y(), c.vector.z()})}};
+  }
+  switch (c.kind) {
+    case BodyChangeKind::kSegmentLength:
+      return {{key, write_described(c.segment_length)}};
+    case BodyChangeKind::kJointLock:
+      return {{key, write_described(c.joint_lock)}};
+    case BodyChangeKind::kJointGain:
+      return {{key, write_described(c.joint_gain)}};
+    case BodyChangeKind::kJointLimits:
+      return {{key, write_described(c.joint_limits)}};
+    case BodyChangeKind::kSensorRotation:
+      return {{key, write_described(c.sensor_rotation)}};
+    default:
+      return nullptr;
+  }
+}
+
+ArmSpec apply_body_change(const ArmSpec& spec, const BodyChange& c, const std::string& pointer,
+                          std::vector<InputProblem>& problems) {
+  const std::size_t before = problems.size();
+  const std::string at = pointer + "/" + body_change_name(c.kind);
+  ArmSpec out = spec;
+  switch (c.kind) {
+    case BodyChangeKind::kTool:
+      out.tool = c.vector;
+      break;
+    case BodyChangeKind::kSensorOffset:
+      out.sensor_offset = c.vector;
+      break;
+    case BodyChangeKind::kShoulderShift:
+      out.shoulder_in_view += c.vector;
+      break;
+    case BodyChangeKind::kSensorRotation:
+      out.sensor_rotation = c.sensor_rotation.axis.normalized() * c.sensor_rotation.angle;
+      break;
+    case BodyChangeKind::kSegmentLength: {
+      const int j = segment_joint(spec, c.segment_length.segment);
+      if (j < 0) {
+        problems.push_back({at + "/segment", "names no segment of the arm (it has " +
+                                                 std::to_string(segment_count(spec)) +
+                                                 " of positive length, from 0)"});
+        break;
+      }
+      double& length = out.joints[static_cast<std::size_t>(j)].length;
+      length = c.segment_length.length ? *c.segment_length.length
+                                       : length * c.segment_length.scale.value_or(1.0);
+      break;
+    }
+    case BodyChangeKind::kJointLock: {
+      const int j = active_joint(spec, c.joint_lock.joint, at + "/joint", problems);
+      if (j < 0) break;
+      JointSpec& joint = out.joints[static_cast<std::size_t>(j)];
+      if (!(c.joint_lock.angle >= joint.min && c.joint_lock.angle <= joint.max)) {
+        problems.push_back({at + "/angle", "must be within the joint's limits [" +
+                                               format_number(joint.min) + ", " +
+                                               format_number(joint.max) + "]"});
+        break;
+      }
+      joint.locked_at = c.joint_lock.angle;
+      break;
+    }
+    case BodyChangeKind::kJointGain: {
+      const int j = active_joint(spec, c.joint_gain.joint, at + "/joint", problems);
+      if (j >= 0) out.joints[static_cast<std::size_t>(j)].gain = c.joint_gain.gain;
+      break;
+    }
+    case BodyChangeKind::kJointLimits: {
+      const int j = active_joint(spec, c.joint_limits.joint, at + "/joint", problems);
+      if (j < 0) break;
+      JointSpec& joint = out.joints[static_cast<std::size_t>(j)];
+      joint.min = c.joint_limits.min;
+      joint.max = c.joint_limits.max;
+      if (joint.locked_at && !(*joint.locked_at >= joint.min && *joint.locked_at <= joint.max)) {
+        problems.push_back({at, "leaves the joint's lock angle (" +
+                                    format_number(*joint.locked_at) + ") outside its limits"});
+      }
+      break;
+    }
+  }
+  if (problems.size() == before) {
+    for (const InputProblem& p : validate(out)) {
+      problems.push_back({at, "makes the arm invalid: " + p.where + " " + p.rule});
+    }
+  }
+  return problems.size() == before ? out : spec;
+}
+
+void BodyChangeCodec::read(const nlohmann::json& j, const std::string& pointer, const ReadContext&,
+                           BodyChange& out, std::vector<InputProblem>& problems) {
+  out = body_change_from_json(j, pointer, problems);
+}
+
+nlohmann::json BodyChangeCodec::schema(SchemaBuilder& b) {
+  if (!b.defined("bodyChange")) {
+    const nlohmann::json vector = {{"type", "array"},
+                                   {"items", {{"type", "number"}}},
+                                   {"minItems", 3},
+                                   {"maxItems", 3},
+                                   {"description", "m, in the frame the change names"}};
+    auto one = [](const std::string& key, nlohmann::json value, const std::string& doc) {
+      value["description"] = doc;
+      return nlohmann::json{{"type", "object"},
+                            {"properties", {{key, std::move(value)}}},
+                            {"required", {key}},
+                            {"additionalProperties", false}};
+    };
+    nlohmann::json kinds = nlohmann::json::array();
+    kinds.push_back(one("tool", vector,
+                        "a held tool: the end effector extended by this vector in the last "
+                        "joint's frame (m)"));
+    kinds.push_back(one("segment_length", b.object_ref<SegmentLengthChange>(),
+                        "a segment's length set or scaled"));
+    kinds.push_back(one("joint_lock", b.object_ref<JointLockChange>(), "a stuck joint"));
+    kinds.push_back(one("joint_gain", b.object_ref<JointGainChange>(), "a changed motor"));
+    kinds.push_back(one("joint_limits", b.object_ref<JointLimitsChange>(), "a joint's new range"));
+    kinds.push_back(
+        one("sensor_offset", vector, "a displaced sensor: the reading taken from p + offset (m)"));
+    kinds.push_back(
+        one("sensor_rotation", b.object_ref<SensorRotationChange>(), "a turned sensor"));
+    kinds.push_back(one("shoulder_shift", vector,
+                        "the shoulder moved in the egocentric view frame (m, added to "
+                        "shoulder_in_view)"));
+    b.define("bodyChange",
+             {{"description",
+               "A body change (arm/body_change.hpp): an object with exactly one key, the kind."},
+              {"oneOf", kinds}});
+  }
+  return SchemaBuilder::ref("bodyChange");
+}
+
+}  // namespace xcsfarm::arm
