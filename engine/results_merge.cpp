@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -138,6 +139,103 @@ void write_test_series(const Group& g, const std::string& name, const Rows& valu
                   std::string(kQuantileRows));
 }
 
+// Recovery from each body change (docs/RESULTS.md, "recovery"): per trial and event, from the
+// trial's tests and learning curve. `window`: the iterations either side of the event over which
+// the learning share is averaged and after which the population is read.
+struct EventRecovery {
+  double reach_before = kNaN, reach_after = kNaN, recovery_iterations = kNaN;
+  double path_efficiency_before = kNaN, path_efficiency_after = kNaN;
+  double learning_share_before = kNaN, learning_share_after = kNaN;
+  double fields_before = kNaN, fields_after = kNaN;
+};
+
+// The names of EventRecovery's members, in order, as datasets of the group "recovery".
+constexpr const char* kRecoveryNames[] = {
+    "reach_before",           "reach_after",           "recovery_iterations",
+    "path_efficiency_before", "path_efficiency_after", "learning_share_before",
+    "learning_share_after",   "fields_before",         "fields_after"};
+
+std::array<double, 9> as_array(const EventRecovery& r) {
+  return {r.reach_before,           r.reach_after,           r.recovery_iterations,
+          r.path_efficiency_before, r.path_efficiency_after, r.learning_share_before,
+          r.learning_share_after,   r.fields_before,         r.fields_after};
+}
+
+EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int64_t until,
+                          std::int64_t window) {
+  EventRecovery r;
+  const TestPoint* before = nullptr;
+  const TestPoint* after = nullptr;
+  for (const TestPoint& p : records.tests) {
+    if (p.iteration < at) before = &p;
+    if (p.iteration >= at && after == nullptr) after = &p;
+  }
+  if (before != nullptr) {
+    r.reach_before = before->result.reach_share;
+    r.path_efficiency_before = before->result.path_efficiency;
+  }
+  if (after != nullptr) {
+    r.reach_after = after->result.reach_share;
+    r.path_efficiency_after = after->result.path_efficiency;
+  }
+  // Back within 1 point of the level before: the first test from the event on, before the next
+  // event, that reaches it (0 when the change cost nothing); NaN when none does.
+  if (before != nullptr) {
+    for (const TestPoint& p : records.tests) {
+      if (p.iteration < at || p.iteration >= until) continue;
+      if (p.result.reach_share >= before->result.reach_share - 0.01) {
+        r.recovery_iterations = static_cast<double>(p.iteration - at);
+        break;
+      }
+    }
+  }
+  double share_before = 0.0, share_after = 0.0;
+  int n_before = 0, n_after = 0;
+  for (const CurvePoint& c : records.curve) {
+    if (c.iteration > at - window && c.iteration <= at) {
+      share_before += c.learning_share;
+      ++n_before;
+    }
+    if (c.iteration > at && c.iteration <= at + window) {
+      share_after += c.learning_share;
+      ++n_after;
+    }
+    if (c.iteration <= at) r.fields_before = c.macro;
+    if (c.iteration <= at + window) r.fields_after = c.macro;
+  }
+  if (n_before > 0) r.learning_share_before = share_before / n_before;
+  if (n_after > 0) r.learning_share_after = share_after / n_after;
+  return r;
+}
+
+void write_recovery(const Group& g, const TrialConfig& c, const ExperimentTrials& x) {
+  const Group recovery = g.create("recovery");
+  const auto events = static_cast<Eigen::Index>(c.events.size());
+  std::vector<std::int64_t> at;
+  for (const BodyEvent& e : c.events) at.push_back(e.at);
+  write_vector(recovery, "at", at);
+  const std::int64_t window = std::max(c.test.after_event_span, c.record_interval);
+  write_attribute(recovery.object(), "window", window);
+  std::array<Rows, 9> values;
+  for (Rows& v : values)
+    v = Rows::Constant(static_cast<Eigen::Index>(x.trials.size()), events, kNaN);
+  for (std::size_t i = 0; i < x.trials.size(); ++i) {
+    if (!x.trials[i]) continue;
+    for (Eigen::Index k = 0; k < events; ++k) {
+      const std::int64_t until =
+          k + 1 < events ? at[static_cast<std::size_t>(k + 1)] : c.iterations + 1;
+      const std::array<double, 9> r =
+          as_array(recovery_of(*x.trials[i], at[static_cast<std::size_t>(k)], until, window));
+      for (std::size_t m = 0; m < r.size(); ++m) {
+        values[m](static_cast<Eigen::Index>(i), k) = r[m];
+      }
+    }
+  }
+  for (std::size_t m = 0; m < values.size(); ++m) {
+    write_test_series(recovery, kRecoveryNames[m], values[m], x.present);
+  }
+}
+
 void write_experiment(const Group& g, const Experiment& e, const ExperimentTrials& x) {
   write_attribute(g.object(), "config", e.resolved.dump());
   write_attribute(g.object(), "config_hash", e.hash);
@@ -164,6 +262,7 @@ void write_experiment(const Group& g, const Experiment& e, const ExperimentTrial
     }
     ++index;
   });
+  if (!e.config.events.empty()) write_recovery(g, e.config, x);
   const Group populations = g.create("populations");
   bool movement = false;
   for (std::size_t i = 0; i < x.trials.size(); ++i) {

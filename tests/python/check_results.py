@@ -124,6 +124,35 @@ def check_movement(c, t):
         c.expect(name in t.attrs, t.name, f"attribute {name} missing")
 
 
+def check_recovery(c, g, present):
+    """The recovery group against the per-trial reach series it summarises."""
+    r = g["recovery"]
+    at = r["at"][()]
+    config = json.loads(g.attrs["config"])
+    c.expect(list(at) == [e["at"] for e in config["events"]], r["at"].name, "differs from /events")
+    iterations = g["test_iterations"][()]
+    reach = g["reach"][()]
+    for k, event in enumerate(at):
+        until = at[k + 1] if k + 1 < len(at) else iterations[-1] + 1
+        for i in np.flatnonzero(present):
+            before = np.flatnonzero(iterations < event)
+            after = np.flatnonzero(iterations >= event)
+            want_before = reach[i, before[-1]] if before.size else np.nan
+            want_after = reach[i, after[0]] if after.size else np.nan
+            back = [t - event for j, t in enumerate(iterations)
+                    if event <= t < until and reach[i, j] >= want_before - 0.01]
+            want_back = back[0] if back and np.isfinite(want_before) else np.nan
+            for name, want in (("reach_before", want_before), ("reach_after", want_after),
+                               ("recovery_iterations", want_back)):
+                got = r[name][i, k]
+                c.expect(got == want or (np.isnan(got) and np.isnan(want)), r[name].name,
+                         f"trial {i} event {k}: {got}, recomputed {want}")
+    for name in r:
+        if name != "at" and not name.endswith("_quantiles"):
+            c.shape(r[name], (present.size, at.size), "float64")
+            check_quantiles(c, r, name, r[name][()], present)
+
+
 def check_experiment(c, g, trials):
     config = c.json_attribute(g, "config")
     c.expect(isinstance(config, dict), g.name, "attribute config is not a JSON object")
@@ -151,6 +180,8 @@ def check_experiment(c, g, trials):
              f"holds {sorted(g['populations'].keys())}, expected {names}")
     for name in g["populations"]:
         check_population(c, g["populations"][name])
+    if "recovery" in g:
+        check_recovery(c, g, present)
     for name in g.get("movement", {}):
         c.expect(name in names, g["movement"][name].name, "a trace of a missing trial")
         check_movement(c, g["movement"][name])

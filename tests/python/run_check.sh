@@ -17,6 +17,9 @@ cat >"$WORK/tiny.json" <<'JSON'
  "base": {"iterations": 3000, "record_interval": 500, "test": {"interval": 1000, "tasks": 10},
           "xcsf": {"max_population": 100}},
  "experiments": [{"name": "plain"},
+                 {"name": "changed", "config": {"test": {"after_event_interval": 500, "after_event_span": 1000},
+                  "events": [{"at": 1500, "change": {"tool": [0.1, 0, 0]}},
+                             {"at": 2000, "change": {"joint_lock": {"joint": "q4", "angle": 1.0}}}]}},
                  {"name": "moving", "config": {"movement": {"enabled": true, "steps": 60, "switch_at": 30}}}]}
 JSON
 "$BIN" run "$WORK/tiny.json" --out "$WORK/full" --jobs 2 --quiet
