@@ -14,13 +14,18 @@ One row per experiment, at its final offline test point (the last column of the 
 The quartiles are those stored in the file (numpy's default method over the present trials;
 docs/RESULTS.md). When experiments record the single movement (paper section 4.4), a second table
 gives per experiment the step at which the goal was reached (median [min, max] over the trials that
-reached it) and how many trials never reached it.
+reached it) and how many trials never reached it. When experiments change the body during a trial
+(`events`), a third table gives per experiment and event the reach just before and at the first
+test after it, the iterations until reach is back within 1 point of the level before (median
+[q1, q3] over the trials that recover, and how many never do), and the learning share and fields
+before and after (medians; the "recovery" group of docs/RESULTS.md).
 Exit codes: 0 done, 2 bad input (a missing or unreadable file).
 
 Run it with /usr/bin/python3 (Debian's python3-numpy and python3-h5py).
 """
 
 import argparse
+import json
 import sys
 import textwrap
 
@@ -37,6 +42,9 @@ HEADER = ["experiment", "task space", "N", "trials", "iterations",
           "reach median [q1, q3] %", "reach worst %",
           "path eff. median [q1, q3]", "path eff. worst", "fields mean ± SD"]
 MOVEMENT_HEADER = ["experiment", "movements", "reached at t median [min, max]", "not reached"]
+RECOVERY_HEADER = ["experiment", "event", "at", "reach before %", "reach after %",
+                   "recovery iterations median [q1, q3]", "never", "learning share before / after",
+                   "fields before / after"]
 NOTES = ("reach: share of test tasks reached; path eff.: straight-line over travelled distance, "
          "mean over reached tasks; worst: the minimum over trials; fields: macro-classifiers of "
          "the final populations, mean ± sample SD (ddof = 1) over the present trials.")
@@ -84,6 +92,40 @@ def movement_row(exp):
     return [exp.label, str(len(trials)), when, str(int((steps < 0).sum()))]
 
 
+def recovery_rows(exp):
+    """One row per body change of an experiment (empty without events)."""
+    group = exp.group.get("recovery")
+    if group is None:
+        return []
+    rows = []
+    present = exp.present
+    for k, event in enumerate(exp.config["events"]):
+        def column(name):
+            return group[name][()][present, k]
+
+        def median(name, fmt):
+            values = column(name)
+            values = values[np.isfinite(values)]
+            return fmt(np.median(values)) if values.size else "n/a"
+
+        back = column("recovery_iterations")
+        recovered = back[np.isfinite(back)]
+        when = "n/a"
+        if recovered.size:
+            q1, q2, q3 = np.quantile(recovered, [0.25, 0.5, 0.75])
+            when = f"{q2:g} [{q1:g}, {q3:g}]"
+        change = ", ".join(f"{key} {json.dumps(value)}" for key, value in event["change"].items())
+        rows.append([exp.label, change, str(event["at"]),
+                     quartiles(group["reach_before_quantiles"][:, k], percent),
+                     quartiles(group["reach_after_quantiles"][:, k], percent), when,
+                     f"{int((~np.isfinite(back)).sum())} of {back.size}",
+                     median("learning_share_before", ratio) + " / "
+                     + median("learning_share_after", ratio),
+                     median("fields_before", lambda x: f"{x:g}") + " / "
+                     + median("fields_after", lambda x: f"{x:g}")])
+    return rows
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(
         description="Prints per experiment the final reach and path efficiency (median, "
@@ -111,6 +153,12 @@ def main(argv=None):
         print("Single movement (paper section 4.4): the first step within the success distance")
         print()
         print(table(MOVEMENT_HEADER, movements))
+    recoveries = [r for e in exps for r in recovery_rows(e)]
+    if recoveries:
+        print()
+        print("Body changes: reach before and right after each event, and the recovery")
+        print()
+        print(table(RECOVERY_HEADER, recoveries))
     for f in files:
         f.close()
     return 0
