@@ -315,6 +315,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir) {
   }
   root.integer("seed", m.seed);
   root.integer("trials", m.trials, in_closed(1, kMaxTrials));
+  root.boolean("shared_seeds", m.shared_seeds);
   nlohmann::json base = nlohmann::json::object();
   if (const nlohmann::json* b = root.field("base"); b != nullptr) {
     if (b->is_object()) {
@@ -450,7 +451,8 @@ std::string config_hash(const nlohmann::json& resolved) {
 }
 
 std::uint64_t trial_seed(const Manifest& manifest, const Experiment& experiment, int trial) {
-  const std::uint64_t name = fnv1a64(experiment.name);
+  // With shared seeds every experiment takes the seeds of an experiment named "".
+  const std::uint64_t name = fnv1a64(manifest.shared_seeds ? std::string() : experiment.name);
   std::seed_seq seq{static_cast<std::uint32_t>(manifest.seed),
                     static_cast<std::uint32_t>(manifest.seed >> 32),
                     static_cast<std::uint32_t>(name), static_cast<std::uint32_t>(name >> 32),

@@ -8,6 +8,7 @@
 //     "study": "fig5",                  // safe as a directory name
 //     "seed": 1,                        // default 1
 //     "trials": 20,                     // per experiment, default 20
+//     "shared_seeds": false,            // true: trial k of every experiment has one seed
 //     "base": { ...trial config... },   // engine/trial_config.hpp; default: the paper's
 //     "experiments": [                  // optional; default one experiment "base"
 //       {"name": "n500", "config": {"xcsf": {"max_population": 500}}}
@@ -66,6 +67,9 @@ struct Manifest {
   std::string study;
   std::uint64_t seed = 1;
   int trials = 20;
+  // Every experiment's trial k gets the same seed (the same test tasks, babbling goals and noise
+  // streams: paired baselines within a study); false, the default, derives it from the name too.
+  bool shared_seeds = false;
   std::vector<Experiment> experiments;
   nlohmann::json source;  // the manifest as given
 };
@@ -77,7 +81,7 @@ Manifest parse_manifest(const nlohmann::json& j, const std::string& base_dir = "
 Manifest load_manifest(const std::string& path);
 
 // The seed of trial `trial` of `experiment`: derived from the study seed, the experiment's name
-// (so reordering experiments changes nothing) and the trial index.
+// (so reordering experiments changes nothing; not with shared_seeds) and the trial index.
 std::uint64_t trial_seed(const Manifest& manifest, const Experiment& experiment, int trial);
 
 // Whether `name` is safe as one file or directory name: 1 to 100 characters of [A-Za-z0-9._-],

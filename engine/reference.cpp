@@ -182,6 +182,13 @@ nlohmann::json manifest_schema() {
         {"default", 20},
         {"minimum", 1},
         {"maximum", kMaxTrials}}},
+      {"shared_seeds",
+       {{"type", "boolean"},
+        {"description",
+         "true: trial k of every experiment gets the same seed (the same test tasks, babbling "
+         "goals and noise streams), for baselines paired within the study; false: each "
+         "experiment's seeds derive from its name as well."},
+        {"default", false}}},
       {"base",
        {{"$ref", trial["$ref"]},
         {"properties", {{"seed", no_seed}}},

@@ -204,14 +204,17 @@ nlohmann::json study_identity(const Manifest& manifest) {
   for (const Experiment& e : manifest.experiments) {
     experiments.push_back({{"name", e.name}, {"hash", e.hash}, {"config", e.resolved}});
   }
-  return {{"schema_version", kStudySchema},
-          {"study", manifest.study},
-          {"seed", manifest.seed},
-          {"trials", manifest.trials},
-          {"experiments", experiments},
-          {"manifest", manifest.source},
-          {"manifest_hash", config_hash(manifest.source)},
-          {"engine_version", version_string()}};
+  nlohmann::json identity = {{"schema_version", kStudySchema},
+                             {"study", manifest.study},
+                             {"seed", manifest.seed},
+                             {"trials", manifest.trials},
+                             {"experiments", experiments},
+                             {"manifest", manifest.source},
+                             {"manifest_hash", config_hash(manifest.source)},
+                             {"engine_version", version_string()}};
+  // Written only when set, so that a study without it is stored as before the option existed.
+  if (manifest.shared_seeds) identity["shared_seeds"] = true;
+  return identity;
 }
 
 Manifest load_study(const std::string& study_dir) {
@@ -231,6 +234,7 @@ Manifest load_study(const std::string& study_dir) {
     m.study = j.at("study").get<std::string>();
     m.seed = j.at("seed").get<std::uint64_t>();
     m.trials = j.at("trials").get<int>();
+    m.shared_seeds = j.value("shared_seeds", false);
     m.source = j.at("manifest");
     // The copy of the manifest goes into results.h5: it must be the one the study was started from
     // (a study.json of an earlier engine has no hash; its copy must still name the study).
@@ -265,7 +269,7 @@ Manifest load_study(const std::string& study_dir) {
 std::vector<std::string> study_differences(const nlohmann::json& stored,
                                            const nlohmann::json& current) {
   std::vector<std::string> out;
-  for (const char* key : {"study", "seed", "trials"}) {
+  for (const char* key : {"study", "seed", "trials", "shared_seeds"}) {
     if (stored.value(key, nlohmann::json()) != current.value(key, nlohmann::json())) {
       out.push_back(std::string(key) + ": the study has " +
                     stored.value(key, nlohmann::json()).dump() + ", the manifest " +

@@ -82,6 +82,22 @@ TEST(Manifest, TrialSeedsAreDistinctAndStable) {
   EXPECT_EQ(trial_seed(m, m.experiments[0], 3), trial_seed(r, r.experiments[1], 3));
 }
 
+TEST(Manifest, SharedSeedsPairTheExperimentsTrialByTrial) {
+  const Manifest m = parse_manifest(nlohmann::json::parse(
+      R"({"study": "s", "shared_seeds": true, "experiments": [{"name": "a"}, {"name": "b"}]})"));
+  std::set<std::uint64_t> seeds;
+  for (int t = 0; t < 20; ++t) {
+    EXPECT_EQ(trial_seed(m, m.experiments[0], t), trial_seed(m, m.experiments[1], t));
+    seeds.insert(trial_seed(m, m.experiments[0], t));
+  }
+  EXPECT_EQ(seeds.size(), 20u);
+  const Manifest own = parse_manifest(
+      nlohmann::json::parse(R"({"study": "s", "experiments": [{"name": "a"}, {"name": "b"}]})"));
+  EXPECT_NE(trial_seed(own, own.experiments[0], 0), trial_seed(own, own.experiments[1], 0));
+  EXPECT_THROW(parse_manifest(nlohmann::json::parse(R"({"study": "s", "shared_seeds": 1})")),
+               InputError);
+}
+
 TEST(Manifest, EveryProblemIsNamedByItsPointer) {
   const auto p = problems_of(R"({
       "study": "../evil", "trials": 0, "seed": -3, "bogus": true,
