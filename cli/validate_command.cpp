@@ -13,7 +13,8 @@ int run_validate(const std::string& path) {
   const engine::Manifest m = engine::load_manifest(path);
   std::int64_t iterations = 0;
   std::cout << "study " << m.study << ": " << m.experiments.size() << " experiment(s) x "
-            << m.trials << " trial(s), seed " << m.seed << "\n";
+            << m.trials << " trial(s), seed " << m.seed
+            << (m.shared_seeds ? " (shared by the experiments)" : "") << "\n";
   for (const engine::Experiment& e : m.experiments) {
     const engine::TrialConfig& c = e.config;
     std::cout << "  " << e.name << ": " << engine::learner_name(c.learner) << ", "
@@ -21,6 +22,9 @@ int run_validate(const std::string& path) {
               << c.xcsf.max_population << ", " << c.iterations << " iterations, test every "
               << c.test.interval << " on " << c.test.tasks << " tasks"
               << (c.movement.enabled ? ", single movement" : "") << "  [config " << e.hash << "]\n";
+    for (const engine::BodyEvent& event : c.events) {
+      std::cout << "    at " << event.at << ": " << arm::to_json(event.change).dump() << "\n";
+    }
     iterations += c.iterations * m.trials;
   }
   std::cout << "total: " << m.experiments.size() * static_cast<std::size_t>(m.trials) << " trials, "
