@@ -26,6 +26,11 @@ Figures (file names under DIR; <exp> is the experiment's name):
   fig9_10_movement_<exp>.png     Figs. 9, 10: the single movement of one trial: joint angles and
                                  the Cartesian end effector against time, the switch of the
                                  secondary task marked.
+  body_changes_<study>.png       with body changes (`events`): the reach of every experiment of
+                                 the study overlaid (median and quartile band; the baselines
+                                 oracle, stale oracle and learning from scratch among them), each
+                                 event marked; left the whole run, right the 40,000 iterations
+                                 around the first event.
 Figures a file has no data for are skipped with a message on stderr; the paths written go to
 stdout, one a line. With several files, experiments of the same name are labelled study/name.
 Exit codes: 0 done, 2 bad input (a missing or unreadable file, nothing drawn).
@@ -254,6 +259,42 @@ class Drawer:
         fig.suptitle("Offline performance: median and quartiles over trials", fontsize="medium")
         self.save(fig, "fig5_6_offline_performance")
 
+    # Body changes -----------------------------------------------------------------------------
+
+    def body_changes(self, exps):
+        studies = {}
+        for exp in exps:
+            studies.setdefault(exp.group.file.attrs["study"], []).append(exp)
+        for study, members in studies.items():
+            events = sorted({e["at"] for exp in members for e in exp.config.get("events", [])})
+            drawn = [e for e in members if e.has_tests()]
+            if not events or not drawn:
+                continue
+            fig, (whole, near) = plt.subplots(1, 2, figsize=(12.0, 4.2), layout="constrained")
+            for i, exp in enumerate(drawn):
+                for ax in (whole, near):
+                    band(ax, exp.test_iterations(), exp.stored_quantiles("reach"), f"C{i}",
+                         f"{exp.label} ({trials_text(exp)})" if ax is whole else None)
+            for ax in (whole, near):
+                for at in events:
+                    ax.axvline(at, color="0.3", linestyle="--", linewidth=1)
+                ax.set_xlabel("learning iterations")
+                ax.set_ylabel("reach share")
+                ax.grid(alpha=0.3)
+            last = max(exp.test_iterations()[-1] for exp in drawn)
+            whole.set_xlim(0, last)
+            near.set_xlim(max(0, events[0] - 20000), min(last, events[0] + 20000))
+            changes = "; ".join(
+                f"{e['at']}: " + ", ".join(f"{k} {v}" for k, v in e["change"].items())
+                for e in drawn[0].config.get("events", []))
+            whole.set_title(f"{study}: reach, median and quartiles (events dashed)",
+                            fontsize="medium")
+            near.set_title(f"around the first event ({changes})", fontsize="small")
+            whole.legend(loc="best", fontsize="small")
+            for ax in (whole, near):
+                ax.set_ylim(0, 1.02)
+            self.save(fig, f"body_changes_{safe_name(study)}")
+
     # Fig. 7 ----------------------------------------------------------------------------------
 
     def receptive_fields(self, exps):
@@ -441,6 +482,7 @@ def main(argv=None):
     drawer = Drawer(out, formats, args.dpi, args.trial, args.field_scale)
     drawer.learning_curves(exps)
     drawer.offline_performance(exps)
+    drawer.body_changes(exps)
     drawer.receptive_fields(exps)
     drawer.extents(exps)
     drawer.movements(exps)

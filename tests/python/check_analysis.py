@@ -85,6 +85,40 @@ def tiny_manifests(source):
     return full, partial, other
 
 
+def events_manifest():
+    """Two body changes, XCSF beside the stale oracle on shared seeds."""
+    base = {"iterations": 3000, "record_interval": 250, "xcsf": {"max_population": 100},
+            "test": {"interval": 1000, "tasks": 10, "after_event_interval": 250,
+                     "after_event_span": 500},
+            "events": [{"at": 1000, "change": {"tool": [0.1, 0, 0]}},
+                       {"at": 2000, "change": {"joint_lock": {"joint": "q4", "angle": 1.0}}}]}
+    return {"study": "analysis_events", "seed": 6, "trials": 3, "shared_seeds": True,
+            "base": base, "experiments": [{"name": "xcsf"},
+                                          {"name": "stale", "config": {"learner": "stale_oracle"}}]}
+
+
+def check_events(c, engine, work):
+    """plot.py draws the body-change figure; summary.py's recovery table gives the stored
+    medians of results.h5's recovery group."""
+    path = run_engine(engine, work, events_manifest())
+    stems = expected_figures(["xcsf", "stale"], {}) | {"body_changes_analysis_events"}
+    check_plot(c, [path], os.path.join(work, "plots_events"), stems, ["png"],
+               skipped=["fig9_10 movement"])
+    rc, stdout, stderr = c.script("summary.py", path, "--format", "plain")
+    if not c.expect(rc == 0, f"summary.py {path}: exit {rc}\n{stderr}"):
+        return
+    rows = [line for line in stdout.splitlines() if line.startswith(("xcsf ", "stale "))]
+    recovery = [line for line in rows if "tool [" in line or "joint_lock {" in line]
+    c.expect(len(recovery) == 4, f"summary.py {path}: recovery rows {recovery}")
+    with h5py.File(path, "r") as f:
+        for row in recovery:
+            name = row.split()[0]
+            k = 0 if "tool" in row else 1
+            q = f["experiments"][name]["recovery"]["reach_after_quantiles"][:, k]
+            want = f"{100 * q[2]:.2f} [{100 * q[1]:.2f}, {100 * q[3]:.2f}]"
+            c.expect(want in row, f"summary.py {path}: {row!r} lacks reach after {want}")
+
+
 def variant_manifest(full):
     """The full study's 7-DoF experiments with a smaller null-space gain: same seed and names,
     so trial k has the seed of the full study's trial k."""
@@ -490,6 +524,7 @@ def check_study(c, engine, work):
     variant_h5 = run_engine(engine, work, variant_manifest(full), trials="1,2")
     check_compare(c, full_h5, variant_h5, other_h5)
     check_trial_rerun(c, engine, work, full_h5)
+    check_events(c, engine, work)
 
 
 # -- bad input --------------------------------------------------------------------------------
