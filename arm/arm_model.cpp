@@ -55,8 +55,8 @@ std::vector<InputProblem> validate(const ArmSpec& spec) {
   if (spec.sensor_offset && !spec.sensor_offset->allFinite()) {
     add("/sensor_offset", "must be finite");
   }
-  if (spec.sensor_rotation &&
-      !(spec.sensor_rotation->allFinite() && spec.sensor_rotation->norm() <= std::numbers::pi)) {
+  if (spec.sensor_rotation && !(spec.sensor_rotation->allFinite() &&
+                                spec.sensor_rotation->norm() <= std::numbers::pi * (1 + 1e-12))) {
     add("/sensor_rotation", "must be finite, with an angle (its norm) of at most pi");
   }
   const auto n = spec.joints.size();
@@ -90,6 +90,8 @@ std::vector<InputProblem> validate(const ArmSpec& spec) {
     }
     if (j.gain && !(std::isfinite(*j.gain) && std::abs(*j.gain) <= 10)) {
       add(at + "/gain", "must be a finite number in [-10, 10]");
+    } else if (j.gain && !j.active) {
+      add(at + "/gain", "must be unset on an inactive joint (it never moves)");
     }
     if (j.locked_at) {
       if (!j.active) {

@@ -244,7 +244,8 @@ JointVector apply_pseudoinverse(const Jacobian& jacobian, const Eigen::Vector3d&
 SecondaryTask SecondaryTask::centre(const ArmModel& model, double gain) {
   SecondaryTask task;
   task.gain = gain;
-  task.target = model.centre();
+  // A locked joint's target is its lock angle: no null-space drive on a joint that cannot move.
+  task.target = model.has_locks() ? model.clamp(model.centre()) : model.centre();
   return task;
 }
 

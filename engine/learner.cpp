@@ -14,7 +14,8 @@ class OracleWorkspace : public LearnerWorkspace {
   static constexpr char kTag = 0;
   static constexpr const void* kKind = &kTag;
   OracleWorkspace() : LearnerWorkspace(kKind) {}
-  arm::Jacobian jacobian;
+  arm::Jacobian jacobian;  // of the joint motion (what predict() maps)
+  arm::Jacobian command;   // of the command: the columns scaled by the motors' gains
 };
 
 class OracleLearner : public KinematicsLearner {
@@ -28,14 +29,15 @@ class OracleLearner : public KinematicsLearner {
   }
   void look_at(const arm::JointVector& q, LearnerWorkspace& ws) const override {
     Eigen::Vector3d xi;
-    arm::Jacobian& jacobian = workspace_as<OracleWorkspace>(ws).jacobian;
-    arm::task_kinematics(*model_, space_, q, xi, &jacobian);
+    OracleWorkspace& w = workspace_as<OracleWorkspace>(ws);
+    arm::task_kinematics(*model_, space_, q, xi, &w.jacobian);
     // What a command does: a changed motor scales its column, a locked joint zeroes it.
-    if (model_->has_motor_change()) jacobian = jacobian * model_->motor_gain().asDiagonal();
+    if (model_->has_motor_change()) w.command = w.jacobian * model_->motor_gain().asDiagonal();
   }
   void models(const LearnerWorkspace& ws, LocalModelSet& out) const override {
+    const OracleWorkspace& w = workspace_as<OracleWorkspace>(ws);
     out.reset(3, model_->dof());
-    out.add(1.0, workspace_as<OracleWorkspace>(ws).jacobian);
+    out.add(1.0, model_->has_motor_change() ? w.command : w.jacobian);
   }
   Eigen::Vector3d predict(const LearnerWorkspace& ws,
                           const arm::JointVector& q_dot) const override {

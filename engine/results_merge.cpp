@@ -161,8 +161,11 @@ std::array<double, 9> as_array(const EventRecovery& r) {
           r.learning_share_after,   r.fields_before,         r.fields_after};
 }
 
-EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int64_t until,
-                          std::int64_t window) {
+// `from` and `until`: the previous event's iteration (0 for the first) and the next one's (past
+// the end for the last), which bound every window (a curve point at `until` still averages
+// iterations on this event's body: the next change holds after them).
+EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int64_t from,
+                          std::int64_t until, std::int64_t window) {
   EventRecovery r;
   const TestPoint* before = nullptr;
   const TestPoint* after = nullptr;
@@ -183,7 +186,8 @@ EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int
   if (before != nullptr) {
     for (const TestPoint& p : records.tests) {
       if (p.iteration < at || p.iteration >= until) continue;
-      if (p.result.reach_share >= before->result.reach_share - 0.01) {
+      // (1e-12: a share exactly 1 point below counts, whatever the rounding of the difference)
+      if (p.result.reach_share >= before->result.reach_share - 0.01 - 1e-12) {
         r.recovery_iterations = static_cast<double>(p.iteration - at);
         break;
       }
@@ -191,17 +195,18 @@ EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int
   }
   double share_before = 0.0, share_after = 0.0;
   int n_before = 0, n_after = 0;
+  const std::int64_t lower = std::max(at - window, from), upper = std::min(at + window, until);
   for (const CurvePoint& c : records.curve) {
-    if (c.iteration > at - window && c.iteration <= at) {
+    if (c.iteration > lower && c.iteration <= at) {
       share_before += c.learning_share;
       ++n_before;
     }
-    if (c.iteration > at && c.iteration <= at + window) {
+    if (c.iteration > at && c.iteration <= upper) {
       share_after += c.learning_share;
       ++n_after;
     }
     if (c.iteration <= at) r.fields_before = c.macro;
-    if (c.iteration <= at + window) r.fields_after = c.macro;
+    if (c.iteration <= upper) r.fields_after = c.macro;
   }
   if (n_before > 0) r.learning_share_before = share_before / n_before;
   if (n_after > 0) r.learning_share_after = share_after / n_after;
@@ -217,15 +222,21 @@ void write_recovery(const Group& g, const TrialConfig& c, const ExperimentTrials
   const std::int64_t window = std::max(c.test.after_event_span, c.record_interval);
   write_attribute(recovery.object(), "window", window);
   std::array<Rows, 9> values;
-  for (Rows& v : values)
+  for (Rows& v : values) {
     v = Rows::Constant(static_cast<Eigen::Index>(x.trials.size()), events, kNaN);
+  }
   for (std::size_t i = 0; i < x.trials.size(); ++i) {
     if (!x.trials[i]) continue;
     for (Eigen::Index k = 0; k < events; ++k) {
-      const std::int64_t until =
-          k + 1 < events ? at[static_cast<std::size_t>(k + 1)] : c.iterations + 1;
+      // Events at one iteration share their windows, bounded by the events at other iterations.
+      const std::int64_t here = at[static_cast<std::size_t>(k)];
+      std::int64_t from = 0, until = c.iterations + 1;
+      for (const std::int64_t other : at) {
+        if (other < here) from = std::max(from, other);
+        if (other > here) until = std::min(until, other);
+      }
       const std::array<double, 9> r =
-          as_array(recovery_of(*x.trials[i], at[static_cast<std::size_t>(k)], until, window));
+          as_array(recovery_of(*x.trials[i], here, from, until, window));
       for (std::size_t m = 0; m < r.size(); ++m) {
         values[m](static_cast<Eigen::Index>(i), k) = r[m];
       }
@@ -262,7 +273,8 @@ void write_experiment(const Group& g, const Experiment& e, const ExperimentTrial
     }
     ++index;
   });
-  if (!e.config.events.empty()) write_recovery(g, e.config, x);
+  // Recovery needs the learning run (a retest's file holds the final test only).
+  if (!e.config.events.empty() && !x.curve_iterations.empty()) write_recovery(g, e.config, x);
   const Group populations = g.create("populations");
   bool movement = false;
   for (std::size_t i = 0; i < x.trials.size(); ++i) {

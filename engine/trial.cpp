@@ -76,7 +76,8 @@ Trial::Trial(TrialConfig config, const ReceptiveFields* population, const std::s
   // Every record has its place from the start: learning iterations allocate nothing.
   curve_.reserve(static_cast<std::size_t>(config_.iterations / config_.record_interval));
   tests_.reserve(test_at_.size());
-  q_ = model_->centre();
+  // On an arm that starts with a locked joint, the first posture holds the lock too.
+  q_ = model_->has_locks() ? model_->clamp(model_->centre()) : model_->centre();
   draw_goal();
   if (population != nullptr) {
     iteration_ = config_.iterations;
@@ -371,6 +372,9 @@ std::unique_ptr<Trial> Trial::restore(TrialConfig config, const std::string& ima
   const auto reached = static_cast<std::uint64_t>(
       std::upper_bound(t.test_at_.begin(), t.test_at_.end(), t.iteration_) - t.test_at_.begin());
   if (test_count > reached) r.fail("more test points than iterations");
+  // At most the test at the current iteration may be pending (a stop request ended it).
+  const bool may_be_pending = reached > 0 && t.test_at_[reached - 1] == t.iteration_;
+  if (test_count + (may_be_pending ? 1 : 0) < reached) r.fail("fewer test points than iterations");
   t.tests_.resize(test_count);
   for (TestPoint& p : t.tests_) get_record(r, p);
   const std::string learner = r.get_bytes();

@@ -118,6 +118,25 @@ TEST(BodyChange, AnInactiveJointCannotBeLockedAndTheArmIsLeftAsItWas) {
   EXPECT_FALSE(out.joints[1].gain.has_value());
 }
 
+TEST(BodyChange, AHalfTurnOfTheSensorIsAcceptedAboutAnyAxis) {
+  // The normalised axis times pi may round a little above pi: still a valid rotation.
+  for (const Eigen::Vector3d& axis :
+       {Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(0.3, -0.7, 0.2), Eigen::Vector3d(1, 2, 3)}) {
+    const nlohmann::json j = {
+        {"sensor_rotation",
+         {{"axis", {axis.x(), axis.y(), axis.z()}}, {"angle", std::numbers::pi}}}};
+    EXPECT_TRUE(problems_of(j).empty()) << j.dump();
+  }
+}
+
+TEST(BodyChange, AGainOnAnInactiveJointIsRefused) {
+  ArmSpec spec = with_active_joints(paper7_spec(), {"q1", "q4"});
+  spec.joints[1].gain = 0.5;
+  const std::vector<InputProblem> problems = validate(spec);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].where, "/joints/1/gain");
+}
+
 TEST(BodyChange, AToolMovesTheHandByTheRotatedExtension) {
   const ArmModel before(paper7_spec());
   const ArmModel after(changed({{"tool", {0.10, 0.02, -0.03}}}));

@@ -5,6 +5,7 @@
 
 #include <numbers>
 
+#include "arm/arm_json.hpp"
 #include "arm/kinematics.hpp"
 #include "engine/trial.hpp"
 #include "engine/trial_config.hpp"
@@ -149,6 +150,31 @@ TEST(Events, TheStaleOracleFailsWhereTheOracleOfTheChangedBodyReaches) {
   j["learner"] = "oracle";
   const TrialRecords locked = Trial(config_from(j)).run();
   EXPECT_GE(locked.tests[2].result.reach_share, 0.8);
+}
+
+// The oracle predicts the executed motion with the body's kinematic Jacobian and commands with the
+// effective one: under a reversed motor its learning-curve error stays at the linearisation's.
+TEST(Events, TheOraclePredictsTheExecutedMotionUnderAChangedMotor) {
+  nlohmann::json j =
+      small({{{"at", 3000}, {"change", {{"joint_gain", {{"joint", "q1"}, {"gain", -1.0}}}}}}});
+  j["learner"] = "oracle";
+  const TrialRecords records = Trial(config_from(j)).run();
+  double before = 0.0, after = 0.0;
+  for (const CurvePoint& c : records.curve) (c.iteration <= 3000 ? before : after) += c.mean_error;
+  before /= 6;
+  after /= 6;
+  EXPECT_LT(after, 2 * before) << before << " before, " << after << " after";
+  EXPECT_GT(records.tests.back().result.reach_share, 0.9);
+}
+
+TEST(Events, AnArmThatStartsLockedHoldsTheLockFromTheFirstPosture) {
+  nlohmann::json j = small(nlohmann::json::array());
+  j["arm"] = arm::to_json(arm::paper7_spec());
+  j["arm"]["joints"][3]["locked_at"] = 1.0;
+  const Trial trial(config_from(j));
+  EXPECT_EQ(trial.posture()[3], 1.0);
+  EXPECT_EQ(arm::SecondaryTask::centre(trial.body()).target[3], 1.0);  // no drive on it
+  EXPECT_EQ(arm::SecondaryTask::centre(arm::ArmModel(arm::paper7_spec())).target[3], 1.4);
 }
 
 TEST(Events, CheckpointsBeforeAndAfterAnEventResumeBitIdentically) {

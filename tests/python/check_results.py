@@ -91,7 +91,11 @@ def check_quantiles(c, g, name, values, present):
         c.expect(np.isnan(stored).all(), q.name, "no trial is present but quantiles are not NaN")
         return
     want = np.quantile(values[present], QUANTILES, axis=0)
-    error = np.max(np.abs(stored - want))
+    # NaN where numpy gives NaN (a present trial's value is NaN: "never" in a recovery series).
+    c.expect((np.isnan(stored) == np.isnan(want)).all(), q.name,
+             "NaN where numpy.quantile is not, or the reverse")
+    finite = ~np.isnan(want)
+    error = np.max(np.abs(stored[finite] - want[finite]), initial=0.0)
     c.expect(error <= 1e-12, q.name, f"differs from numpy.quantile by {error:.3g}")
 
 
@@ -133,14 +137,15 @@ def check_recovery(c, g, present):
     iterations = g["test_iterations"][()]
     reach = g["reach"][()]
     for k, event in enumerate(at):
-        until = at[k + 1] if k + 1 < len(at) else iterations[-1] + 1
+        later = [a for a in at if a > event]
+        until = min(later) if later else iterations[-1] + 1
         for i in np.flatnonzero(present):
             before = np.flatnonzero(iterations < event)
             after = np.flatnonzero(iterations >= event)
             want_before = reach[i, before[-1]] if before.size else np.nan
             want_after = reach[i, after[0]] if after.size else np.nan
             back = [t - event for j, t in enumerate(iterations)
-                    if event <= t < until and reach[i, j] >= want_before - 0.01]
+                    if event <= t < until and reach[i, j] >= want_before - 0.01 - 1e-12]
             want_back = back[0] if back and np.isfinite(want_before) else np.nan
             for name, want in (("reach_before", want_before), ("reach_after", want_after),
                                ("recovery_iterations", want_back)):
