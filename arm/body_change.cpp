@@ -21,6 +21,31 @@ constexpr std::array<std::pair<const char*, BodyChangeKind>, 8> kKinds = {{
     {"shoulder_shift", BodyChangeKind::kShoulderShift},
 }};
 
+// Calls `f` with the described struct that holds the parameters of `c`'s kind (none for the
+// vector kinds).
+template <typename Change, typename F>
+void with_parameters(Change& c, F&& f) {
+  switch (c.kind) {
+    case BodyChangeKind::kSegmentLength:
+      f(c.segment_length);
+      break;
+    case BodyChangeKind::kJointLock:
+      f(c.joint_lock);
+      break;
+    case BodyChangeKind::kJointGain:
+      f(c.joint_gain);
+      break;
+    case BodyChangeKind::kJointLimits:
+      f(c.joint_limits);
+      break;
+    case BodyChangeKind::kSensorRotation:
+      f(c.sensor_rotation);
+      break;
+    default:
+      break;
+  }
+}
+
 bool is_vector_kind(BodyChangeKind kind) {
   return kind == BodyChangeKind::kTool || kind == BodyChangeKind::kSensorOffset ||
          kind == BodyChangeKind::kShoulderShift;
@@ -111,25 +136,7 @@ BodyChange body_change_from_json(const nlohmann::json& j, const std::string& at,
     if (!ok) problems.push_back({where, "must be an array of three finite numbers (m)"});
     return change;
   }
-  switch (change.kind) {
-    case BodyChangeKind::kSegmentLength:
-      read_part(value, where, change.segment_length, problems);
-      break;
-    case BodyChangeKind::kJointLock:
-      read_part(value, where, change.joint_lock, problems);
-      break;
-    case BodyChangeKind::kJointGain:
-      read_part(value, where, change.joint_gain, problems);
-      break;
-    case BodyChangeKind::kJointLimits:
-      read_part(value, where, change.joint_limits, problems);
-      break;
-    case BodyChangeKind::kSensorRotation:
-      read_part(value, where, change.sensor_rotation, problems);
-      break;
-    default:
-      break;
-  }
+  with_parameters(change, [&](auto& part) { read_part(value, where, part, problems); });
   return change;
 }
 
@@ -138,20 +145,9 @@ nlohmann::json to_json(const BodyChange& c) {
   if (is_vector_kind(c.kind)) {
     return {{key, nlohmann::json::array({c.vector.x(), c.vector.y(), c.vector.z()})}};
   }
-  switch (c.kind) {
-    case BodyChangeKind::kSegmentLength:
-      return {{key, write_described(c.segment_length)}};
-    case BodyChangeKind::kJointLock:
-      return {{key, write_described(c.joint_lock)}};
-    case BodyChangeKind::kJointGain:
-      return {{key, write_described(c.joint_gain)}};
-    case BodyChangeKind::kJointLimits:
-      return {{key, write_described(c.joint_limits)}};
-    case BodyChangeKind::kSensorRotation:
-      return {{key, write_described(c.sensor_rotation)}};
-    default:
-      return nullptr;
-  }
+  nlohmann::json out;
+  with_parameters(c, [&](const auto& part) { out = {{key, write_described(part)}}; });
+  return out;
 }
 
 ArmSpec apply_body_change(const ArmSpec& spec, const BodyChange& c, const std::string& pointer,

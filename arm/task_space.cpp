@@ -58,18 +58,33 @@ Eigen::Matrix3d egocentric_derivative(const Eigen::Vector3d& p) {
   return g;
 }
 
+namespace {
+
+// A Cartesian position in the frame of `space` (the shoulder frame, or the view frame), as the
+// sensor reads it when `sensed` and the body has a changed sensor: R p + offset.
+Eigen::Vector3d in_frame(const ArmModel& model, TaskSpace space, const Eigen::Vector3d& cartesian,
+                         bool sensed) {
+  Eigen::Vector3d frame =
+      space == TaskSpace::kCartesian ? cartesian : cartesian + model.spec().shoulder_in_view;
+  if (sensed && model.has_sensor_change()) {
+    frame = model.sensor_rotation() * frame + model.sensor_offset();
+  }
+  return frame;
+}
+
+Eigen::Vector3d from_frame(TaskSpace space, const Eigen::Vector3d& frame) {
+  return space == TaskSpace::kCartesian ? frame : egocentric_from_view(frame);
+}
+
+}  // namespace
+
 Eigen::Vector3d true_task(const ArmModel& model, TaskSpace space,
                           const Eigen::Vector3d& cartesian) {
-  if (space == TaskSpace::kCartesian) return cartesian;
-  return egocentric_from_view(cartesian + model.spec().shoulder_in_view);
+  return from_frame(space, in_frame(model, space, cartesian, false));
 }
 
 Eigen::Vector3d to_task(const ArmModel& model, TaskSpace space, const Eigen::Vector3d& cartesian) {
-  if (!model.has_sensor_change()) return true_task(model, space, cartesian);
-  const Eigen::Vector3d frame =
-      space == TaskSpace::kCartesian ? cartesian : cartesian + model.spec().shoulder_in_view;
-  const Eigen::Vector3d sensed = model.sensor_rotation() * frame + model.sensor_offset();
-  return space == TaskSpace::kCartesian ? sensed : egocentric_from_view(sensed);
+  return from_frame(space, in_frame(model, space, cartesian, true));
 }
 
 Eigen::Vector3d task_difference(TaskSpace space, const Eigen::Vector3d& to,
@@ -84,27 +99,15 @@ void task_kinematics(const ArmModel& model, TaskSpace space, const JointVector& 
   Eigen::Vector3d p;
   forward_kinematics(model, q, p, jacobian);
   if (cartesian != nullptr) *cartesian = p;
-  if (model.has_sensor_change()) {
-    // The reading of the point R frame + offset: its Jacobian is R J, before eq. 6's derivative.
-    const Eigen::Vector3d frame =
-        space == TaskSpace::kCartesian ? p : Eigen::Vector3d(p + model.spec().shoulder_in_view);
-    const Eigen::Vector3d sensed = model.sensor_rotation() * frame + model.sensor_offset();
-    if (jacobian != nullptr) *jacobian = model.sensor_rotation() * (*jacobian);
-    if (space == TaskSpace::kCartesian) {
-      xi = sensed;
-      return;
-    }
-    xi = egocentric_from_view(sensed);
-    if (jacobian != nullptr) *jacobian = egocentric_derivative(sensed) * (*jacobian);
-    return;
+  const Eigen::Vector3d frame = in_frame(model, space, p, true);
+  // The reading of R frame + offset has the Jacobian R J, before eq. 6's derivative.
+  if (jacobian != nullptr && model.has_sensor_change()) {
+    *jacobian = model.sensor_rotation() * (*jacobian);
   }
-  if (space == TaskSpace::kCartesian) {
-    xi = p;
-    return;
+  xi = from_frame(space, frame);
+  if (jacobian != nullptr && space == TaskSpace::kEgocentric) {
+    *jacobian = egocentric_derivative(frame) * (*jacobian);
   }
-  const Eigen::Vector3d view = p + model.spec().shoulder_in_view;
-  xi = egocentric_from_view(view);
-  if (jacobian != nullptr) *jacobian = egocentric_derivative(view) * (*jacobian);
 }
 
 }  // namespace xcsfarm::arm

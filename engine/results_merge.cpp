@@ -142,24 +142,24 @@ void write_test_series(const Group& g, const std::string& name, const Rows& valu
 // Recovery from each body change (docs/RESULTS.md, "recovery"): per trial and event, from the
 // trial's tests and learning curve. `window`: the iterations either side of the event over which
 // the learning share is averaged and after which the population is read.
-struct EventRecovery {
-  double reach_before = kNaN, reach_after = kNaN, recovery_iterations = kNaN;
-  double path_efficiency_before = kNaN, path_efficiency_after = kNaN;
-  double learning_share_before = kNaN, learning_share_after = kNaN;
-  double fields_before = kNaN, fields_after = kNaN;
+// The measures, in the order of their datasets in the group "recovery" (kRecoveryNames).
+enum RecoveryMeasure {
+  kReachBefore,
+  kReachAfter,
+  kRecoveryIterations,
+  kPathEfficiencyBefore,
+  kPathEfficiencyAfter,
+  kLearningShareBefore,
+  kLearningShareAfter,
+  kFieldsBefore,
+  kFieldsAfter,
+  kRecoveryMeasures,
 };
-
-// The names of EventRecovery's members, in order, as datasets of the group "recovery".
-constexpr const char* kRecoveryNames[] = {
+constexpr const char* kRecoveryNames[kRecoveryMeasures] = {
     "reach_before",           "reach_after",           "recovery_iterations",
     "path_efficiency_before", "path_efficiency_after", "learning_share_before",
     "learning_share_after",   "fields_before",         "fields_after"};
-
-std::array<double, 9> as_array(const EventRecovery& r) {
-  return {r.reach_before,           r.reach_after,           r.recovery_iterations,
-          r.path_efficiency_before, r.path_efficiency_after, r.learning_share_before,
-          r.learning_share_after,   r.fields_before,         r.fields_after};
-}
+using EventRecovery = std::array<double, kRecoveryMeasures>;
 
 // `from` and `until`: the previous event's iteration (0 for the first) and the next one's (past
 // the end for the last), which bound every window (a curve point at `until` still averages
@@ -167,6 +167,7 @@ std::array<double, 9> as_array(const EventRecovery& r) {
 EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int64_t from,
                           std::int64_t until, std::int64_t window) {
   EventRecovery r;
+  r.fill(kNaN);
   const TestPoint* before = nullptr;
   const TestPoint* after = nullptr;
   for (const TestPoint& p : records.tests) {
@@ -174,12 +175,12 @@ EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int
     if (p.iteration >= at && after == nullptr) after = &p;
   }
   if (before != nullptr) {
-    r.reach_before = before->result.reach_share;
-    r.path_efficiency_before = before->result.path_efficiency;
+    r[kReachBefore] = before->result.reach_share;
+    r[kPathEfficiencyBefore] = before->result.path_efficiency;
   }
   if (after != nullptr) {
-    r.reach_after = after->result.reach_share;
-    r.path_efficiency_after = after->result.path_efficiency;
+    r[kReachAfter] = after->result.reach_share;
+    r[kPathEfficiencyAfter] = after->result.path_efficiency;
   }
   // Back within 1 point of the level before: the first test from the event on, before the next
   // event, that reaches it (0 when the change cost nothing); NaN when none does.
@@ -188,7 +189,7 @@ EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int
       if (p.iteration < at || p.iteration >= until) continue;
       // (1e-12: a share exactly 1 point below counts, whatever the rounding of the difference)
       if (p.result.reach_share >= before->result.reach_share - 0.01 - 1e-12) {
-        r.recovery_iterations = static_cast<double>(p.iteration - at);
+        r[kRecoveryIterations] = static_cast<double>(p.iteration - at);
         break;
       }
     }
@@ -205,40 +206,42 @@ EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int
       share_after += c.learning_share;
       ++n_after;
     }
-    if (c.iteration <= at) r.fields_before = c.macro;
-    if (c.iteration <= upper) r.fields_after = c.macro;
+    if (c.iteration <= at) r[kFieldsBefore] = c.macro;
+    if (c.iteration <= upper) r[kFieldsAfter] = c.macro;
   }
-  if (n_before > 0) r.learning_share_before = share_before / n_before;
-  if (n_after > 0) r.learning_share_after = share_after / n_after;
+  if (n_before > 0) r[kLearningShareBefore] = share_before / n_before;
+  if (n_after > 0) r[kLearningShareAfter] = share_after / n_after;
   return r;
 }
 
 void write_recovery(const Group& g, const TrialConfig& c, const ExperimentTrials& x) {
   const Group recovery = g.create("recovery");
-  const auto events = static_cast<Eigen::Index>(c.events.size());
+  const std::size_t events = c.events.size();
   std::vector<std::int64_t> at;
   for (const BodyEvent& e : c.events) at.push_back(e.at);
   write_vector(recovery, "at", at);
   const std::int64_t window = std::max(c.test.after_event_span, c.record_interval);
   write_attribute(recovery.object(), "window", window);
-  std::array<Rows, 9> values;
+  // Each event's windows are bounded by the events at other iterations (events at one iteration
+  // share them).
+  std::vector<std::int64_t> from(events, 0), until(events, c.iterations + 1);
+  for (std::size_t k = 0; k < events; ++k) {
+    for (const std::int64_t other : at) {
+      if (other < at[k]) from[k] = std::max(from[k], other);
+      if (other > at[k]) until[k] = std::min(until[k], other);
+    }
+  }
+  std::array<Rows, kRecoveryMeasures> values;
   for (Rows& v : values) {
-    v = Rows::Constant(static_cast<Eigen::Index>(x.trials.size()), events, kNaN);
+    v = Rows::Constant(static_cast<Eigen::Index>(x.trials.size()),
+                       static_cast<Eigen::Index>(events), kNaN);
   }
   for (std::size_t i = 0; i < x.trials.size(); ++i) {
     if (!x.trials[i]) continue;
-    for (Eigen::Index k = 0; k < events; ++k) {
-      // Events at one iteration share their windows, bounded by the events at other iterations.
-      const std::int64_t here = at[static_cast<std::size_t>(k)];
-      std::int64_t from = 0, until = c.iterations + 1;
-      for (const std::int64_t other : at) {
-        if (other < here) from = std::max(from, other);
-        if (other > here) until = std::min(until, other);
-      }
-      const std::array<double, 9> r =
-          as_array(recovery_of(*x.trials[i], here, from, until, window));
+    for (std::size_t k = 0; k < events; ++k) {
+      const EventRecovery r = recovery_of(*x.trials[i], at[k], from[k], until[k], window);
       for (std::size_t m = 0; m < r.size(); ++m) {
-        values[m](static_cast<Eigen::Index>(i), k) = r[m];
+        values[m](static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = r[m];
       }
     }
   }

@@ -159,13 +159,20 @@ std::vector<std::int64_t> test_iterations(const TrialConfig& c) {
 }
 
 std::vector<arm::ArmSpec> bodies(const TrialConfig& c) {
-  std::vector<arm::ArmSpec> out{c.arm};
   std::vector<InputProblem> problems;
+  std::vector<arm::ArmSpec> out = apply_events(c, "", problems);
+  if (!problems.empty()) throw InputError(std::move(problems));
+  return out;
+}
+
+std::vector<arm::ArmSpec> apply_events(const TrialConfig& c, const std::string& pointer,
+                                       std::vector<InputProblem>& problems) {
+  std::vector<arm::ArmSpec> out{c.arm};
   for (std::size_t k = 0; k < c.events.size(); ++k) {
     out.push_back(arm::apply_body_change(out.back(), c.events[k].change,
-                                         "/events/" + std::to_string(k) + "/change", problems));
+                                         pointer + "/events/" + std::to_string(k) + "/change",
+                                         problems));
   }
-  if (!problems.empty()) throw InputError(std::move(problems));
   return out;
 }
 
@@ -190,7 +197,6 @@ std::optional<arm::ArmModel> valid_arm(const engine::TrialConfig& c) {
 void Described<engine::TrialConfig>::check(const Config& c, const std::string& pointer,
                                            std::vector<InputProblem>& problems) {
   if (c.events.empty() || !arm::validate(c.arm).empty()) return;
-  arm::ArmSpec body = c.arm;
   for (std::size_t k = 0; k < c.events.size(); ++k) {
     const engine::BodyEvent& e = c.events[k];
     const std::string at = pointer + "/events/" + std::to_string(k);
@@ -208,8 +214,8 @@ void Described<engine::TrialConfig>::check(const Config& c, const std::string& p
                           "has no effect in the cartesian task space (only the egocentric one "
                           "sees the shoulder's place in the view)"});
     }
-    body = arm::apply_body_change(body, e.change, at + "/change", problems);
   }
+  engine::apply_events(c, pointer, problems);
 }
 
 bool Described<engine::TrialConfig>::movement_joint_active(const Config& c) {

@@ -121,6 +121,10 @@ std::vector<std::int64_t> test_iterations(const TrialConfig& config);
 // (element 0 of the result is the arm before any event, so there are events.size() + 1). Throws
 // InputError for an event that does not apply (engine: checked when the configuration is read).
 std::vector<arm::ArmSpec> bodies(const TrialConfig& config);
+// The same, with every problem of an event added to `problems` (named below `pointer`; an event
+// that does not apply leaves the body as it was).
+std::vector<arm::ArmSpec> apply_events(const TrialConfig& config, const std::string& pointer,
+                                       std::vector<InputProblem>& problems);
 
 // Reads a trial configuration over the defaults; `base_dir` resolves relative arm file paths.
 // Throws InputError listing every problem, each named by its JSON pointer below `pointer`.
