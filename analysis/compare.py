@@ -2,7 +2,8 @@
 """Compares two studies' results.h5 experiment by experiment, trial by trial where seeds match.
 
     /usr/bin/python3 analysis/compare.py BASE.h5 VARIANT.h5 [--experiment NAME | BASE_NAME=NAME]
-                                         [--at ITERATION] [--format markdown|plain]
+                                         [--at ITERATION] [--variant-at ITERATION]
+                                         [--format markdown|plain]
 
 For a variant of a study (research/variants/ keeps the study seed and experiment names, so trial
 k of both has the same seed) it prints, per experiment and at one offline test point (default the
@@ -20,6 +21,10 @@ SD, the paper's format.
 Experiments are matched by name (those both files have, in the base file's order), or named with
 --experiment (repeatable): NAME for the same name on both sides, BASE_NAME=NAME for different
 ones, so two experiments of one study compare with the file given twice.
+--variant-at takes the variant's values at another test point than the base's (default: --at's):
+relearning after a body change against learning afresh on the changed body compares the same
+number of iterations on the new body, e.g. a study of configs/adaptation/ with its change at
+250,000: `compare.py R.h5 R.h5 --experiment scratch=xcsf --at 10000 --variant-at 260000`.
 Exit codes: 0 done, 2 bad input (a missing or foreign file, an experiment one side lacks, an
 --at that is not a test point of both); the message names it and nothing is printed.
 
@@ -168,7 +173,7 @@ def mann_whitney_z(base, variant):
 class Side:
     """One experiment of one file at one test point: per present trial its seed and values."""
 
-    def __init__(self, exp, at, role):
+    def __init__(self, exp, at, role, option="--at"):
         self.exp = exp
         iterations = exp.test_iterations()
         if iterations.size == 0:
@@ -179,7 +184,7 @@ class Side:
             hits = np.flatnonzero(iterations == at)
             if hits.size == 0:
                 raise InputError(
-                    f"--at {at}: not a test point of experiment {exp.name} in the {role} file "
+                    f"{option} {at}: not a test point of experiment {exp.name} in the {role} file "
                     f"{exp.file.filename} (its test points: {describe_points(iterations)})")
             self.column = int(hits[0])
         self.iteration = int(iterations[self.column])
@@ -284,9 +289,10 @@ def name_pairs(requested, base, variant, base_path, variant_path):
     return pairs
 
 
-def compare(base_exp, variant_exp, at, table):
+def compare(base_exp, variant_exp, at, variant_at, table):
     base = Side(base_exp, at, "base")
-    variant = Side(variant_exp, at, "variant")
+    variant = Side(variant_exp, variant_at, "variant",
+                   "--at" if variant_at == at else "--variant-at")
     index = {s: i for i, s in enumerate(base.seeds)}
     pairs = [(index[s], j) for j, s in enumerate(variant.seeds) if s in index]
     title = (base_exp.name if base_exp.name == variant_exp.name
@@ -327,9 +333,13 @@ def main(argv=None):
                              "pairs different names; default: every name both files have")
     parser.add_argument("--at", type=int, metavar="ITERATION",
                         help="the offline test point (default: each experiment's final one)")
+    parser.add_argument("--variant-at", type=int, metavar="ITERATION",
+                        help="the variant's offline test point, when it differs from the base's "
+                             "(default: --at)")
     parser.add_argument("--format", choices=["markdown", "plain"], default="markdown",
                         help="table format (default markdown)")
     args = parser.parse_args(argv)
+    variant_at = args.at if args.variant_at is None else args.variant_at
     files = []
     try:
         base_file = open_results(args.base)
@@ -339,7 +349,7 @@ def main(argv=None):
         base, variant = experiments(base_file), experiments(variant_file)
         pairs = name_pairs(args.experiment, base, variant, args.base, args.variant)
         table = markdown if args.format == "markdown" else plain
-        sections = [compare(base[b], variant[v], args.at, table) for b, v in pairs]
+        sections = [compare(base[b], variant[v], args.at, variant_at, table) for b, v in pairs]
         studies = (base_file.attrs["study"], variant_file.attrs["study"])
     except InputError as e:
         print(f"compare.py: {e}", file=sys.stderr)

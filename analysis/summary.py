@@ -15,10 +15,11 @@ The quartiles are those stored in the file (numpy's default method over the pres
 docs/RESULTS.md). When experiments record the single movement (paper section 4.4), a second table
 gives per experiment the step at which the goal was reached (median [min, max] over the trials that
 reached it) and how many trials never reached it. When experiments change the body during a trial
-(`events`), a third table gives per experiment and event the reach just before and at the first
-test after it, the iterations until reach is back within 1 point of the level before (median
-[q1, q3] over the trials that recover, and how many never do), and the learning share and fields
-before and after (medians; the "recovery" group of docs/RESULTS.md).
+(`events`), a third table gives per experiment and event the reach level just before it (the mean
+of the last five tests), at the first test after it and at its lowest (the lowest mean of five
+consecutive tests), the iterations until the level is back within 1 point of the level before
+(median [q1, q3] over the trials that recover, and how many never do), and the learning share and
+fields before and after (medians; the "recovery" group of docs/RESULTS.md).
 Exit codes: 0 done, 2 bad input (a missing or unreadable file).
 
 Run it with /usr/bin/python3 (Debian's python3-numpy and python3-h5py).
@@ -41,8 +42,13 @@ except ImportError as missing:
 HEADER = ["experiment", "task space", "N", "trials", "iterations",
           "reach median [q1, q3] %", "reach worst %",
           "path eff. median [q1, q3]", "path eff. worst", "fields mean ± SD"]
+RECOVERY_NOTES = ("reach before: the mean of the last five tests before the event; after: the "
+                  "first test from the event on (nothing relearnt); low: the lowest mean of five "
+                  "consecutive tests starting within the window after the event; recovery: the "
+                  "first test from which the mean of five is back within 1 point of before "
+                  "(quartiles over trials; never: trials in which it is not).")
 MOVEMENT_HEADER = ["experiment", "movements", "reached at t median [min, max]", "not reached"]
-RECOVERY_HEADER = ["experiment", "event", "at", "reach before %", "reach after %",
+RECOVERY_HEADER = ["experiment", "event", "at", "reach before %", "reach after %", "reach low %",
                    "recovery iterations median [q1, q3]", "never", "learning share before / after",
                    "fields before / after"]
 NOTES = ("reach: share of test tasks reached; path eff.: straight-line over travelled distance, "
@@ -117,7 +123,8 @@ def recovery_rows(exp):
         change = ", ".join(f"{key} {json.dumps(value)}" for key, value in event["change"].items())
         rows.append([exp.label, change, str(event["at"]),
                      quartiles(group["reach_before_quantiles"][:, k], percent),
-                     quartiles(group["reach_after_quantiles"][:, k], percent), when,
+                     quartiles(group["reach_after_quantiles"][:, k], percent),
+                     quartiles(group["reach_low_quantiles"][:, k], percent), when,
                      f"{int((~np.isfinite(back)).sum())} of {back.size}",
                      median("learning_share_before", ratio) + " / "
                      + median("learning_share_after", ratio),
@@ -156,9 +163,12 @@ def main(argv=None):
     recoveries = [r for e in exps for r in recovery_rows(e)]
     if recoveries:
         print()
-        print("Body changes: reach before and right after each event, and the recovery")
+        print("Body changes: reach before, right after and at its lowest after each event, and "
+              "the recovery")
         print()
         print(table(RECOVERY_HEADER, recoveries))
+        print()
+        print(textwrap.fill(RECOVERY_NOTES, width=100))
     for f in files:
         f.close()
     return 0

@@ -140,12 +140,18 @@ void write_test_series(const Group& g, const std::string& name, const Rows& valu
 }
 
 // Recovery from each body change (docs/RESULTS.md, "recovery"): per trial and event, from the
-// trial's tests and learning curve. `window`: the iterations either side of the event over which
-// the learning share is averaged and after which the population is read.
+// trial's tests and learning curve. One test of a learning population swings by several points
+// from the next, so a level is the mean of kLevelTests consecutive tests: before the event the
+// last ones on the body it changes, after it a running mean from each test on. `window`: the
+// iterations either side of the event over which the learning share is averaged, the dip is
+// sought and after which the population is read.
+constexpr int kLevelTests = 5;
+
 // The measures, in the order of their datasets in the group "recovery" (kRecoveryNames).
 enum RecoveryMeasure {
   kReachBefore,
   kReachAfter,
+  kReachLow,
   kRecoveryIterations,
   kPathEfficiencyBefore,
   kPathEfficiencyAfter,
@@ -155,43 +161,65 @@ enum RecoveryMeasure {
   kFieldsAfter,
   kRecoveryMeasures,
 };
-constexpr const char* kRecoveryNames[kRecoveryMeasures] = {
-    "reach_before",           "reach_after",           "recovery_iterations",
-    "path_efficiency_before", "path_efficiency_after", "learning_share_before",
-    "learning_share_after",   "fields_before",         "fields_after"};
+constexpr const char* kRecoveryNames[kRecoveryMeasures] = {"reach_before",
+                                                           "reach_after",
+                                                           "reach_low",
+                                                           "recovery_iterations",
+                                                           "path_efficiency_before",
+                                                           "path_efficiency_after",
+                                                           "learning_share_before",
+                                                           "learning_share_after",
+                                                           "fields_before",
+                                                           "fields_after"};
 using EventRecovery = std::array<double, kRecoveryMeasures>;
 
+// The mean of a test measure over tests[first, last) (first < last).
+template <class Measure>
+double mean_of(const std::vector<TestPoint>& tests, std::size_t first, std::size_t last,
+               Measure measure) {
+  double sum = 0.0;
+  for (std::size_t j = first; j < last; ++j) sum += measure(tests[j].result);
+  return sum / static_cast<double>(last - first);
+}
+
 // `from` and `until`: the previous event's iteration (0 for the first) and the next one's (past
-// the end for the last), which bound every window (a curve point at `until` still averages
-// iterations on this event's body: the next change holds after them).
+// the end for the last), which bound every window (a test at `from` is on this event's body
+// already; a curve point at `until` still averages iterations on this event's body: the next
+// change holds after them).
 EventRecovery recovery_of(const TrialRecords& records, std::int64_t at, std::int64_t from,
                           std::int64_t until, std::int64_t window) {
   EventRecovery r;
   r.fill(kNaN);
-  const TestPoint* before = nullptr;
-  const TestPoint* after = nullptr;
-  for (const TestPoint& p : records.tests) {
-    if (p.iteration < at) before = &p;
-    if (p.iteration >= at && after == nullptr) after = &p;
+  const std::vector<TestPoint>& tests = records.tests;
+  const auto reach = [](const TestResult& t) { return t.reach_share; };
+  const auto efficiency = [](const TestResult& t) { return t.path_efficiency; };
+  // Tests [first, split) are on the body before the event, [split, end) on the changed one.
+  std::size_t first = 0, split = 0, end = 0;
+  for (const TestPoint& p : tests) {
+    if (p.iteration < from) ++first;
+    if (p.iteration < at) ++split;
+    if (p.iteration < until) ++end;
   }
-  if (before != nullptr) {
-    r[kReachBefore] = before->result.reach_share;
-    r[kPathEfficiencyBefore] = before->result.path_efficiency;
+  const std::size_t level_from = std::max(first, split - std::min<std::size_t>(split, kLevelTests));
+  if (split > level_from) {
+    r[kReachBefore] = mean_of(tests, level_from, split, reach);
+    r[kPathEfficiencyBefore] = mean_of(tests, level_from, split, efficiency);
   }
-  if (after != nullptr) {
-    r[kReachAfter] = after->result.reach_share;
-    r[kPathEfficiencyAfter] = after->result.path_efficiency;
+  if (split < end) {
+    r[kReachAfter] = tests[split].result.reach_share;
+    r[kPathEfficiencyAfter] = tests[split].result.path_efficiency;
   }
-  // Back within 1 point of the level before: the first test from the event on, before the next
-  // event, that reaches it (0 when the change cost nothing); NaN when none does.
-  if (before != nullptr) {
-    for (const TestPoint& p : records.tests) {
-      if (p.iteration < at || p.iteration >= until) continue;
-      // (1e-12: a share exactly 1 point below counts, whatever the rounding of the difference)
-      if (p.result.reach_share >= before->result.reach_share - 0.01 - 1e-12) {
-        r[kRecoveryIterations] = static_cast<double>(p.iteration - at);
-        break;
-      }
+  // The running means of kLevelTests tests from each test on the changed body: the lowest one
+  // starting within the window is the dip; the first back within 1 point of the level before is
+  // the recovery (0 when the change cost nothing; NaN when none is).
+  for (std::size_t j = split; j + kLevelTests <= end; ++j) {
+    const double level = mean_of(tests, j, j + kLevelTests, reach);
+    if (tests[j].iteration < at + window && (std::isnan(r[kReachLow]) || level < r[kReachLow])) {
+      r[kReachLow] = level;
+    }
+    // (1e-12: a level exactly 1 point below counts, whatever the rounding of the difference)
+    if (std::isnan(r[kRecoveryIterations]) && level >= r[kReachBefore] - 0.01 - 1e-12) {
+      r[kRecoveryIterations] = static_cast<double>(tests[j].iteration - at);
     }
   }
   double share_before = 0.0, share_after = 0.0;

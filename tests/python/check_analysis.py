@@ -86,12 +86,13 @@ def tiny_manifests(source):
 
 
 def events_manifest():
-    """Two body changes, XCSF beside the stale oracle on shared seeds."""
-    base = {"iterations": 3000, "record_interval": 250, "xcsf": {"max_population": 100},
-            "test": {"interval": 1000, "tasks": 10, "after_event_interval": 250,
+    """Two body changes, XCSF beside the stale oracle on shared seeds; five tests or more
+    before and after each change, so that every recovery measure is a number."""
+    base = {"iterations": 4000, "record_interval": 250, "xcsf": {"max_population": 100},
+            "test": {"interval": 250, "tasks": 10, "after_event_interval": 125,
                      "after_event_span": 500},
-            "events": [{"at": 1000, "change": {"tool": [0.1, 0, 0]}},
-                       {"at": 2000, "change": {"joint_lock": {"joint": "q4", "angle": 1.0}}}]}
+            "events": [{"at": 1500, "change": {"tool": [0.1, 0, 0]}},
+                       {"at": 2750, "change": {"joint_lock": {"joint": "q4", "angle": 1.0}}}]}
     return {"study": "analysis_events", "seed": 6, "trials": 3, "shared_seeds": True,
             "base": base, "experiments": [{"name": "xcsf"},
                                           {"name": "stale", "config": {"learner": "stale_oracle"}}]}
@@ -114,9 +115,11 @@ def check_events(c, engine, work):
         for row in recovery:
             name = row.split()[0]
             k = 0 if "tool" in row else 1
-            q = f["experiments"][name]["recovery"]["reach_after_quantiles"][:, k]
-            want = f"{100 * q[2]:.2f} [{100 * q[1]:.2f}, {100 * q[3]:.2f}]"
-            c.expect(want in row, f"summary.py {path}: {row!r} lacks reach after {want}")
+            for measure in ("reach_before", "reach_after", "reach_low"):
+                q = f["experiments"][name]["recovery"][measure + "_quantiles"][:, k]
+                c.expect(np.isfinite(q).all(), f"{path}: {measure} of {name} event {k}: {q}")
+                want = f"{100 * q[2]:.2f} [{100 * q[1]:.2f}, {100 * q[3]:.2f}]"
+                c.expect(want in row, f"summary.py {path}: {row!r} lacks {measure} {want}")
 
 
 def variant_manifest(full):
@@ -422,8 +425,12 @@ def check_compare(c, full_h5, variant_h5, other_h5):
     # Against the variant: the experiments both have, every number recomputed.
     changed = False
     with h5py.File(full_h5, "r") as fb, h5py.File(variant_h5, "r") as fv:
-        for at, column in ((None, -1), (500, 0)):
-            args = [full_h5, variant_h5] + ([] if at is None else ["--at", str(at)])
+        last = int(fv["experiments"]["cart7"]["test_iterations"][-1])
+        # (options, base column, variant column): --variant-at pairs different test points.
+        for options, column, variant_column in (
+                ([], -1, -1), (["--at", "500"], 0, 0),
+                (["--at", "500", "--variant-at", str(last)], 0, -1)):
+            args = [full_h5, variant_h5] + options
             rc, stdout, stderr = c.script("compare.py", *args)
             where = f"compare.py {' '.join(args)}"
             if not c.expect(rc == 0, f"{where}: exit {rc}\n{stderr}"):
@@ -433,8 +440,11 @@ def check_compare(c, full_h5, variant_h5, other_h5):
             for name, (intro, rows) in sections.items():
                 c.expect("base 3, variant 2; 2 paired by seed" in intro,
                          f"{where}: {name}: {intro!r}")
+                if variant_column != column:
+                    c.expect(f"at 500 (base) and {last} (variant) iterations" in intro,
+                             f"{where}: {name}: {intro!r}")
                 base = side_values(fb, name, column)
-                variant = side_values(fv, name, column)
+                variant = side_values(fv, name, variant_column)
                 c.expect(len(variant) == 2 and set(variant) < set(base),
                          f"{where}: {name}: seeds {sorted(variant)} not 2 of {sorted(base)}")
                 for k, (q, decimals) in enumerate((("reach %", 2), ("path efficiency", 3),
@@ -453,6 +463,7 @@ def check_compare(c, full_h5, variant_h5, other_h5):
                  and "only the unpaired test" in stdout, f"{where}:\n{stdout}")
     refusals = [([full_h5, variant_h5, "--experiment", "cart2"], "has no experiment 'cart2'"),
                 ([full_h5, variant_h5, "--at", "750"], "--at 750: not a test point"),
+                ([full_h5, variant_h5, "--variant-at", "750"], "--variant-at 750: not a test"),
                 ([full_h5, other_h5, "--experiment", "cart7=nope"], "has no experiment 'nope'"),
                 ([full_h5, other_h5, "--experiment", "ego7"], "has no experiment 'ego7'")]
     for args, why in refusals:

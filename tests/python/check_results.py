@@ -100,6 +100,8 @@ def check_quantiles(c, g, name, values, present):
 
 
 def check_population(c, p):
+    if p.attrs.get("fields") == 0 and len(p) == 0:
+        return  # a model without fields (the oracles): the attribute only
     n, m, k = p.attrs["condition_dim"], p.attrs["output_dim"], p.attrs["prediction_dim"]
     fields = p["centres"].shape[0]
     stated = p.attrs.get("fields")
@@ -136,22 +138,29 @@ def check_recovery(c, g, present):
     c.expect(list(at) == [e["at"] for e in config["events"]], r["at"].name, "differs from /events")
     iterations = g["test_iterations"][()]
     reach = g["reach"][()]
+    window = r.attrs["window"]
+    level = 5  # tests per level (docs/RESULTS.md)
     for k, event in enumerate(at):
+        earlier = [a for a in at if a < event]
         later = [a for a in at if a > event]
+        start = max(earlier) if earlier else 0
         until = min(later) if later else iterations[-1] + 1
+        before = np.flatnonzero((iterations >= start) & (iterations < event))[-level:]
+        after = np.flatnonzero((iterations >= event) & (iterations < until))
         for i in np.flatnonzero(present):
-            before = np.flatnonzero(iterations < event)
-            after = np.flatnonzero(iterations >= event)
-            want_before = reach[i, before[-1]] if before.size else np.nan
+            want_before = reach[i, before].mean() if before.size else np.nan
             want_after = reach[i, after[0]] if after.size else np.nan
-            back = [t - event for j, t in enumerate(iterations)
-                    if event <= t < until and reach[i, j] >= want_before - 0.01 - 1e-12]
-            want_back = back[0] if back and np.isfinite(want_before) else np.nan
+            runs = [(iterations[j], reach[i, j:j + level].mean())
+                    for n, j in enumerate(after) if n + level <= after.size]
+            lows = [m for t, m in runs if t < event + window]
+            want_low = min(lows) if lows else np.nan
+            back = [t - event for t, m in runs if m >= want_before - 0.01 - 1e-12]
+            want_back = back[0] if back else np.nan
             for name, want in (("reach_before", want_before), ("reach_after", want_after),
-                               ("recovery_iterations", want_back)):
+                               ("reach_low", want_low), ("recovery_iterations", want_back)):
                 got = r[name][i, k]
-                c.expect(got == want or (np.isnan(got) and np.isnan(want)), r[name].name,
-                         f"trial {i} event {k}: {got}, recomputed {want}")
+                c.expect(np.isclose(got, want, rtol=1e-12, atol=0) or (np.isnan(got) and np.isnan(want)),
+                         r[name].name, f"trial {i} event {k}: {got}, recomputed {want}")
     for name in r:
         if name != "at" and not name.endswith("_quantiles"):
             c.shape(r[name], (present.size, at.size), "float64")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ctest driver: runs a tiny study (2 experiments x 3 trials, one with the single movement) with the
+# ctest driver: runs a tiny study (4 experiments x 3 trials: body changes, the stale oracle, the single movement) with the
 # real binary, checks its results.h5 with h5py (check_results.py under /usr/bin/python3, whose
 # numpy and h5py come from apt), then a partial study's merged results.h5 the same way.
 #   run_check.sh XCSF_ARM_BINARY
@@ -17,9 +17,11 @@ cat >"$WORK/tiny.json" <<'JSON'
  "base": {"iterations": 3000, "record_interval": 500, "test": {"interval": 1000, "tasks": 10},
           "xcsf": {"max_population": 100}},
  "experiments": [{"name": "plain"},
-                 {"name": "changed", "config": {"test": {"after_event_interval": 500, "after_event_span": 1000},
-                  "events": [{"at": 1500, "change": {"tool": [0.1, 0, 0]}},
-                             {"at": 2000, "change": {"joint_lock": {"joint": "q4", "angle": 1.0}}}]}},
+                 {"name": "changed", "config": {"test": {"interval": 200, "after_event_interval": 100, "after_event_span": 400},
+                  "events": [{"at": 1200, "change": {"tool": [0.1, 0, 0]}},
+                             {"at": 2200, "change": {"joint_lock": {"joint": "q4", "angle": 1.0}}}]}},
+                 {"name": "stale", "config": {"learner": "stale_oracle", "test": {"interval": 200},
+                  "events": [{"at": 1200, "change": {"joint_lock": {"joint": "q4", "angle": 1.0}}}]}},
                  {"name": "moving", "config": {"movement": {"enabled": true, "steps": 60, "switch_at": 30}}}]}
 JSON
 "$BIN" run "$WORK/tiny.json" --out "$WORK/full" --jobs 2 --quiet
