@@ -170,7 +170,7 @@ void add_trial_command(CLI::App& app, std::function<int()>& action) {
   CLI::App* cmd = app.add_subcommand(
       "trial", "Run one trial (goal babbling, offline tests every test.interval iterations)");
   cmd->add_option("--config", f->config, "Trial configuration (JSON); flags override it");
-  cmd->add_option("--learner", f->learner, "xcsf or oracle");
+  cmd->add_option("--learner", f->learner, "xcsf, oracle or stale_oracle (as /learner)");
   cmd->add_option("--task-space", f->space, "cartesian or egocentric");
   add_integer_option(cmd, "--population", f->population, "XCSF's maximum population N");
   add_integer_option(cmd, "--iterations", f->iterations, "Learning iterations");

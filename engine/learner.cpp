@@ -20,9 +20,10 @@ class OracleWorkspace : public LearnerWorkspace {
 
 class OracleLearner : public KinematicsLearner {
  public:
-  // `follows`: the oracle of the changed body (true) or the stale one (false).
-  OracleLearner(const arm::ArmModel& model, arm::TaskSpace space, bool follows)
-      : model_(&model), space_(space), follows_(follows) {}
+  // `follows`: the oracle of the changed body (true) or the stale one (false); `of_command`:
+  // predict() maps the command (learn_from = command) rather than the executed motion.
+  OracleLearner(const arm::ArmModel& model, arm::TaskSpace space, bool follows, bool of_command)
+      : model_(&model), space_(space), follows_(follows), of_command_(of_command) {}
 
   std::unique_ptr<LearnerWorkspace> make_workspace() const override {
     return std::make_unique<OracleWorkspace>();
@@ -41,7 +42,8 @@ class OracleLearner : public KinematicsLearner {
   }
   Eigen::Vector3d predict(const LearnerWorkspace& ws,
                           const arm::JointVector& q_dot) const override {
-    return workspace_as<OracleWorkspace>(ws).jacobian * q_dot;
+    const OracleWorkspace& w = workspace_as<OracleWorkspace>(ws);
+    return (of_command_ && model_->has_motor_change() ? w.command : w.jacobian) * q_dot;
   }
   bool learn(LearnerWorkspace&, const arm::JointVector&, const Eigen::Vector3d&, Rng&) override {
     return false;
@@ -56,15 +58,16 @@ class OracleLearner : public KinematicsLearner {
   const arm::ArmModel* model_;
   arm::TaskSpace space_;
   bool follows_;
+  bool of_command_;
 };
 
 // ---- XCSF on the arm (paper section 3.2) ----------------------------------------------------
 //
 // The condition input is the posture normalised to [0, 1]^n by the joint ranges, the prediction
-// input the executed joint motion divided by each joint's velocity limit (so that it is of order
-// 1, docs/DESIGN.md section 4), the output the observed task-space motion times u
-// (learner_output_scale). The learnt weights W (3 x n) map the scaled input, so the Jacobian in
-// task units per rad is J = diag(1 / u) W diag(1 / v_max).
+// input the joint motion (executed, or the command: TrialConfig::learn_from) divided by each
+// joint's velocity limit (so that it is of order 1, docs/DESIGN.md section 4), the output the
+// observed task-space motion times u (learner_output_scale). The learnt weights W (3 x n) map the
+// scaled input, so the Jacobian in task units per rad is J = diag(1 / u) W diag(1 / v_max).
 
 class XcsfArmWorkspace : public LearnerWorkspace {
  public:
@@ -170,7 +173,8 @@ std::unique_ptr<KinematicsLearner> make_learner(const arm::ArmModel& model,
         throw InputError(source, "holds a learner, but the configuration asks for the oracle");
       }
       return std::make_unique<OracleLearner>(model, config.task_space,
-                                             config.learner == LearnerKind::kOracle);
+                                             config.learner == LearnerKind::kOracle,
+                                             config.learn_from == MotionSource::kCommand);
     case LearnerKind::kXcsf: {
       if (image == nullptr) {
         return std::make_unique<XcsfLearner>(

@@ -83,11 +83,11 @@ class KinematicsLearner {
   // Replaces the contents of `out`.
   virtual void models(const LearnerWorkspace& ws, LocalModelSet& out) const = 0;
   // The predicted task-space motion (3 entries, task units per step) of joint motion `q_dot` at
-  // the posture looked at.
+  // the posture looked at (the executed motion or the command, as the trial's learn_from says).
   virtual Eigen::Vector3d predict(const LearnerWorkspace& ws,
                                   const arm::JointVector& q_dot) const = 0;
-  // Learns from the sample (the posture looked at, q_dot executed, xi_dot observed) and ends the
-  // look. Returns whether it triggered learning (XCSF learns only from failures).
+  // Learns from the sample (the posture looked at, q_dot as predict() takes it, xi_dot observed)
+  // and ends the look. Returns whether it triggered learning (XCSF learns only from failures).
   virtual bool learn(LearnerWorkspace& ws, const arm::JointVector& q_dot,
                      const Eigen::Vector3d& xi_dot, Rng& rng) = 0;
 

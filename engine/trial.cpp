@@ -134,9 +134,11 @@ void Trial::learning_step() {
   Eigen::Vector3d xi_next;
   arm::task_kinematics(body, config_.task_space, step_.posture, xi_next, nullptr);
   const Eigen::Vector3d observed = arm::task_difference(config_.task_space, xi_next, xi);
-  const Eigen::Vector3d predicted = learner_->predict(*workspace_, step_.executed);
+  const arm::JointVector& motion =
+      config_.learn_from == MotionSource::kCommand ? step_.commanded : step_.executed;
+  const Eigen::Vector3d predicted = learner_->predict(*workspace_, motion);
   error_sum_ += (predicted - observed).cwiseAbs().mean();
-  learned_ += learner_->learn(*workspace_, step_.executed, observed, rng_) ? 1 : 0;
+  learned_ += learner_->learn(*workspace_, motion, observed, rng_) ? 1 : 0;
   ++window_;
   q_ = step_.posture;
   ++iteration_;

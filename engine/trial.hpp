@@ -13,16 +13,17 @@
 // One learning iteration: (1) when the goal is reached (reach_distance x arm length) or its step
 // budget is spent, draw a new goal, the end effector of a posture uniform within the limits;
 // (2) one control step (engine/control_step.hpp) toward it under the centre constraint; (3) learn
-// from the sample (q, q_dot executed, xi_dot observed).
+// from the sample (q, q_dot executed, xi_dot observed; with learn_from = command, q_dot is the
+// command sent to the motors instead).
 //
 // Body changes (config.events): once an event's `at` iterations are done the trial drives the
 // changed body (its kinematics, limits, motors and sensor; its centre constraint and controller;
 // the test tasks re-aimed at it, engine/evaluation.hpp) and tells the learner (body_changed()).
 // The learner keeps its view of the first body: XCSF normalises postures by the first body's
-// ranges and learns from the executed joint motion, so a changed motor's gain is not part of
-// what it can learn. Distances stay in units of the first body's arm length. The current
-// babbling goal is kept and re-read through the changed sensor; a locked joint is moved to its
-// lock angle.
+// ranges and, by default, learns from the executed joint motion, so a changed motor's gain is not
+// part of what it can learn (with learn_from = command it is). Distances stay in units of the first
+// body's arm length. The current babbling goal is kept and re-read through the changed sensor; a
+// locked joint is moved to its lock angle.
 
 #include <Eigen/Core>
 #include <cstdint>

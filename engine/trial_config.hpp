@@ -43,6 +43,14 @@ std::string length_unit_name(LengthUnit unit);
 // 100 for cm, 1 for m.
 double length_unit_per_metre(LengthUnit unit);
 
+// The joint motion a learning sample pairs with the observed task-space motion (docs/DESIGN.md
+// section 3): the motion that happened (the posture's change, what the joints' sensors report;
+// the paper's sample) or the command sent to the motors (an efference copy: after the velocity
+// limit, before the motor noise, a changed motor's gain and the joint limits). They differ only
+// where the command is not what happens: noise, a limit, or a changed motor, which only the
+// command's map to the hand shows.
+enum class MotionSource { kExecuted, kCommand };
+
 // Goal babbling during learning (paper section 4): goals are end effectors of postures drawn
 // uniformly within the joint limits, so every goal is reachable; the controller asks for
 // xi_dot = goal - xi. A new goal is drawn when the end effector is within reach_distance of the
@@ -101,6 +109,7 @@ struct TrialConfig {
   LearnerKind learner = LearnerKind::kXcsf;
   learners::XcsfOptions xcsf;
   LengthUnit learner_length_unit = LengthUnit::kCentimetre;
+  MotionSource learn_from = MotionSource::kExecuted;
   std::int64_t iterations = 500'000;  // learning iterations (control steps)
   arm::MotorNoiseOptions noise;
   double null_space_gain = 0.1;  // s of the centre constraint (paper eq. 4)
@@ -169,6 +178,12 @@ template <>
 struct EnumNames<engine::LengthUnit> {
   static constexpr std::array<std::pair<std::string_view, engine::LengthUnit>, 2> kNames = {
       {{"cm", engine::LengthUnit::kCentimetre}, {"m", engine::LengthUnit::kMetre}}};
+};
+
+template <>
+struct EnumNames<engine::MotionSource> {
+  static constexpr std::array<std::pair<std::string_view, engine::MotionSource>, 2> kNames = {
+      {{"executed", engine::MotionSource::kExecuted}, {"command", engine::MotionSource::kCommand}}};
 };
 
 template <>
@@ -344,6 +359,12 @@ struct Described<engine::TrialConfig> {
           Field("learner_length_unit", FieldGroup::kExperimental,
                 "the unit of the task-space lengths XCSF sees: cm (the paper's unit, in which "
                 "eps0 = 0.001 lets learning start) or m"));
+    visit(c.learn_from,
+          Field("learn_from", FieldGroup::kExperimental,
+                "the joint motion a learning sample pairs with the observed motion: executed, "
+                "the posture's change (the paper's); command, the command sent to the motors "
+                "(an efference copy, before noise, gains and limits), from which a changed "
+                "motor's gain or a locked joint is learnable"));
     visit(c.iterations, Field("iterations", paper,
                               "learning iterations, control steps of goal babbling (paper: "
                               "500,000); a multiple of test.interval and of record_interval")

@@ -3,10 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 #include "arm/arm_json.hpp"
 #include "arm/kinematics.hpp"
+#include "core/receptive_fields.hpp"
 #include "engine/trial.hpp"
 #include "engine/trial_config.hpp"
 #include "tests/engine/records_compare.hpp"
@@ -167,6 +169,59 @@ TEST(Events, TheOraclePredictsTheExecutedMotionUnderAChangedMotor) {
   EXPECT_GT(records.tests.back().result.reach_share, 0.9);
 }
 
+// With learn_from = command the oracle predicts the command with the command Jacobian, so its
+// error stays at the linearisation's under a reversed motor too; the kinematic Jacobian would
+// predict the reversed joint's share of every motion with the wrong sign.
+TEST(Events, TheOraclePredictsTheCommandWhenLearningFromIt) {
+  nlohmann::json j =
+      small({{{"at", 3000}, {"change", {{"joint_gain", {{"joint", "q1"}, {"gain", -1.0}}}}}}});
+  j["learner"] = "oracle";
+  j["noise"] = {{"fraction", 0.0}};  // the command is then what the motors execute, times the gains
+  j["learn_from"] = "command";
+  const TrialRecords records = Trial(config_from(j)).run();
+  double before = 0.0, after = 0.0;
+  for (const CurvePoint& c : records.curve) (c.iteration <= 3000 ? before : after) += c.mean_error;
+  EXPECT_LT(after, 2 * before) << before << " before, " << after << " after";
+}
+
+// The numerosity-weighted mean norm of joint `j`'s column of the learnt local Jacobians over
+// that of joint `k`'s (XCSF's population, weights in its scaled units).
+double column_ratio(const ReceptiveFields& population, std::size_t j, std::size_t k) {
+  const FieldColumn& jacobians = *population.column("jacobians");
+  const FieldColumn& numerosity = *population.column("numerosity");
+  const std::size_t rows = jacobians.shape[0], cols = jacobians.shape[1];
+  double norm_j = 0.0, norm_k = 0.0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(population.count); ++f) {
+    const double* w = jacobians.reals.data() + f * rows * cols;
+    double sj = 0.0, sk = 0.0;
+    for (std::size_t r = 0; r < rows; ++r) {
+      sj += w[r * cols + j] * w[r * cols + j];
+      sk += w[r * cols + k] * w[r * cols + k];
+    }
+    const double n = static_cast<double>(numerosity.integers[f]);
+    norm_j += n * std::sqrt(sj);
+    norm_k += n * std::sqrt(sk);
+  }
+  return norm_j / norm_k;
+}
+
+// A locked joint does not move, so its column is never corrected from the executed motion; from
+// the command, which still moves it, the learner learns that it does nothing. The 2-DoF arm
+// (q1, q4) learns for 20,000 iterations, then q1 locks for 20,000 more.
+TEST(Events, LearningFromTheCommandUnlearnsALockedJointsColumn) {
+  nlohmann::json j = {{"arm", "paper2dof"},
+                      {"iterations", 40000},
+                      {"test", {{"interval", 40000}, {"tasks", 20}}},
+                      {"seed", 5}};
+  const double unlocked = column_ratio(Trial(config_from(j)).run().population, 0, 1);
+  j["events"] = {{{"at", 20000}, {"change", {{"joint_lock", {{"joint", "q1"}, {"angle", 1.0}}}}}}};
+  const double executed = column_ratio(Trial(config_from(j)).run().population, 0, 1);
+  j["learn_from"] = "command";
+  const double command = column_ratio(Trial(config_from(j)).run().population, 0, 1);
+  EXPECT_GT(executed, 0.6 * unlocked) << unlocked << " unlocked, " << executed << " executed";
+  EXPECT_LT(command, 0.5 * executed) << executed << " executed, " << command << " command";
+}
+
 TEST(Events, AnArmThatStartsLockedHoldsTheLockFromTheFirstPosture) {
   nlohmann::json j = small(nlohmann::json::array());
   j["arm"] = arm::to_json(arm::paper7_spec());
@@ -202,6 +257,11 @@ TEST(Events, NoEventLeavesTheTrialAsWithoutTheKey) {
   const TrialRecords with_key = Trial(config_from(j)).run();
   j.erase("events");
   expect_identical(with_key, Trial(config_from(j)).run());
+  j["learn_from"] = "executed";  // the default, spelt out
+  expect_identical(with_key, Trial(config_from(j)).run());
+  j["learn_from"] = "command";  // noise and limits make the command differ from the motion
+  EXPECT_NE(Trial(config_from(j)).run().curve.back().mean_error, with_key.curve.back().mean_error);
+  j.erase("learn_from");
   // And an event changes the records (the comparison has teeth).
   j["events"] = {{{"at", 2000}, {"change", {{"tool", {0.1, 0, 0}}}}}};
   const TrialRecords changed = Trial(config_from(j)).run();
