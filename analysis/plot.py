@@ -65,6 +65,12 @@ WIRE_MERIDIANS, WIRE_PARALLELS = 8, 5
 
 # -- small helpers ---------------------------------------------------------------------------
 
+def events_text(exp):
+    """An experiment's body changes, "AT: change; ..." ("" without any)."""
+    return "; ".join(f"{e['at']}: " + ", ".join(f"{k} {v}" for k, v in e["change"].items())
+                     for e in exp.config.get("events", []))
+
+
 def safe_name(label):
     """A label as a file-name part (study/name -> study_name)."""
     return re.sub(r"[^A-Za-z0-9._-]", "_", label)
@@ -270,11 +276,17 @@ class Drawer:
             drawn = [e for e in members if e.has_tests()]
             if not events or not drawn:
                 continue
+            # One list of events for all: in the title; different ones: each in its legend entry.
+            changes = {exp.label: events_text(exp) for exp in drawn}
+            shared = len(set(changes.values())) == 1
             fig, (whole, near) = plt.subplots(1, 2, figsize=(12.0, 4.2), layout="constrained")
             for i, exp in enumerate(drawn):
+                label = f"{exp.label} ({trials_text(exp)})"
+                if not shared:
+                    label += f": {changes[exp.label] or 'no change'}"
                 for ax in (whole, near):
                     band(ax, exp.test_iterations(), exp.stored_quantiles("reach"), f"C{i}",
-                         f"{exp.label} ({trials_text(exp)})" if ax is whole else None)
+                         label if ax is whole else None)
             for ax in (whole, near):
                 for at in events:
                     ax.axvline(at, color="0.3", linestyle="--", linewidth=1)
@@ -284,12 +296,11 @@ class Drawer:
             last = max(exp.test_iterations()[-1] for exp in drawn)
             whole.set_xlim(0, last)
             near.set_xlim(max(0, events[0] - 20000), min(last, events[0] + 20000))
-            changes = "; ".join(
-                f"{e['at']}: " + ", ".join(f"{k} {v}" for k, v in e["change"].items())
-                for e in drawn[0].config.get("events", []))
             whole.set_title(f"{study}: reach, median and quartiles (events dashed)",
                             fontsize="medium")
-            near.set_title(f"around the first event ({changes})", fontsize="small")
+            near.set_title("around the first event"
+                           + (f" ({changes[drawn[0].label]})" if shared else ""),
+                           fontsize="small")
             whole.legend(loc="best", fontsize="small")
             for ax in (whole, near):
                 ax.set_ylim(0, 1.02)
