@@ -26,7 +26,8 @@ relearning after a body change against learning afresh on the changed body compa
 number of iterations on the new body, e.g. a study of configs/adaptation/ with its change at
 250,000: `compare.py R.h5 R.h5 --experiment scratch=xcsf --at 10000 --variant-at 260000`.
 Exit codes: 0 done, 2 bad input (a missing or foreign file, an experiment one side lacks, an
---at that is not a test point of both); the message names it and nothing is printed.
+--at or --variant-at that is not a test point of its side); the message names it and nothing is
+printed.
 
 Run it with /usr/bin/python3 (Debian's python3-numpy and python3-h5py).
 """

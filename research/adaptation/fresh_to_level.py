@@ -9,7 +9,10 @@ study's shared seeds), the first test at which the fresh learner's level (the me
 consecutive tests, as results.h5's recovery group defines it, docs/RESULTS.md) is within 1 point
 of the relearner's level before its first change (`recovery/reach_before`). Prints the quartiles
 over the trials, "never" counted as beyond the end, beside the relearner's own recovery
-iterations. Run it with /usr/bin/python3 (Debian's python3-numpy and python3-h5py).
+iterations. The two are tested at different spacings in configs/adaptation/ (the fresh learner
+every 10,000 iterations, so its answer is a multiple of 10,000 and a level spans 40,000; the
+relearner every 1,000 for 20,000 after the change, a level spanning 4,000): an early chance hit is
+likelier for the relearner. Run it with /usr/bin/python3 (Debian's python3-numpy and python3-h5py).
 """
 
 import argparse

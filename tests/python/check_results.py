@@ -137,8 +137,10 @@ def check_recovery(c, g, present):
     config = json.loads(g.attrs["config"])
     c.expect(list(at) == [e["at"] for e in config["events"]], r["at"].name, "differs from /events")
     iterations = g["test_iterations"][()]
-    reach = g["reach"][()]
-    window = r.attrs["window"]
+    series = {"reach": g["reach"][()], "path_efficiency": g["path_efficiency"][()]}
+    reach = series["reach"]
+    window = max(config["test"]["after_event_span"], config["record_interval"])
+    c.expect(r.attrs["window"] == window, r.name, f"window {r.attrs['window']}, want {window}")
     level = 5  # tests per level (docs/RESULTS.md)
     for k, event in enumerate(at):
         earlier = [a for a in at if a < event]
@@ -148,19 +150,21 @@ def check_recovery(c, g, present):
         before = np.flatnonzero((iterations >= start) & (iterations < event))[-level:]
         after = np.flatnonzero((iterations >= event) & (iterations < until))
         for i in np.flatnonzero(present):
-            want_before = reach[i, before].mean() if before.size else np.nan
-            want_after = reach[i, after[0]] if after.size else np.nan
+            want = {}
+            for s, values in series.items():
+                want[s + "_before"] = values[i, before].mean() if before.size else np.nan
+                want[s + "_after"] = values[i, after[0]] if after.size else np.nan
             runs = [(iterations[j], reach[i, j:j + level].mean())
                     for n, j in enumerate(after) if n + level <= after.size]
             lows = [m for t, m in runs if t < event + window]
-            want_low = min(lows) if lows else np.nan
-            back = [t - event for t, m in runs if m >= want_before - 0.01 - 1e-12]
-            want_back = back[0] if back else np.nan
-            for name, want in (("reach_before", want_before), ("reach_after", want_after),
-                               ("reach_low", want_low), ("recovery_iterations", want_back)):
+            want["reach_low"] = min(lows) if lows else np.nan
+            back = [t - event for t, m in runs if m >= want["reach_before"] - 0.01 - 1e-12]
+            want["recovery_iterations"] = back[0] if back else np.nan
+            for name, value in want.items():
                 got = r[name][i, k]
-                c.expect(np.isclose(got, want, rtol=1e-12, atol=0) or (np.isnan(got) and np.isnan(want)),
-                         r[name].name, f"trial {i} event {k}: {got}, recomputed {want}")
+                same = np.isclose(got, value, rtol=1e-12, atol=0)
+                c.expect(same or (np.isnan(got) and np.isnan(value)), r[name].name,
+                         f"trial {i} event {k}: {got}, recomputed {value}")
     for name in r:
         if name != "at" and not name.endswith("_quantiles"):
             c.shape(r[name], (present.size, at.size), "float64")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# ctest driver: runs a tiny study (4 experiments x 3 trials: body changes, the stale oracle, the single movement) with the
-# real binary, checks its results.h5 with h5py (check_results.py under /usr/bin/python3, whose
-# numpy and h5py come from apt), then a partial study's merged results.h5 the same way.
+# ctest driver: runs a tiny study (4 experiments x 3 trials: body changes, the stale oracle, the
+# single movement) with the real binary, checks its results.h5 with h5py (check_results.py under
+# /usr/bin/python3, whose numpy and h5py come from apt), then a partial study's merged results.h5
+# the same way.
 #   run_check.sh XCSF_ARM_BINARY
 set -euo pipefail
 BIN=$1
