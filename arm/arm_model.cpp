@@ -6,6 +6,7 @@
 #include <set>
 #include <utility>
 
+#include "core/fields_json.hpp"
 #include "core/json_reader.hpp"
 
 namespace xcsfarm::arm {
@@ -42,22 +43,17 @@ ArmSpec with_active_joints(ArmSpec spec, const std::vector<std::string>& names,
 }
 
 std::vector<InputProblem> validate(const ArmSpec& spec) {
-  std::vector<InputProblem> problems;
+  // Every number finite and within its table's range (for the vectors, each component), names
+  // not empty, axes named: the option tables' rules (Described<ArmSpec>, Described<JointSpec>).
+  std::vector<InputProblem> problems = validate_described(spec);
+  std::set<std::string> broken;  // pointers with a problem already
+  for (const InputProblem& p : problems) broken.insert(p.where);
   auto add = [&problems](std::string where, std::string rule) {
     problems.push_back({std::move(where), std::move(rule)});
   };
-  if (spec.name.empty()) add("/name", "must not be empty");
-  if (!(std::isfinite(spec.velocity_limit) && spec.velocity_limit > 0)) {
-    add("/velocity_limit", "must be a finite number greater than 0");
-  }
-  if (!spec.shoulder_in_view.allFinite()) add("/shoulder_in_view", "must be finite");
-  if (spec.tool && !spec.tool->allFinite()) add("/tool", "must be finite");
-  if (spec.sensor_offset && !spec.sensor_offset->allFinite()) {
-    add("/sensor_offset", "must be finite");
-  }
-  if (spec.sensor_rotation && !(spec.sensor_rotation->allFinite() &&
-                                spec.sensor_rotation->norm() <= std::numbers::pi * (1 + 1e-12))) {
-    add("/sensor_rotation", "must be finite, with an angle (its norm) of at most pi");
+  if (spec.sensor_rotation && broken.count("/sensor_rotation") == 0 &&
+      !(spec.sensor_rotation->norm() <= std::numbers::pi * (1 + 1e-12))) {
+    add("/sensor_rotation", "must have an angle (its norm) of at most pi");
   }
   const auto n = spec.joints.size();
   if (n == 0 || n > static_cast<std::size_t>(kMaxJoints)) {
@@ -67,36 +63,31 @@ std::vector<InputProblem> validate(const ArmSpec& spec) {
   std::set<std::string> names;
   int active = 0;
   double total = 0.0;
+  bool lengths_valid = true;
   for (std::size_t i = 0; i < n; ++i) {
     const JointSpec& j = spec.joints[i];
     const std::string at = "/joints/" + std::to_string(i);
-    if (j.name.empty()) add(at + "/name", "must not be empty");
+    const auto fine = [&](const char* key) { return broken.count(at + "/" + key) == 0; };
     if (!j.name.empty() && !names.insert(j.name).second) {
       add(at + "/name", "duplicates the name of an earlier joint (\"" + j.name + "\")");
     }
-    if (!std::isfinite(j.min)) add(at + "/min", "must be a finite number");
-    if (!std::isfinite(j.max)) add(at + "/max", "must be a finite number");
-    if (std::isfinite(j.min) && std::isfinite(j.max) && !(j.min < j.max)) {
+    const bool limits_valid = fine("min") && fine("max");
+    if (limits_valid && !(j.min < j.max)) {
       add(at + "/max", "must be greater than min (min " + format_number(j.min) + ", max " +
                            format_number(j.max) + ")");
     }
-    if (!(std::isfinite(j.length) && j.length >= 0)) {
-      add(at + "/length", "must be a finite number of at least 0");
-    } else {
+    if (fine("length")) {
       total += j.length;
+    } else {
+      lengths_valid = false;
     }
-    if (j.max_velocity && !(std::isfinite(*j.max_velocity) && *j.max_velocity > 0)) {
-      add(at + "/max_velocity", "must be a finite number greater than 0");
-    }
-    if (j.gain && !(std::isfinite(*j.gain) && std::abs(*j.gain) <= 10)) {
-      add(at + "/gain", "must be a finite number in [-10, 10]");
-    } else if (j.gain && !j.active) {
+    if (j.gain && fine("gain") && !j.active) {
       add(at + "/gain", "must be unset on an inactive joint (it never moves)");
     }
-    if (j.locked_at) {
+    if (j.locked_at && fine("locked_at")) {
       if (!j.active) {
         add(at + "/locked_at", "must be unset on an inactive joint (it is fixed already)");
-      } else if (!(std::isfinite(*j.locked_at) && *j.locked_at >= j.min && *j.locked_at <= j.max)) {
+      } else if (limits_valid && !(*j.locked_at >= j.min && *j.locked_at <= j.max)) {
         add(at + "/locked_at", "must be an angle within min and max (" + format_number(j.min) +
                                    ", " + format_number(j.max) + ")");
       }
@@ -104,7 +95,21 @@ std::vector<InputProblem> validate(const ArmSpec& spec) {
     active += j.active ? 1 : 0;
   }
   if (n > 0 && active == 0) add("/joints", "must have at least one active joint");
-  if (n > 0 && !(total > 0)) add("/joints", "segment lengths must add up to more than 0");
+  if (n > 0 && lengths_valid && !(total > 0)) {
+    add("/joints", "segment lengths must add up to more than 0");
+  }
+  // Relative to the arm: the points the readings are taken from stay within 100 arm lengths.
+  if (lengths_valid && total > 0) {
+    const auto near_enough = [&](const char* where, const Eigen::Vector3d& v) {
+      if (broken.count(where) != 0 || v.norm() <= kMaxArmLengths * total) return;
+      add(where, "must be at most " + format_number(kMaxArmLengths) +
+                     " arm lengths long (its length is " + format_number(v.norm()) +
+                     " m, the arm's " + format_number(total) + " m)");
+    };
+    near_enough("/shoulder_in_view", spec.shoulder_in_view);
+    if (spec.tool) near_enough("/tool", *spec.tool);
+    if (spec.sensor_offset) near_enough("/sensor_offset", *spec.sensor_offset);
+  }
   return problems;
 }
 

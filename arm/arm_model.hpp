@@ -9,6 +9,7 @@
 // Inactive joints are fixed at the centre of their range and never move.
 
 #include <Eigen/Core>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,28 @@ namespace xcsfarm::arm {
 // The most joints a chain may have. Postures and Jacobians use fixed-capacity Eigen storage of
 // this size, so no kinematics or control step touches the heap.
 inline constexpr int kMaxJoints = 16;
+
+// The physical ranges of an arm's numbers (the option tables below state them; docs/OPTIONS.md).
+// The paper's arm is 1 m long and moves 0.01 rad per step; the ranges are far beyond any arm the
+// project models and keep every product the kinematics, the controller and the learner form
+// (squared norms, a Jacobian's entries in cm) many orders of magnitude from overflow and
+// underflow, so that no accepted value puts NaN or inf into a result.
+//   Every component of a position or offset (tool, sensor_offset, shoulder_in_view, the
+//   body-change vectors), m.
+inline constexpr double kMaxCoordinate = 100.0;
+//   A segment's length, m (a 16-joint arm is then at most 1.6 km long).
+inline constexpr double kMaxSegmentLength = 100.0;
+//   Joint limits, lock, start and preferred angles, rad: two full turns either way, room for
+//   multi-turn joints (the paper's are within [-1.5, 2.9]); a joint range is then at most 8 pi,
+//   so the motor noise of the joint_range basis (5 % of it) stays below 1.3 rad per step.
+inline constexpr double kMaxJointAngle = 4 * std::numbers::pi;
+//   A velocity limit, rad per step: half a turn per step (configs and tests use 0.002 to 0.02);
+//   a step's motion is the linear model's q_dot, meaningless long before.
+inline constexpr double kMaxVelocity = std::numbers::pi;
+//   The tool, the sensor offset and the shoulder's place in the view are at most this many arm
+//   lengths (ArmModel::length()) long: relative to the arm, so that a small arm's motion is not
+//   lost in the rounding of a reading taken far from it.
+inline constexpr double kMaxArmLengths = 100.0;
 
 // A posture, a joint velocity or a joint-space vector in active coordinates (dof entries).
 using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxJoints, 1>;
@@ -161,24 +184,40 @@ struct Described<arm::JointSpec> {
     visit(j.name,
           Field("name", paper, "the joint's name, e.g. q1; unique within the arm").required());
     visit(j.axis, Field("axis", paper, "rotation axis in the joint's local frame").required());
-    visit(j.min, Field("min", paper, "lower limit").unit("rad").required());
-    visit(j.max, Field("max", paper, "upper limit, greater than min").unit("rad").required());
-    visit(j.length, Field("length", paper, "the segment after this joint").unit("m").at_least(0));
+    visit(j.min, Field("min", paper,
+                       "lower limit, within two full turns either way (4 pi: multi-turn joints)")
+                     .unit("rad")
+                     .required()
+                     .in_closed(-arm::kMaxJointAngle, arm::kMaxJointAngle));
+    visit(j.max, Field("max", paper,
+                       "upper limit, greater than min, within two full turns either way (4 pi)")
+                     .unit("rad")
+                     .required()
+                     .in_closed(-arm::kMaxJointAngle, arm::kMaxJointAngle));
+    visit(j.length,
+          Field("length", paper,
+                "the segment after this joint; at most 100 m, a hundred times the paper's arm")
+              .unit("m")
+              .in_closed(0, arm::kMaxSegmentLength));
     visit(j.active, Field("active", paper,
                           "inactive joints stay fixed at the centre of their range (the paper's "
                           "reduced arms)"));
-    visit(j.max_velocity, Field("max_velocity", paper,
-                                "this joint's velocity limit; absent: the arm's velocity_limit")
-                              .unit("rad per step")
-                              .greater_than(0));
+    visit(j.max_velocity,
+          Field("max_velocity", paper,
+                "this joint's velocity limit, at most half a turn (pi) per step; absent: the "
+                "arm's velocity_limit")
+              .unit("rad per step")
+              .in_left_open(0, arm::kMaxVelocity));
     visit(j.gain, Field("gain", FieldGroup::kExperimental,
                         "a changed motor: the executed motion is gain x the command, motor noise "
                         "included (0.5 a weak motor, -1 a reversed one); absent: 1")
                       .in_closed(-10, 10));
     visit(j.locked_at, Field("locked_at", FieldGroup::kExperimental,
                              "a stuck joint: it stays at this angle, within min and max, whatever "
-                             "it is commanded (the posture still holds it); absent: free")
-                           .unit("rad"));
+                             "it is commanded (the posture still holds it); within two full turns "
+                             "either way (4 pi) like the limits; absent: free")
+                           .unit("rad")
+                           .in_closed(-arm::kMaxJointAngle, arm::kMaxJointAngle));
   }
 };
 
@@ -188,7 +227,9 @@ struct Described<arm::ArmSpec> {
   static constexpr const char* kDoc =
       "An arm described inline, as in configs/arms/*.json (arm/arm_json.hpp). Checked by the "
       "engine only: joint names are unique, every min is below its max, at least one joint is "
-      "active, the segment lengths add up to more than 0.";
+      "active, the segment lengths add up to more than 0, a lock angle is within its joint's "
+      "limits, the sensor rotation's angle (its norm) is at most pi, and shoulder_in_view, tool "
+      "and sensor_offset are at most 100 arm lengths (the sum of the segment lengths) long.";
   static arm::ArmSpec defaults() { return arm::paper7_spec(); }
   template <typename Self, typename Visit>
   static void fields(Self& a, Visit&& visit) {
@@ -196,30 +237,37 @@ struct Described<arm::ArmSpec> {
     visit(a.name, Field("name", FieldGroup::kEngine, "the arm's name (reported by validate)"));
     visit(a.velocity_limit,
           Field("velocity_limit", paper,
-                "velocity limit of every joint without its own max_velocity (paper: 0.01)")
+                "velocity limit of every joint without its own max_velocity (paper: 0.01); at "
+                "most half a turn (pi) per step")
               .unit("rad per step")
-              .greater_than(0));
+              .in_left_open(0, arm::kMaxVelocity));
     visit(a.shoulder_in_view,
           Field("shoulder_in_view", paper,
                 "the shoulder (origin of the Cartesian task space) in the egocentric frame, "
-                "whose origin is the centre of view (paper section 4.2: [15, -10, 0] cm)")
-              .unit("m"));
+                "whose origin is the centre of view (paper section 4.2: [15, -10, 0] cm); at most "
+                "100 arm lengths from it")
+              .unit("m")
+              .in_closed(-arm::kMaxCoordinate, arm::kMaxCoordinate));
     visit(a.tool, Field("tool", FieldGroup::kExperimental,
                         "a rigid extension of the end effector (a held tool) in the frame of the "
                         "last joint after its rotation and segment; not part of the arm length; "
-                        "absent: none")
-                      .unit("m"));
+                        "at most 100 arm lengths long; absent: none")
+                      .unit("m")
+                      .in_closed(-arm::kMaxCoordinate, arm::kMaxCoordinate));
     visit(a.sensor_offset,
           Field("sensor_offset", FieldGroup::kExperimental,
                 "a displaced sensor: the task-space reading is taken from R p + sensor_offset, p "
                 "the end effector in the task space's frame (shoulder frame for cartesian, view "
-                "frame for egocentric); reaching is judged on the true position; absent: none")
-              .unit("m"));
+                "frame for egocentric); reaching is judged on the true position; at most 100 arm "
+                "lengths long; absent: none")
+              .unit("m")
+              .in_closed(-arm::kMaxCoordinate, arm::kMaxCoordinate));
     visit(a.sensor_rotation,
           Field("sensor_rotation", FieldGroup::kExperimental,
                 "a turned sensor: R of sensor_offset's reading, as a rotation vector (unit axis "
                 "x angle, at most pi); absent: none")
-              .unit("rad"));
+              .unit("rad")
+              .in_closed(-std::numbers::pi, std::numbers::pi));
     visit(a.joints, Field("joints", paper, "the joints from the shoulder outward")
                         .required()
                         .count(1, arm::kMaxJoints));

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include "core/fields_json.hpp"
@@ -98,6 +99,19 @@ int active_joint(const ArmSpec& spec, const std::string& name, const std::string
 
 }  // namespace
 
+std::optional<Eigen::Vector3d> unit_axis(const Eigen::Vector3d& axis) {
+  if (!axis.allFinite()) return std::nullopt;
+  // Where the squared norm is a normal number, axis.normalized() is right, and it is what earlier
+  // engines used: the same bits (configs/adaptation/camera_rotation.json's [0, 1, 0] among them).
+  if (std::isnormal(axis.squaredNorm())) return axis.normalized();
+  // The squared norm overflowed (1e200: normalized() gave the zero vector), underflowed (1e-320:
+  // it was refused as zero) or lost precision as a subnormal: scaled by its largest-magnitude
+  // component the axis has a norm in [1, sqrt(3)].
+  const double largest = axis.cwiseAbs().maxCoeff();
+  if (!(largest > 0)) return std::nullopt;
+  return (axis / largest).normalized();
+}
+
 std::string body_change_name(BodyChangeKind kind) {
   for (const auto& [name, k] : kKinds) {
     if (k == kind) return name;
@@ -129,11 +143,24 @@ BodyChange body_change_from_json(const nlohmann::json& j, const std::string& at,
   }
   if (is_vector_kind(change.kind)) {
     bool ok = value.is_array() && value.size() == 3;
-    for (std::size_t i = 0; ok && i < 3; ++i) {
-      ok = value[i].is_number() && std::isfinite(value[i].get<double>());
-      if (ok) change.vector[static_cast<Eigen::Index>(i)] = value[i].get<double>();
+    for (std::size_t i = 0; ok && i < 3; ++i) ok = value[i].is_number();
+    if (!ok) {
+      problems.push_back({where, "must be an array of three finite numbers (m)"});
+      return change;
     }
-    if (!ok) problems.push_back({where, "must be an array of three finite numbers (m)"});
+    // Each component finite and within the arm's positions' range, named by its own pointer.
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double v = value[i].get<double>();
+      const std::string element = where + "/" + std::to_string(i);
+      if (!std::isfinite(v)) {
+        problems.push_back({element, "must be a finite number"});
+      } else if (!kVectorChangeRange.contains(v)) {
+        problems.push_back(
+            {element, kVectorChangeRange.rule() + " (m; got " + format_number(v) + ")"});
+      } else {
+        change.vector[static_cast<Eigen::Index>(i)] = v;
+      }
+    }
     return change;
   }
   with_parameters(change, [&](auto& part) { read_part(value, where, part, problems); });
@@ -165,9 +192,15 @@ ArmSpec apply_body_change(const ArmSpec& spec, const BodyChange& c, const std::s
     case BodyChangeKind::kShoulderShift:
       out.shoulder_in_view += c.vector;
       break;
-    case BodyChangeKind::kSensorRotation:
-      out.sensor_rotation = c.sensor_rotation.axis.normalized() * c.sensor_rotation.angle;
+    case BodyChangeKind::kSensorRotation: {
+      const std::optional<Eigen::Vector3d> axis = unit_axis(c.sensor_rotation.axis);
+      if (!axis) {
+        problems.push_back({at + "/axis", "must be finite and not the zero vector"});
+        break;
+      }
+      out.sensor_rotation = *axis * c.sensor_rotation.angle;
       break;
+    }
     case BodyChangeKind::kSegmentLength: {
       const int j = segment_joint(spec, c.segment_length.segment);
       if (j < 0) {
@@ -227,11 +260,16 @@ void BodyChangeCodec::read(const nlohmann::json& j, const std::string& pointer, 
 
 nlohmann::json BodyChangeCodec::schema(SchemaBuilder& b) {
   if (!b.defined("bodyChange")) {
-    const nlohmann::json vector = {{"type", "array"},
-                                   {"items", {{"type", "number"}}},
-                                   {"minItems", 3},
-                                   {"maxItems", 3},
-                                   {"description", "m, in the frame the change names"}};
+    const nlohmann::json vector = {
+        {"type", "array"},
+        {"items",
+         {{"type", "number"},
+          {"minimum", kVectorChangeRange.min},
+          {"maximum", kVectorChangeRange.max}}},
+        {"minItems", 3},
+        {"maxItems", 3},
+        {"description",
+         "m, in the frame the change names; each element in " + kVectorChangeRange.text()}};
     auto one = [](const std::string& key, nlohmann::json value, const std::string& doc) {
       value["description"] = doc;
       return nlohmann::json{{"type", "object"},

@@ -17,6 +17,10 @@
 // Segments are the chain's segments of positive length, counted from the shoulder from 0 (the
 // paper's arm: 0 the upper arm, 1 the forearm, 2 the hand). Every change but shoulder_shift sets
 // the body's state, so a later change of the same kind replaces an earlier one.
+//
+// Every number has a physical range (the tables below, kVectorChangeRange for the three vector
+// kinds), and the arm a change leaves must be valid (arm/arm_model.hpp validate(): its ranges
+// and its rules relative to the arm's length).
 
 #include <Eigen/Core>
 #include <optional>
@@ -63,9 +67,19 @@ struct JointLimitsChange {
 };
 
 struct SensorRotationChange {
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();  // any non-zero length
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();  // any finite, non-zero vector
   double angle = 0.0;                               // rad, in [-pi, pi]
 };
+
+// The range of every component of the vector kinds (tool, sensor_offset, shoulder_shift), m: that
+// of the arm's positions (kMaxCoordinate).
+inline constexpr Range kVectorChangeRange{-kMaxCoordinate, kMaxCoordinate};
+
+// `axis` scaled to length 1, or nothing when it is zero or not finite. Any finite non-zero axis
+// has a direction, however long or short: where its squared norm is a normal number this is
+// axis.normalized() (bit for bit); otherwise (the squared norm overflows, underflows or is
+// subnormal) the axis is first divided by its largest-magnitude component.
+std::optional<Eigen::Vector3d> unit_axis(const Eigen::Vector3d& axis);
 
 // One change: its kind and that kind's parameters (the other members keep their defaults).
 struct BodyChange {
@@ -119,9 +133,18 @@ struct Described<arm::SegmentLengthChange> {
   static void fields(Self& c, Visit&& visit) {
     constexpr FieldGroup g = FieldGroup::kExperimental;
     visit(c.segment,
-          Field("segment", g, "the segment, from 0 at the shoulder").required().at_least(0));
-    visit(c.length, Field("length", g, "its new length; or give scale").unit("m").greater_than(0));
-    visit(c.scale, Field("scale", g, "its length times this; or give length").greater_than(0));
+          Field("segment", g, "the segment, from 0 at the shoulder (an arm has at most 16 joints)")
+              .required()
+              .in_closed(0, arm::kMaxJoints - 1));
+    visit(c.length, Field("length", g,
+                          "its new length, at most 100 m (a joint's length); or give scale. Not "
+                          "0: a segment of length 0 would be no segment, and renumber the others")
+                        .unit("m")
+                        .in_left_open(0, arm::kMaxSegmentLength));
+    visit(c.scale, Field("scale", g,
+                         "its length times this, from a thousandth to a thousandfold (the result "
+                         "at most 100 m); or give length")
+                       .in_closed(1e-3, 1e3));
   }
   static bool one_of(const arm::SegmentLengthChange& c) {
     return c.length.has_value() != c.scale.has_value();
@@ -138,7 +161,10 @@ struct Described<arm::JointLockChange> {
   static void fields(Self& c, Visit&& visit) {
     constexpr FieldGroup g = FieldGroup::kExperimental;
     visit(c.joint, Field("joint", g, "an active joint's name").required());
-    visit(c.angle, Field("angle", g, "where it stays, within its limits").unit("rad").required());
+    visit(c.angle, Field("angle", g, "where it stays, within its limits")
+                       .unit("rad")
+                       .required()
+                       .in_closed(-arm::kMaxJointAngle, arm::kMaxJointAngle));
   }
 };
 
@@ -163,8 +189,14 @@ struct Described<arm::JointLimitsChange> {
   static void fields(Self& c, Visit&& visit) {
     constexpr FieldGroup g = FieldGroup::kExperimental;
     visit(c.joint, Field("joint", g, "an active joint's name").required());
-    visit(c.min, Field("min", g, "the new lower limit").unit("rad").required());
-    visit(c.max, Field("max", g, "the new upper limit, greater than min").unit("rad").required());
+    visit(c.min, Field("min", g, "the new lower limit (the range of a joint's limits)")
+                     .unit("rad")
+                     .required()
+                     .in_closed(-arm::kMaxJointAngle, arm::kMaxJointAngle));
+    visit(c.max, Field("max", g, "the new upper limit, greater than min")
+                     .unit("rad")
+                     .required()
+                     .in_closed(-arm::kMaxJointAngle, arm::kMaxJointAngle));
   }
   static constexpr CrossRule<arm::JointLimitsChange> kCrossRules[] = {
       {"max", "must be greater than min",
@@ -176,11 +208,16 @@ struct Described<arm::SensorRotationChange> {
   static constexpr const char* kName = "sensorRotationChange";
   static constexpr const char* kDoc =
       "A turned sensor: its reading rotated by angle about axis (ArmSpec::sensor_rotation).";
-  static bool axis_nonzero(const arm::SensorRotationChange& c) { return c.axis.norm() > 0; }
+  static bool axis_nonzero(const arm::SensorRotationChange& c) {
+    return arm::unit_axis(c.axis).has_value();
+  }
   template <typename Self, typename Visit>
   static void fields(Self& c, Visit&& visit) {
     constexpr FieldGroup g = FieldGroup::kExperimental;
-    visit(c.axis, Field("axis", g, "the rotation axis, in the task space's frame").required());
+    visit(c.axis, Field("axis", g,
+                        "the rotation axis, in the task space's frame: any finite vector but "
+                        "zero, of any length (only its direction counts)")
+                      .required());
     visit(c.angle, Field("angle", g, "the rotation angle")
                        .unit("rad")
                        .required()

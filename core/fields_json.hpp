@@ -106,7 +106,7 @@ void read_member(JsonReader& r, M& member, const Field& f, const ReadContext& ct
   } else if constexpr (NamedEnum<M>) {
     r.choice(key, member, choices<M>());
   } else if constexpr (FixedVector3<M>) {
-    r.numbers(key, member, 3);
+    r.numbers(key, member, 3, rule_of(f));
   } else if constexpr (std::same_as<M, std::vector<double>>) {
     const nlohmann::json* j = r.field(key);
     if (j == nullptr) return;
@@ -117,11 +117,13 @@ void read_member(JsonReader& r, M& member, const Field& f, const ReadContext& ct
       return;
     }
     std::vector<double> values(j->size());
-    if (r.numbers(key, values, static_cast<int>(j->size()))) member = std::move(values);
+    if (r.numbers(key, values, static_cast<int>(j->size()), rule_of(f))) {
+      member = std::move(values);
+    }
   } else if constexpr (IsOptional<M>::value) {
     typename M::value_type value{};
     if constexpr (FixedVector3<typename M::value_type>) {
-      if (r.numbers(key, value, 3)) member = value;
+      if (r.numbers(key, value, 3, rule_of(f))) member = value;
     } else {
       if (r.number(key, value, rule_of(f))) member = value;
     }
@@ -234,8 +236,28 @@ nlohmann::json write_member(const M& member) {
   }
 }
 
-// The problems of a value built in code: numbers finite and in range, enums named, strings not
-// empty (unless allowed), nested structs, then the cross rules.
+// The problem of the numbers `values` of a vector field (three numbers, or a list): each must be
+// finite and in the field's range. One problem at the field's pointer, naming the element.
+template <typename Values>
+void validate_elements(const Values& values, const Field& f, const std::string& at,
+                       std::vector<InputProblem>& problems) {
+  using Index = decltype(values.size());
+  for (Index i = 0; i < values.size(); ++i) {
+    const double v = values[i];
+    if (!std::isfinite(v)) {
+      problems.push_back({at, "must be finite"});
+      return;
+    }
+    if (!f.range().contains(v)) {
+      problems.push_back({at, "must have every element in " + f.range().text() + " (element " +
+                                  std::to_string(i) + " is " + format_number(v) + ")"});
+      return;
+    }
+  }
+}
+
+// The problems of a value built in code: numbers finite and in range (each element of a vector),
+// enums named, strings not empty (unless allowed), nested structs, then the cross rules.
 template <DescribedStruct T>
 void validate_fields(const T& value, const std::string& pointer,
                      std::vector<InputProblem>& problems) {
@@ -252,10 +274,14 @@ void validate_fields(const T& value, const std::string& pointer,
       } else if (!f.range().contains(v)) {
         problems.push_back({at, f.range().rule()});
       }
+    } else if constexpr (FixedVector3<M> || std::same_as<M, std::vector<double>>) {
+      validate_elements(m, f, at, problems);
     } else if constexpr (IsOptional<M>::value) {
       if constexpr (FixedVector3<typename M::value_type>) {
-        if (m && !m->allFinite()) problems.push_back({at, "must be finite"});
-      } else if (m && !(std::isfinite(*m) && f.range().contains(*m))) {
+        if (m) validate_elements(*m, f, at, problems);
+      } else if (m && !std::isfinite(*m)) {
+        problems.push_back({at, "must be a finite number"});
+      } else if (m && !f.range().contains(*m)) {
         problems.push_back({at, f.range().rule()});
       }
     } else if constexpr (std::same_as<M, std::string>) {

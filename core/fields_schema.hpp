@@ -49,13 +49,26 @@ class SchemaBuilder {
 
 namespace fields_detail {
 
-// The field's documentation as a schema description: the doc, the unit, the allowed range, the
-// group when it is experimental, and the note.
-inline std::string describe_field(const Field& f, const std::string& extra = "") {
+// Whether a field of type M holds several numbers, each in the field's range.
+template <typename M>
+constexpr bool holds_numbers() {
+  if constexpr (IsOptional<M>::value) {
+    return holds_numbers<typename M::value_type>();
+  } else {
+    return FixedVector3<M> || std::same_as<M, std::vector<double>>;
+  }
+}
+
+// The field's documentation as a schema description: the doc, the unit, the allowed range (of
+// each element, for a field of several numbers), the group when it is experimental, and the note.
+inline std::string describe_field(const Field& f, const std::string& extra = "",
+                                  bool elements = false) {
   std::string text = f.doc();
   if (!text.empty() && text.back() != '.') text += ".";
   if (*f.unit() != '\0') text += std::string(" Unit: ") + f.unit() + ".";
-  if (const std::string range = f.range().text(); !range.empty()) text += " In " + range + ".";
+  if (const std::string range = f.range().text(); !range.empty()) {
+    text += (elements ? " Each element in " : " In ") + range + ".";
+  }
   if (!extra.empty()) text += " " + extra;
   if (*f.note() != '\0') text += std::string(" ") + f.note();
   if (f.group() == FieldGroup::kExperimental) {
@@ -108,10 +121,15 @@ nlohmann::json value_schema(SchemaBuilder& b, const Field& f) {
     nlohmann::json names = nlohmann::json::array();
     for (const auto& [name, value] : EnumNames<M>::kNames) names.push_back(std::string(name));
     return {{"type", "string"}, {"enum", names}};
-  } else if constexpr (FixedVector3<M>) {
-    return {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 3}, {"maxItems", 3}};
-  } else if constexpr (std::same_as<M, std::vector<double>>) {
-    return {{"type", "array"}, {"items", {{"type", "number"}}}};
+  } else if constexpr (FixedVector3<M> || std::same_as<M, std::vector<double>>) {
+    nlohmann::json item = {{"type", "number"}};
+    add_bounds<double>(item, f);
+    nlohmann::json s = {{"type", "array"}, {"items", item}};
+    if constexpr (FixedVector3<M>) {
+      s["minItems"] = 3;
+      s["maxItems"] = 3;
+    }
+    return s;
   } else if constexpr (DescribedStruct<M>) {
     return b.object_ref<M>();
   } else if constexpr (DescribedVector<M>) {
@@ -143,7 +161,7 @@ nlohmann::json object_schema(SchemaBuilder& b) {
         if (!f.is_required()) s["default"] = write_member(m);
       }
     }
-    s["description"] = describe_field(f);
+    s["description"] = describe_field(f, "", holds_numbers<M>());
     if (f.is_required()) required.push_back(f.key());
     properties[f.key()] = std::move(s);
   });
@@ -265,6 +283,7 @@ void reference_rows(const T& defaults, const std::string& prefix, std::vector<Re
     ReferenceRow row;
     row.pointer = prefix + "/" + f.key();
     row.allowed = f.range().text();
+    if (holds_numbers<M>() && !row.allowed.empty()) row.allowed = "each in " + row.allowed;
     row.unit = f.unit();
     row.group = f.group();
     row.doc = f.doc();

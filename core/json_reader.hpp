@@ -212,9 +212,11 @@ class JsonReader {
     return problem(key, "must be one of " + names + " (got \"" + v + "\")");
   }
 
-  // A fixed-length array of finite numbers.
+  // A fixed-length array of finite numbers, each satisfying `rule` (a problem names the element:
+  // "/tool/1").
   template <typename Vector>
-  bool numbers(const std::string& key, Vector& out, int length) {
+  bool numbers(const std::string& key, Vector& out, int length,
+               const NumberRule& rule = any_number()) {
     const nlohmann::json* j = field(key);
     if (j == nullptr) return false;
     if (!j->is_array())
@@ -228,6 +230,10 @@ class JsonReader {
       const nlohmann::json& e = (*j)[static_cast<std::size_t>(i)];
       if (!e.is_number() || !std::isfinite(e.get<double>())) {
         add(pointer_to(key) + "/" + std::to_string(i), "must be a finite number");
+        good = false;
+      } else if (const std::string broken = rule(e.get<double>()); !broken.empty()) {
+        add(pointer_to(key) + "/" + std::to_string(i),
+            broken + " (got " + format_number(e.get<double>()) + ")");
         good = false;
       }
     }

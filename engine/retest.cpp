@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <limits>
@@ -38,6 +39,30 @@ RetestSource::StoredTrial stored_trial(std::uint64_t seed, ReceptiveFields popul
   return t;
 }
 
+// A stored population holds finite numbers only (a trial whose numbers were not finite is never
+// recorded, Trial::records()): one that does not was changed after it was written, and is
+// refused, named by its file and column (`where`, e.g. "results.h5: /population"), before it is
+// tested.
+void require_finite_population(const ReceptiveFields& p, const std::string& where) {
+  for (const FieldColumn& c : p.columns) {
+    if (c.integer) continue;
+    const std::size_t width = c.entries_per_field();
+    for (std::size_t k = 0; k < c.reals.size(); ++k) {
+      const double v = c.reals[k];
+      if (std::isfinite(v)) continue;
+      throw InputError(where + "/" + c.name,
+                       "holds a non-finite value (" +
+                           std::string(std::isnan(v) ? "nan"
+                                       : v > 0       ? "inf"
+                                                     : "-inf") +
+                           ", field " + std::to_string(k / width) + ", entry " +
+                           std::to_string(k % width) +
+                           "): a trial records finite numbers only, so the file was changed "
+                           "after it was written");
+    }
+  }
+}
+
 void read_trial_source(const Group& root, RetestSource& s) {
   const Object o = root.object();
   s.study = read_string_attribute(o, "study");
@@ -56,9 +81,11 @@ void read_trial_source(const Group& root, RetestSource& s) {
     throw InputError(s.path, "/config: is not JSON");
   }
   e.trials.resize(static_cast<std::size_t>(s.trials));
-  e.trials[static_cast<std::size_t>(trial)] = stored_trial(
-      read_attribute<std::uint64_t>(o, "seed"), read_population(root.open("population")),
-      read_records<TestPoint>(root.open("tests")));
+  ReceptiveFields population = read_population(root.open("population"));
+  require_finite_population(population, s.path + ": /population");
+  e.trials[static_cast<std::size_t>(trial)] =
+      stored_trial(read_attribute<std::uint64_t>(o, "seed"), std::move(population),
+                   read_records<TestPoint>(root.open("tests")));
   s.experiments.push_back(std::move(e));
 }
 
@@ -104,7 +131,10 @@ void read_results_source(const Group& root, RetestSource& s) {
       if (present[t] == 0) continue;
       RetestSource::StoredTrial stored;
       stored.seed = seeds[t];
-      stored.population = read_population(populations.open(trial_group_name(static_cast<int>(t))));
+      const std::string group = trial_group_name(static_cast<int>(t));
+      stored.population = read_population(populations.open(group));
+      require_finite_population(stored.population,
+                                s.path + ": /experiments/" + e.name + "/populations/" + group);
       const auto i = static_cast<Eigen::Index>(t);
       if (reach.cols() > 0) {
         stored.reach = reach(i, reach.cols() - 1);
@@ -117,6 +147,44 @@ void read_results_source(const Group& root, RetestSource& s) {
 }
 
 // The experiment `e` of the source as a retest tests it: its stored configuration in this
+// The JSON pointers of the values `changes` sets (its leaves, "/test/interval").
+void change_pointers(const nlohmann::json& j, const std::string& at,
+                     std::vector<std::string>& out) {
+  if (!j.is_object() || j.empty()) {
+    out.push_back(at);
+    return;
+  }
+  for (const auto& [key, value] : j.items())
+    change_pointers(value, at + "/" + pointer_token(key), out);
+}
+
+// The problems of a changed configuration, named by the changes' source: a problem at a value
+// the changes set, or inside one, by its pointer; one elsewhere (a cross rule naming a stored
+// value, "/iterations must be a multiple of /test/interval") by the changed values that caused
+// it, with the stored value's pointer in the rule.
+std::vector<InputProblem> attribute_to_changes(const InputError& error,
+                                               const RetestOptions& options) {
+  std::vector<std::string> changed;
+  change_pointers(options.changes, "", changed);
+  std::string changed_list;
+  for (const std::string& c : changed) changed_list += (changed_list.empty() ? "" : ", ") + c;
+  std::vector<InputProblem> problems;
+  for (const InputProblem& p : error.problems()) {
+    bool inside = false;
+    for (const std::string& c : changed) {
+      inside = inside || p.where == c || p.where.rfind(c + "/", 0) == 0 ||
+               c.rfind(p.where + "/", 0) == 0;
+    }
+    if (inside) {
+      problems.push_back({options.changes_source + ": " + p.where, p.rule});
+    } else {
+      problems.push_back({options.changes_source + ": " + changed_list,
+                          "makes the stored configuration invalid: " + p.where + " " + p.rule});
+    }
+  }
+  return problems;
+}
+
 // engine's resolved form (a key an earlier engine did not write takes the value that engine
 // used), with the changes merged on.
 Experiment retest_experiment(const RetestSource& source, const RetestSource::StoredExperiment& e,
@@ -136,11 +204,7 @@ Experiment retest_experiment(const RetestSource& source, const RetestSource::Sto
   try {
     x.config = trial_config_from_json(merge_patch(stored, options.changes));
   } catch (const InputError& error) {
-    std::vector<InputProblem> problems;
-    for (const InputProblem& p : error.problems()) {
-      problems.push_back({options.changes_source + ": " + p.where, p.rule});
-    }
-    throw InputError(std::move(problems));
+    throw InputError(attribute_to_changes(error, options));
   }
   x.resolved = to_json(x.config);
   x.hash = config_hash(x.resolved);

@@ -217,6 +217,28 @@ nlohmann::json study_identity(const Manifest& manifest) {
   return identity;
 }
 
+namespace {
+
+// An experiment's stored configuration read back. The engine that stored it accepted it, so a
+// refusal means that this engine bounds a value more tightly (docs/RELIABILITY.md, "Value
+// ranges"): each problem is named by the file and pointer, and says so.
+TrialConfig stored_config(const std::string& path, const Experiment& x) {
+  try {
+    return trial_config_from_json(with_stored_defaults(x.resolved),
+                                  "/experiments/" + x.name + "/config");
+  } catch (const InputError& error) {
+    std::vector<InputProblem> problems;
+    for (const InputProblem& p : error.problems()) {
+      problems.push_back({path + ": " + p.where,
+                          p.rule + " (the stored study holds a value that this engine does not "
+                                   "accept: run it anew with the value in range)"});
+    }
+    throw InputError(std::move(problems));
+  }
+}
+
+}  // namespace
+
 Manifest load_study(const std::string& study_dir) {
   const std::string path = (fs::path(study_dir) / "study.json").string();
   if (!fs::exists(path)) {
@@ -254,8 +276,7 @@ Manifest load_study(const std::string& study_dir) {
                                    "\": its configuration does not match "
                                    "its stored hash (the file was edited or is corrupt)");
       }
-      x.config = trial_config_from_json(with_stored_defaults(x.resolved),
-                                        "/experiments/" + x.name + "/config");
+      x.config = stored_config(path, x);
       m.experiments.push_back(std::move(x));
     }
   } catch (const InputError&) {

@@ -5,6 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
+#include <type_traits>
+#include <utility>
 
 #include "arm/kinematics.hpp"
 #include "arm/task_space.hpp"
@@ -38,6 +41,69 @@ void add_receptive_field_extents(ReceptiveFields& population) {
   }
   FieldColumn& column = population.add_reals("extents", {static_cast<std::size_t>(n)});
   column.reals = std::move(extents);
+}
+
+namespace {
+
+// The place of the first non-finite value of `values` (rows of `width` entries), or "".
+std::string first_non_finite(const double* values, std::size_t count, std::size_t width,
+                             const char* row, const char* entry) {
+  for (std::size_t k = 0; k < count; ++k) {
+    if (std::isfinite(values[k])) continue;
+    std::string at = std::string(row) + " " + std::to_string(width > 0 ? k / width : k);
+    if (width > 1) at += ", " + std::string(entry) + " " + std::to_string(k % width);
+    return at + " is " + (std::isnan(values[k]) ? "nan" : values[k] > 0 ? "inf" : "-inf");
+  }
+  return "";
+}
+
+template <typename Record>
+void require_finite_points(const std::vector<Record>& points, const char* group) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for_each_column(points[i], [&](const auto& value, const RecordColumn& column) {
+      if constexpr (std::is_floating_point_v<std::remove_cvref_t<decltype(value)>>) {
+        if (std::isfinite(value)) return;
+        throw std::runtime_error(
+            std::string("the trial's records are not finite: /") + group + "/" + column.name +
+            ": point " + std::to_string(i) + " (iteration " + std::to_string(points[i].iteration) +
+            ") is " +
+            (std::isnan(value) ? "nan"
+             : value > 0       ? "inf"
+                               : "-inf") +
+            "; the trial's numbers left the range of doubles, and it is not recorded");
+      }
+    });
+  }
+}
+
+[[noreturn]] void fail_records(const std::string& where, const std::string& what) {
+  throw std::runtime_error("the trial's records are not finite: " + where + ": " + what +
+                           "; the trial's numbers left the range of doubles, and it is not "
+                           "recorded");
+}
+
+}  // namespace
+
+void require_finite_records(const TrialRecords& records) {
+  require_finite_points(records.tests, "tests");
+  require_finite_points(records.curve, "curve");
+  for (const FieldColumn& c : records.population.columns) {
+    if (c.integer) continue;
+    const std::string at =
+        first_non_finite(c.reals.data(), c.reals.size(), c.entries_per_field(), "field", "entry");
+    if (!at.empty()) fail_records("/population/" + c.name, at);
+  }
+  const MovementTrace& m = records.movement;
+  for (const auto& [name, rows] : {std::pair<const char*, const Rows*>{"q", &m.q},
+                                   {"cartesian", &m.cartesian},
+                                   {"egocentric", &m.egocentric}}) {
+    const std::string at =
+        first_non_finite(rows->data(), static_cast<std::size_t>(rows->size()),
+                         static_cast<std::size_t>(rows->cols()), "step", "column");
+    if (!at.empty()) fail_records(std::string("/movement/") + name, at);
+  }
+  const std::string at = first_non_finite(m.distance.data(), m.distance.size(), 1, "step", "");
+  if (!at.empty()) fail_records("/movement/distance", at);
 }
 
 Trial::Trial(TrialConfig config) : Trial(std::move(config), nullptr, "") {}
@@ -247,6 +313,7 @@ TrialRecords Trial::records() {
   records.tests = tests_;
   if (config_.movement.enabled) records.movement = movement();
   finish(records);
+  require_finite_records(records);
   return records;
 }
 

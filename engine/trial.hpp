@@ -48,6 +48,14 @@ namespace xcsfarm::engine {
 // the population has no shapes.
 void add_receptive_field_extents(ReceptiveFields& population);
 
+// Throws std::runtime_error naming the first number of `records` that is not finite, by its place
+// ("/population/jacobians: field 12, entry 4 is nan"): a test point's or a learning-curve point's
+// real columns (none may be NaN: a test that reached no task records 0, not a mean over nothing),
+// the population's real columns (the Jacobians, the fields' errors, ...) and the single
+// movement's trace. Trial::records() calls it, so a trial whose numbers left the range of
+// doubles fails instead of reaching a trial file or results.h5.
+void require_finite_records(const TrialRecords& records);
+
 class Trial {
  public:
   explicit Trial(TrialConfig config);
@@ -87,6 +95,7 @@ class Trial {
   const TestPoint* advance(std::int64_t max_iterations);
   // The records of a done trial: its tests and learning curve, the single movement (run now,
   // when enabled), the final population and its extents. `seconds` is left 0 for the caller.
+  // Throws std::runtime_error when a number of them is not finite (require_finite_records()).
   TrialRecords records();
   const std::vector<TestPoint>& tests() const { return tests_; }
 

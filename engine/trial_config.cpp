@@ -196,7 +196,7 @@ std::optional<arm::ArmModel> valid_arm(const engine::TrialConfig& c) {
 
 void Described<engine::TrialConfig>::check(const Config& c, const std::string& pointer,
                                            std::vector<InputProblem>& problems) {
-  if (c.events.empty() || !arm::validate(c.arm).empty()) return;
+  if (!arm::validate(c.arm).empty()) return;
   for (std::size_t k = 0; k < c.events.size(); ++k) {
     const engine::BodyEvent& e = c.events[k];
     const std::string at = pointer + "/events/" + std::to_string(k);
@@ -215,7 +215,35 @@ void Described<engine::TrialConfig>::check(const Config& c, const std::string& p
                           "sees the shoulder's place in the view)"});
     }
   }
-  engine::apply_events(c, pointer, problems);
+  // An event whose change did not read has its problems named below it already; applied with
+  // defaults in place of what did not read, it would add problems of its own, so the events are
+  // applied (and the movement checked) only when every change read.
+  const std::size_t before = problems.size();
+  for (std::size_t k = 0; k < c.events.size(); ++k) {
+    const std::string at = pointer + "/events/" + std::to_string(k) + "/change";
+    for (std::size_t p = 0; p < before; ++p) {
+      const std::string& where = problems[p].where;
+      if (where == at || where.rfind(at + "/", 0) == 0) return;
+    }
+  }
+  const std::vector<arm::ArmSpec> bodies = engine::apply_events(c, pointer, problems);
+  // The single movement runs after learning, on the body the last event left (Trial::movement):
+  // its start must be a posture of that body. (A locked joint starts at its lock angle.)
+  if (!c.movement.enabled || c.movement.start.empty() || problems.size() != before) return;
+  const arm::ArmModel body(bodies.back());
+  if (static_cast<int>(c.movement.start.size()) != body.dof()) return;  // a cross rule's
+  for (int i = 0; i < body.dof(); ++i) {
+    const double q = c.movement.start[static_cast<std::size_t>(i)];
+    if (q >= body.lower()[i] && q <= body.upper()[i]) continue;
+    problems.push_back({pointer + "/movement/start/" + std::to_string(i),
+                        "must be within the limits of joint " + body.active_joint(i).name + " [" +
+                            format_number(body.lower()[i]) + ", " + format_number(body.upper()[i]) +
+                            "]" +
+                            (c.events.empty() ? ""
+                                              : " on the body the movement runs on, after "
+                                                "the events") +
+                            " (got " + format_number(q) + ")"});
+  }
 }
 
 bool Described<engine::TrialConfig>::movement_joint_active(const Config& c) {

@@ -307,12 +307,15 @@ struct Described<engine::MovementOptions> {
     constexpr FieldGroup paper = FieldGroup::kPaper, protocol = FieldGroup::kProtocol;
     visit(m.enabled, Field("enabled", FieldGroup::kEngine, "whether to run and record it"));
     visit(m.start, Field("start", paper,
-                         "start posture, one angle per active joint; empty: q = 0 clamped to the "
-                         "limits (paper: q = 0, the extended arm)")
-                       .unit("rad"));
+                         "start posture, one angle per active joint, each within its joint's "
+                         "limits on the body the movement runs on (after every event); empty: "
+                         "q = 0 clamped to the limits (paper: q = 0, the extended arm)")
+                       .unit("rad")
+                       .in_closed(-arm::kMaxJointAngle, arm::kMaxJointAngle));
     visit(m.goal,
           Field("goal", paper, "the goal, Cartesian, shoulder frame (paper: [25, 0, -70] cm)")
-              .unit("m"));
+              .unit("m")
+              .in_closed(-arm::kMaxCoordinate, arm::kMaxCoordinate));
     visit(m.steps, Field("steps", paper,
                          "control steps recorded (paper: 1,000); the trace is held in memory, "
                          "within a trial's memory bound")
@@ -325,8 +328,12 @@ struct Described<engine::MovementOptions> {
               .at_least(0));
     visit(m.joint, Field("joint", paper, "the joint preferred after the switch"));
     visit(m.angle,
-          Field("angle", paper, "the preferred angle (Fig. 9's caption: -1.4; the text says 1.4)")
-              .unit("rad"));
+          Field("angle", paper,
+                "the preferred angle (Fig. 9's caption: -1.4; the text says 1.4), "
+                "clamped to the joint's limits; within two full turns either way (4 pi), the "
+                "range of a joint's limits")
+              .unit("rad")
+              .in_closed(-arm::kMaxJointAngle, arm::kMaxJointAngle));
     visit(m.noise, Field("noise", protocol, "motor noise during the movement"));
   }
 };
@@ -394,7 +401,8 @@ struct Described<engine::TrialConfig> {
                           "only in the egocentric space"));
   }
 
-  // The events' rules that need the arm: each named by its own pointer.
+  // The events' rules that need the arm, and the movement's start within the limits of the body
+  // it runs on (the arm after every event): each named by its own pointer.
   static void check(const Config& c, const std::string& pointer,
                     std::vector<InputProblem>& problems);
 

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <numbers>
 
 #include "arm/arm_json.hpp"
 #include "tests/support/input_problems.hpp"
@@ -54,9 +56,9 @@ TEST(ArmModel, ValidationNamesEveryProblem) {
   spec.velocity_limit = 0.0;
   const auto problems = validate(spec);
   EXPECT_TRUE(names(problems, "/joints/0/max", "greater than min")) << describe(problems);
-  EXPECT_TRUE(names(problems, "/joints/2/length", "at least 0")) << describe(problems);
+  EXPECT_TRUE(names(problems, "/joints/2/length", "must be in [0, 100]")) << describe(problems);
   EXPECT_TRUE(names(problems, "/joints/4/name", "duplicates")) << describe(problems);
-  EXPECT_TRUE(names(problems, "/velocity_limit", "greater than 0")) << describe(problems);
+  EXPECT_TRUE(names(problems, "/velocity_limit", "must be in (0, 3.14")) << describe(problems);
   EXPECT_THROW(ArmModel{spec}, InputError);
 }
 
@@ -118,14 +120,14 @@ TEST(ArmJson, BadInputNamesTheField) {
       {R"({"joints": [{"name": "a", "axis": "x", "min": 2, "max": 1, "length": 1}]})",
        "/joints/0/max", "greater than min"},
       {R"({"joints": [{"name": "a", "axis": "x", "min": 0, "max": 1, "length": -1}]})",
-       "/joints/0/length", "at least 0"},
+       "/joints/0/length", "must be in [0, 100] (got -1)"},
       {R"({"joints": [{"name": "a", "axis": "x", "min": "0", "max": 1}]})", "/joints/0/min",
        "must be a number"},
       {R"({"joints": [{"name": "a", "axis": "x", "min": 0, "max": 1, "lenght": 1}]})",
        "/joints/0/lenght", "unknown key"},
       {R"({"joints": [{"axis": "x", "min": 0, "max": 1}]})", "/joints/0/name", "required"},
       {R"({"joints": 3})", "/joints", "array"},
-      {R"({"velocity_limit": -1, "joints": []})", "/velocity_limit", "greater than 0"},
+      {R"({"velocity_limit": -1, "joints": []})", "/velocity_limit", "must be in (0, 3.14"},
       {R"({"shoulder_in_view": [1, 2], "joints": []})", "/shoulder_in_view", "3 elements"},
       {R"({"tool": [0.1, 0], "joints": []})", "/tool", "3 elements"},
       {R"({"tool": "0.1", "joints": []})", "/tool", "array"},
@@ -148,6 +150,112 @@ TEST(ArmJson, FileErrorsNameThePath) {
   ASSERT_EQ(syntax.size(), 1u);
   EXPECT_EQ(syntax[0].where, path);
   EXPECT_NE(syntax[0].rule.find("line 2"), std::string::npos) << syntax[0].rule;
+}
+
+// Every number of an arm has a physical range (arm/arm_model.hpp, the option tables): beyond it
+// a value is refused by its own JSON pointer (a vector's component by the component's), however
+// large. These values used to be accepted and put NaN or inf into the results.
+TEST(ArmRanges, ValuesBeyondTheirRangesAreRefusedByPointer) {
+  struct Case {
+    const char* pointer;  // where the value goes
+    double value;
+    const char* where;  // what the refusal names
+    const char* rule;
+  };
+  const Case cases[] = {
+      {"/tool", 1e154, "/tool/0", "must be in [-100, 100] (got 1e+154)"},
+      {"/tool", -100.5, "/tool/0", "must be in [-100, 100]"},
+      {"/sensor_offset", 1e308, "/sensor_offset/0", "must be in [-100, 100]"},
+      {"/shoulder_in_view", -1e308, "/shoulder_in_view/0", "must be in [-100, 100]"},
+      {"/sensor_rotation", 3.2, "/sensor_rotation/0", "must be in [-3.14"},
+      {"/velocity_limit", 3.2, "/velocity_limit", "must be in (0, 3.14"},
+      {"/velocity_limit", 1e308, "/velocity_limit", "must be in (0, 3.14"},
+      {"/joints/2/length", 100.5, "/joints/2/length", "must be in [0, 100]"},
+      {"/joints/2/length", 1e154, "/joints/2/length", "must be in [0, 100]"},
+      {"/joints/0/min", -1e308, "/joints/0/min", "must be in [-12.56"},
+      {"/joints/0/max", 12.6, "/joints/0/max", "must be in [-12.56"},
+      {"/joints/3/max_velocity", 4, "/joints/3/max_velocity", "must be in (0, 3.14"},
+      {"/joints/3/locked_at", 1e300, "/joints/3/locked_at", "must be in [-12.56"},
+      {"/joints/3/gain", 1e154, "/joints/3/gain", "must be in [-10, 10]"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = to_json(paper7_spec());
+    const nlohmann::json::json_pointer at(c.pointer);
+    const bool vector = std::string(c.where) != c.pointer;
+    j[at] = vector ? nlohmann::json::array({c.value, 0, 0}) : nlohmann::json(c.value);
+    const auto problems = problems_of([&] { arm_spec_from_json(j); });
+    EXPECT_TRUE(names(problems, c.where, c.rule)) << c.pointer << " = " << c.value << "\n"
+                                                  << describe(problems);
+    // Built in code, the same arm is refused by validate() at the field.
+    ArmSpec spec = paper7_spec();
+    if (std::string(c.pointer) == "/tool") spec.tool = Eigen::Vector3d(c.value, 0, 0);
+    if (std::string(c.pointer) == "/sensor_offset") {
+      spec.sensor_offset = Eigen::Vector3d(c.value, 0, 0);
+    }
+    if (std::string(c.pointer) == "/shoulder_in_view") spec.shoulder_in_view = {c.value, 0, 0};
+    if (std::string(c.pointer) == "/velocity_limit") spec.velocity_limit = c.value;
+    if (std::string(c.pointer) == "/joints/2/length") spec.joints[2].length = c.value;
+    if (std::string(c.pointer) == "/joints/0/min") spec.joints[0].min = c.value;
+    if (std::string(c.pointer) == "/joints/0/max") spec.joints[0].max = c.value;
+    if (std::string(c.pointer) == "/joints/3/locked_at") spec.joints[3].locked_at = c.value;
+    if (std::string(c.pointer) == "/joints/3/gain") spec.joints[3].gain = c.value;
+    if (std::string(c.pointer) == "/joints/3/max_velocity") spec.joints[3].max_velocity = c.value;
+    if (std::string(c.pointer) == "/sensor_rotation") {
+      spec.sensor_rotation = Eigen::Vector3d(c.value, 0, 0);
+    }
+    EXPECT_TRUE(names(validate(spec), c.pointer, "")) << c.pointer << " = " << c.value << "\n"
+                                                      << describe(validate(spec));
+  }
+}
+
+TEST(ArmRanges, TheEndsOfTheRangesAreAccepted) {
+  ArmSpec spec = paper7_spec();
+  spec.joints[0].min = -kMaxJointAngle;
+  spec.joints[0].max = kMaxJointAngle;
+  spec.joints[0].locked_at = kMaxJointAngle;
+  spec.joints[1].locked_at = spec.joints[1].min;
+  spec.joints[2].length = kMaxSegmentLength;
+  spec.joints[4].length = 0;
+  spec.velocity_limit = kMaxVelocity;
+  spec.joints[5].max_velocity = kMaxVelocity;
+  spec.joints[6].max_velocity = std::nextafter(0.0, 1.0);
+  spec.joints[3].gain = -10;
+  spec.tool = Eigen::Vector3d(kMaxCoordinate, -kMaxCoordinate, kMaxCoordinate);
+  spec.sensor_offset = Eigen::Vector3d(-kMaxCoordinate, 0, kMaxCoordinate);
+  spec.shoulder_in_view = {kMaxCoordinate, kMaxCoordinate, -kMaxCoordinate};
+  spec.sensor_rotation = Eigen::Vector3d(0, -std::numbers::pi, 0);
+  EXPECT_TRUE(validate(spec).empty()) << describe(validate(spec));
+  EXPECT_TRUE(problems_of([&] { arm_spec_from_json(to_json(spec)); }).empty());
+}
+
+// The tool, the sensor offset and the shoulder's place in the view are at most 100 arm lengths
+// long (ArmModel::length(), the sum of the segment lengths): relative to the arm.
+TEST(ArmRanges, PositionsAreAtMostAHundredArmLengthsLong) {
+  ArmSpec spec = paper7_spec();  // 1 m long
+  spec.tool = Eigen::Vector3d(100, 0, 0);
+  spec.sensor_offset = Eigen::Vector3d(0, 0, -100);
+  spec.shoulder_in_view = {0, 100, 0};
+  EXPECT_TRUE(validate(spec).empty()) << describe(validate(spec));
+  spec.tool = Eigen::Vector3d(60, 60, 60);             // each component in range, 103.9 m long
+  spec.sensor_offset = Eigen::Vector3d(0, 99.9, 4.5);  // 100.001 m
+  spec.shoulder_in_view = {-80, 0, -80};
+  auto problems = validate(spec);
+  EXPECT_EQ(problems.size(), 3u) << describe(problems);
+  EXPECT_TRUE(names(problems, "/tool", "at most 100 arm lengths long")) << describe(problems);
+  EXPECT_TRUE(names(problems, "/sensor_offset", "at most 100 arm lengths")) << describe(problems);
+  EXPECT_TRUE(names(problems, "/shoulder_in_view", "the arm's 1 m")) << describe(problems);
+  // A millimetre arm: the paper's shoulder, 18 cm from the centre of view, is too far.
+  spec = paper7_spec();
+  for (JointSpec& j : spec.joints) j.length /= 1000;
+  problems = validate(spec);
+  ASSERT_EQ(problems.size(), 1u) << describe(problems);
+  EXPECT_EQ(problems[0].where, "/shoulder_in_view");
+  spec.shoulder_in_view = {0.05, -0.05, 0};
+  EXPECT_TRUE(validate(spec).empty()) << describe(validate(spec));
+  // And from JSON, by the field's pointer.
+  nlohmann::json j = to_json(paper7_spec());
+  j["tool"] = {99, 20, 0};
+  EXPECT_TRUE(names(problems_of([&] { arm_spec_from_json(j); }), "/tool", "100 arm lengths"));
 }
 
 }  // namespace

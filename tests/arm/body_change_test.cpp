@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
 #include <numbers>
+#include <optional>
+#include <random>
 
 #include "arm/kinematics.hpp"
 #include "arm/motor.hpp"
@@ -260,6 +264,163 @@ TEST(BodyChange, AnArmWithoutChangesTakesTheUnchangedPaths) {
   EXPECT_FALSE(model.has_motor_change());
   EXPECT_FALSE(model.has_sensor_change());
   EXPECT_FALSE(model.has_locks());
+}
+
+// A rotation axis is any finite non-zero vector, however long or short: [1e-300, 0, 0] and
+// [1e300, 0, 0] turn the sensor about x exactly as [1, 0, 0] does (they used to be refused as zero
+// and silently turned into no rotation). Zero, inf and NaN are refused by pointer.
+TEST(BodyChange, ARotationAxisOfAnyFiniteLengthGivesItsDirection) {
+  const ArmSpec unit = changed({{"sensor_rotation", {{"axis", {1, 0, 0}}, {"angle", 0.5}}}});
+  ASSERT_TRUE(unit.sensor_rotation.has_value());
+  EXPECT_EQ(*unit.sensor_rotation, Eigen::Vector3d(0.5, 0, 0));
+  for (const double length : {1e-300, 1e300, 1e200, 1e-320, 5e-324, 1e308, -1e308, 1e154, 1e-154}) {
+    const ArmSpec spec = changed({{"sensor_rotation", {{"axis", {length, 0, 0}}, {"angle", 0.5}}}});
+    ASSERT_TRUE(spec.sensor_rotation.has_value()) << length;
+    const Eigen::Vector3d expected(length > 0 ? 0.5 : -0.5, 0, 0);
+    EXPECT_LT((*spec.sensor_rotation - expected).norm(), 1e-15) << length;
+    // Exactly where the axis is scaled first (its squared norm is not a normal number).
+    if (!std::isnormal(length * length)) {
+      EXPECT_EQ(*spec.sensor_rotation, expected) << length;
+    }
+    const ArmModel model(spec);
+    EXPECT_TRUE(model.sensor_rotation().isApprox(
+        Eigen::AngleAxisd(expected.x(), Eigen::Vector3d::UnitX()).toRotationMatrix(), 1e-15))
+        << length;
+  }
+  // Off an axis too: tiny and huge vectors give the direction of their unit-sized multiple.
+  for (const double scale : {1e-160, 1e-300, 1e160, 1e300}) {
+    const Eigen::Vector3d direction(0.3, -0.7, 0.2);
+    const std::optional<Eigen::Vector3d> axis = unit_axis(direction * scale);
+    ASSERT_TRUE(axis.has_value()) << scale;
+    EXPECT_LT((*axis - direction.normalized()).norm(), 1e-12) << scale;
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::pair<nlohmann::json, std::string> refused[] = {
+      {{0, 0, 0}, "/c/sensor_rotation/axis"},     {{-0.0, 0, 0}, "/c/sensor_rotation/axis"},
+      {{inf, 0, 0}, "/c/sensor_rotation/axis/0"}, {{0, -inf, 0}, "/c/sensor_rotation/axis/1"},
+      {{0, 1, nan}, "/c/sensor_rotation/axis/2"},
+  };
+  for (const auto& [axis, where] : refused) {
+    const auto problems = problems_of({{"sensor_rotation", {{"axis", axis}, {"angle", 0.5}}}});
+    ASSERT_FALSE(problems.empty()) << axis.dump();
+    EXPECT_EQ(problems[0].where, where) << axis.dump() << ": " << problems[0].rule;
+  }
+  EXPECT_FALSE(unit_axis(Eigen::Vector3d::Zero()).has_value());
+  EXPECT_FALSE(unit_axis(Eigen::Vector3d(inf, 0, 0)).has_value());
+  EXPECT_FALSE(unit_axis(Eigen::Vector3d(nan, 1, 0)).has_value());
+  // A change built in code with a zero axis does not apply either.
+  BodyChange c;
+  c.kind = BodyChangeKind::kSensorRotation;
+  c.sensor_rotation.axis = Eigen::Vector3d::Zero();
+  std::vector<InputProblem> problems;
+  apply_body_change(paper7_spec(), c, "/c", problems);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].where, "/c/sensor_rotation/axis");
+}
+
+// Wherever the squared norm is a normal number the axis is normalised as before, bit for bit
+// (configs/adaptation/camera_rotation.json's [0, 1, 0] among them): the scaled path is only
+// taken where the old one failed.
+TEST(BodyChange, ARotationAxisOfNormalLengthIsNormalisedAsBefore) {
+  Rng rng(11);
+  std::uniform_real_distribution<double> component(-1.0, 1.0), exponent(-150.0, 150.0);
+  std::vector<Eigen::Vector3d> axes = {
+      {0, 1, 0}, {0, 2, 0}, {1, 1, 0}, {1, 2, 3}, {0.3, -0.7, 0.2}};
+  for (int k = 0; k < 1000; ++k) {
+    const double scale = std::pow(10.0, exponent(rng));
+    axes.push_back(Eigen::Vector3d(component(rng), component(rng), component(rng)) * scale);
+  }
+  for (const Eigen::Vector3d& axis : axes) {
+    if (!std::isnormal(axis.squaredNorm())) continue;
+    const std::optional<Eigen::Vector3d> unit = unit_axis(axis);
+    ASSERT_TRUE(unit.has_value());
+    EXPECT_EQ(*unit, axis.normalized()) << axis.transpose();
+    for (const double angle : {0.1745, -std::numbers::pi, 1.0}) {
+      const ArmSpec spec = changed(
+          {{"sensor_rotation", {{"axis", {axis.x(), axis.y(), axis.z()}}, {"angle", angle}}}});
+      EXPECT_EQ(*spec.sensor_rotation, axis.normalized() * angle) << axis.transpose();
+    }
+  }
+}
+
+// The vector kinds' components are positions: in [-100, 100] m like the arm's, each refused by
+// its own pointer beyond; and the arm they leave must be valid (at most 100 arm lengths).
+TEST(BodyChange, TheVectorKindsAreBoundedLikeTheArmsPositions) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const char* kind : {"tool", "sensor_offset", "shoulder_shift"}) {
+    SCOPED_TRACE(kind);
+    const std::string at = std::string("/c/") + kind;
+    for (const double v : {std::nextafter(100.0, 200.0), -100.5, 1e154, -1e154, 1e308, -1e308}) {
+      auto problems = problems_of({{kind, {0, 0, v}}});
+      ASSERT_EQ(problems.size(), 1u) << v;
+      EXPECT_EQ(problems[0].where, at + "/2") << v;
+      EXPECT_NE(problems[0].rule.find("must be in [-100, 100]"), std::string::npos)
+          << problems[0].rule;
+    }
+    auto problems = problems_of({{kind, {inf, 0, 0}}});
+    ASSERT_EQ(problems.size(), 1u);
+    EXPECT_EQ(problems[0].where, at + "/0");
+    EXPECT_EQ(problems[0].rule, "must be a finite number");
+  }
+  // At the ends, on the paper's 1 m arm: 100 m is 100 arm lengths.
+  EXPECT_EQ(*changed({{"tool", {-100, 0, 0}}}).tool, Eigen::Vector3d(-100, 0, 0));
+  EXPECT_EQ(*changed({{"sensor_offset", {0, 100, 0}}}).sensor_offset, Eigen::Vector3d(0, 100, 0));
+  ArmSpec centred = paper7_spec();
+  centred.shoulder_in_view = Eigen::Vector3d::Zero();
+  EXPECT_EQ(changed({{"shoulder_shift", {0, 0, 100}}}, centred).shoulder_in_view,
+            Eigen::Vector3d(0, 0, 100));
+  // Each component in range, but the tool 173 arm lengths long: the arm it leaves is invalid.
+  auto problems = problems_of({{"tool", {100, 100, 100}}});
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].where, "/c/tool");
+  EXPECT_NE(problems[0].rule.find("makes the arm invalid: /tool must be at most 100 arm lengths"),
+            std::string::npos)
+      << problems[0].rule;
+  // Shifts add up: the second of two 60 m shifts leaves the shoulder out of its range.
+  std::vector<InputProblem> shifted;
+  const BodyChange shift = change_from({{"shoulder_shift", {60, 0, 0}}});
+  const ArmSpec once = apply_body_change(centred, shift, "/c", shifted);
+  EXPECT_TRUE(shifted.empty());
+  apply_body_change(once, shift, "/d", shifted);
+  ASSERT_EQ(shifted.size(), 1u);
+  EXPECT_EQ(shifted[0].where, "/d/shoulder_shift");
+  EXPECT_NE(shifted[0].rule.find("/shoulder_in_view must have every element in [-100, 100]"),
+            std::string::npos)
+      << shifted[0].rule;
+}
+
+TEST(BodyChange, SegmentsLimitsAndLocksAreBounded) {
+  const double pi4 = kMaxJointAngle;
+  // The ends: a segment of 100 m, scaled by a thousandth (the hand: 0.25 mm) or 400 times.
+  EXPECT_EQ(changed({{"segment_length", {{"segment", 2}, {"length", 100}}}}).joints[6].length, 100);
+  EXPECT_EQ(changed({{"segment_length", {{"segment", 2}, {"scale", 1e-3}}}}).joints[6].length,
+            0.25 * 1e-3);
+  EXPECT_EQ(changed({{"segment_length", {{"segment", 2}, {"scale", 400}}}}).joints[6].length, 100);
+  const ArmSpec wide = changed({{"joint_limits", {{"joint", "q1"}, {"min", -pi4}, {"max", pi4}}}});
+  EXPECT_EQ(wide.joints[0].min, -pi4);
+  EXPECT_EQ(*changed({{"joint_lock", {{"joint", "q1"}, {"angle", pi4}}}}, wide).joints[0].locked_at,
+            pi4);
+  const std::pair<nlohmann::json, std::string> cases[] = {
+      {{{"segment_length", {{"segment", 2}, {"length", 100.5}}}}, "/c/segment_length/length"},
+      {{{"segment_length", {{"segment", 2}, {"length", 1e308}}}}, "/c/segment_length/length"},
+      {{{"segment_length", {{"segment", 2}, {"length", 0}}}}, "/c/segment_length/length"},
+      {{{"segment_length", {{"segment", 2}, {"scale", 9.99e-4}}}}, "/c/segment_length/scale"},
+      {{{"segment_length", {{"segment", 2}, {"scale", 1e154}}}}, "/c/segment_length/scale"},
+      // In range, but 250 m long: the arm it leaves is invalid.
+      {{{"segment_length", {{"segment", 2}, {"scale", 1e3}}}}, "/c/segment_length"},
+      {{{"segment_length", {{"segment", 16}, {"length", 0.3}}}}, "/c/segment_length/segment"},
+      {{{"joint_limits", {{"joint", "q1"}, {"min", -1e308}, {"max", 2.0}}}}, "/c/joint_limits/min"},
+      {{{"joint_limits", {{"joint", "q1"}, {"min", -1}, {"max", std::nextafter(pi4, 13.0)}}}},
+       "/c/joint_limits/max"},
+      {{{"joint_lock", {{"joint", "q4"}, {"angle", 1e154}}}}, "/c/joint_lock/angle"},
+      {{{"joint_lock", {{"joint", "q1"}, {"angle", pi4}}}}, "/c/joint_lock/angle"},
+  };
+  for (const auto& [j, where] : cases) {
+    const std::vector<InputProblem> problems = problems_of(j);
+    ASSERT_FALSE(problems.empty()) << j.dump();
+    EXPECT_EQ(problems[0].where, where) << j.dump() << ": " << problems[0].rule;
+  }
 }
 
 }  // namespace

@@ -91,7 +91,7 @@ TEST(ArmCommand, BadArmFilesExitWithCodeTwo) {
   for (const BadCase& c : std::vector<BadCase>{
            {"arm --arm " + min_max + " --q 0.5",
             min_max + ": /joints/0/max: must be greater than min"},
-           {"arm --arm " + length + " --q 0.5", "/joints/0/length: must be at least 0"},
+           {"arm --arm " + length + " --q 0.5", "/joints/0/length: must be in [0, 100] (got -0.5)"},
            {"arm --arm " + zero + " --q 0.5",
             "/joints: segment lengths must add up to more than 0"},
            {"arm --arm " + axis + " --q 0.5", "/joints/0/axis: must be one of x, y, z"},

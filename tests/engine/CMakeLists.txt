@@ -6,7 +6,8 @@ add_executable(engine_test
   checkpoint_test.cpp
   manifest_test.cpp
   results_h5_test.cpp
-  slurm_test.cpp)
+  slurm_test.cpp
+  finite_records_test.cpp)
 target_link_libraries(engine_test PRIVATE xcsfarm::engine GTest::gtest_main)
 # results_h5_test reads results.h5 back through the HDF5 C API.
 target_link_libraries(engine_test PRIVATE HDF5::HDF5)
@@ -46,3 +47,9 @@ add_executable(integer_boundaries_test integer_boundaries_test.cpp)
 target_link_libraries(integer_boundaries_test PRIVATE xcsfarm::engine GTest::gtest_main)
 target_include_directories(integer_boundaries_test PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(integer_boundaries_test)
+# Every number of the arm, of every body-change kind and of the single movement at its boundaries:
+# refused by its JSON pointer beyond its range, run cleanly as a tiny trial within it.
+add_executable(value_boundaries_test value_boundaries_test.cpp)
+target_link_libraries(value_boundaries_test PRIVATE xcsfarm::engine GTest::gtest_main)
+target_include_directories(value_boundaries_test PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(value_boundaries_test)

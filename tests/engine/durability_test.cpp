@@ -333,5 +333,30 @@ TEST(Damage, AnEditedManifestCopyInStudyJsonIsRefused) {
   EXPECT_THROW(load_study(dir), InputError);
 }
 
+// A stored study with a value that this engine bounds more tightly than the one that made it (a
+// tool of 10^200 m) is refused on resume by the file and the pointer, saying why.
+TEST(Damage, AStoredStudyOutsideTheValueRangesIsRefusedByPointer) {
+  const Manifest m = manifest();
+  const std::string dir = scratch("out_of_range");
+  claim_study(m, dir, false);
+  const std::string study = dir + "/study.json";
+  nlohmann::json j = nlohmann::json::parse(read_file(study));
+  nlohmann::json& e = j["experiments"][0];
+  e["config"]["arm"]["tool"] = {1e200, 0, 0};
+  e["hash"] = config_hash(e["config"]);
+  write_file_atomically(study, j.dump(2));
+  try {
+    load_study(dir);
+    FAIL() << "a tool of 1e200 m was accepted";
+  } catch (const InputError& error) {
+    const std::string text = error.what();
+    EXPECT_NE(text.find(study + ": /experiments/" + e["name"].get<std::string>() +
+                        "/config/arm/tool/0: must be in [-100, 100]"),
+              std::string::npos)
+        << text;
+    EXPECT_NE(text.find("this engine does not accept"), std::string::npos) << text;
+  }
+}
+
 }  // namespace
 }  // namespace xcsfarm::engine
