@@ -5,7 +5,7 @@
 // model can reach on the same movement.
 
 #include <chrono>
-#include <fstream>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -17,7 +17,9 @@
 #include "core/errors.hpp"
 #include "core/local_models.hpp"
 #include "engine/control_step.hpp"
+#include "engine/files.hpp"
 #include "engine/learner.hpp"
+#include "engine/outputs.hpp"
 #include "engine/stop.hpp"
 
 namespace xcsfarm::cli {
@@ -49,6 +51,11 @@ arm::JointVector to_joints(const std::vector<double>& v) {
 }
 
 int run_reach(const ReachFlags& f) {
+  engine::OutputCheck outputs;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(f.arm, ec)) outputs.input("--arm", f.arm);
+  outputs.output("--trace", f.trace);
+  outputs.verify();
   const arm::ArmModel model(resolve_arm(f.arm, "--arm"));
   const arm::TaskSpace space = arm::parse_task_space(f.space, "--task-space");
   if (f.steps < 1 || f.steps > kMaxReachSteps) {
@@ -73,8 +80,16 @@ int run_reach(const ReachFlags& f) {
                        "needs one angle per active joint (" + std::to_string(model.dof()) + ")");
     }
     q = to_joints(v);
+    for (int i = 0; i < model.dof(); ++i) {
+      if (q[i] >= model.lower()[i] && q[i] <= model.upper()[i]) continue;
+      throw InputError("--start", "element " + std::to_string(i + 1) + " (" +
+                                      model.active_joint(i).name + " = " + format_number(q[i]) +
+                                      ") must be within the joint's limits [" +
+                                      format_number(model.lower()[i]) + ", " +
+                                      format_number(model.upper()[i]) + "]");
+    }
   }
-  q = model.clamp(q);
+  q = model.clamp(q);  // locked joints at their lock angles
   const auto g = parse_number_list(f.goal, "--goal");
   if (g.size() != 3) throw InputError("--goal", "needs 3 Cartesian coordinates in m");
   const Eigen::Vector3d goal_cartesian(g[0], g[1], g[2]);
@@ -154,11 +169,7 @@ int run_reach(const ReachFlags& f) {
                       : (travelled_to_goal > 0 ? displacement_to_goal / travelled_to_goal : 1.0)},
       {"max_commanded_velocity", max_speed},
       {"seconds", seconds}};
-  if (!f.trace.empty()) {
-    std::ofstream file(f.trace);
-    if (!file) throw InputError("--trace", "cannot open for writing: " + f.trace);
-    file << trace.dump() << "\n";
-  }
+  if (!f.trace.empty()) engine::write_file_atomically(f.trace, trace.dump() + "\n");
   std::cout << out.dump(2) << "\n";
   return kExitOk;
 }

@@ -7,6 +7,8 @@
 
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
+#include "core/errors.hpp"
+#include "engine/outputs.hpp"
 #include "engine/retest.hpp"
 #include "engine/stop.hpp"
 #include "engine/study.hpp"
@@ -23,6 +25,12 @@ struct RetestFlags {
 };
 
 int run_retest(const RetestFlags& f) {
+  engine::OutputCheck outputs;
+  outputs.input("source", f.source);
+  outputs.input("--test", f.test);
+  outputs.output("--out", f.out);
+  outputs.output("--tasks", f.tasks);
+  outputs.verify();
   engine::RetestOptions options;
   if (!f.test.empty()) {
     options.changes = engine::read_retest_changes(f.test);
@@ -31,6 +39,15 @@ int run_retest(const RetestFlags& f) {
   options.jobs = f.jobs;
   options.tasks = !f.tasks.empty();
   const engine::RetestSource source = engine::read_retest_source(f.source);
+  std::size_t present = 0;
+  for (const auto& e : source.experiments) {
+    for (const auto& t : e.trials) present += t.has_value() ? 1 : 0;
+  }
+  if (present == 0) {
+    throw InputError(f.source,
+                     "holds no finished trial (merged before any trial of the study was done): "
+                     "nothing to retest");
+  }
   engine::install_stop_handlers();
   const engine::RetestResult result = engine::retest(source, options);
   if (!f.out.empty()) engine::write_retest_results(f.out, source, options, result);

@@ -18,6 +18,7 @@
 #include "cli/common.hpp"
 #include "core/errors.hpp"
 #include "engine/manifest.hpp"
+#include "engine/outputs.hpp"
 #include "engine/results.hpp"
 #include "engine/slurm.hpp"
 #include "engine/study.hpp"
@@ -133,6 +134,8 @@ int report_after_wait(const engine::Manifest& manifest, const std::string& study
 int run_slurm(SlurmFlags& f) {
   if (f.wait && !f.submit) throw InputError("--wait", "needs --submit");
   const engine::Manifest manifest = engine::load_manifest(f.manifest);
+  engine::check_study_output(
+      "--out", f.options.out_dir.empty() ? "results/" + manifest.study : f.options.out_dir);
   f.options.manifest_path = fs::absolute(f.manifest).string();
   std::error_code ec;
   f.options.executable = fs::read_symlink("/proc/self/exe", ec).string();

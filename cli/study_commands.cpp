@@ -20,6 +20,7 @@
 #include "cli/common.hpp"
 #include "core/errors.hpp"
 #include "engine/files.hpp"
+#include "engine/outputs.hpp"
 #include "engine/results.hpp"
 #include "engine/study.hpp"
 #include "engine/trial_file.hpp"
@@ -96,6 +97,7 @@ engine::RunOptions run_options(const RunFlags& f, const Hooks& hooks, int trial_
 
 int run_run(const RunFlags& f, const Hooks& hooks) {
   const engine::Manifest manifest = engine::load_manifest(f.manifest);
+  engine::check_study_output("--out", f.dir.empty() ? "results/" + manifest.study : f.dir);
   // Checks --trials before anything runs.
   const engine::RunOptions options = run_options(f, hooks, manifest.trials);
   engine::install_stop_handlers();
@@ -103,6 +105,7 @@ int run_run(const RunFlags& f, const Hooks& hooks) {
 }
 
 int run_resume(const RunFlags& f, const Hooks& hooks) {
+  engine::check_study_output("dir", f.dir);
   const engine::Manifest manifest = engine::load_study(f.dir);
   const engine::RunOptions options = run_options(f, hooks, manifest.trials);
   engine::install_stop_handlers();
@@ -193,7 +196,12 @@ int run_status(const std::string& dir, bool json) {
 
 int run_merge(const std::string& dir, const std::string& out) {
   const engine::Manifest manifest = engine::load_study(dir);
-  const std::string path = out.empty() ? (fs::path(dir) / "results.h5").string() : out;
+  const std::string own = (fs::path(dir) / "results.h5").string();
+  const std::string path = out.empty() ? own : out;
+  engine::OutputCheck outputs;
+  outputs.output(out.empty() ? "the study's results.h5" : "--out", path);
+  outputs.allow(own);
+  outputs.verify();
   engine::MergeReport report;
   engine::install_stop_handlers();  // a stop ends a long merge, leaving no results.h5.tmp
   {
@@ -218,6 +226,10 @@ int run_export(const std::string& dir, const std::string& csv_dir) {
     throw InputError(path, "does not exist: the study is not complete; 'xcsf-arm merge " + dir +
                                "' writes results.h5 from the trials done so far");
   }
+  engine::OutputCheck outputs;
+  outputs.input("the study's results.h5", path);
+  outputs.output("--csv", csv_dir, engine::OutputCheck::Kind::kDirectory);
+  outputs.verify();
   engine::install_stop_handlers();
   engine::export_csv(path, csv_dir);
   std::cout << "wrote the CSV tables of " << path << " to " << csv_dir << "\n";

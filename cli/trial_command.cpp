@@ -2,7 +2,6 @@
 // optionally the single movement), printed as one JSON object. The quick look at one trial.
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -11,6 +10,8 @@
 #include "cli/common.hpp"
 #include "core/errors.hpp"
 #include "core/json_reader.hpp"
+#include "engine/files.hpp"
+#include "engine/outputs.hpp"
 #include "engine/stop.hpp"
 #include "engine/trial.hpp"
 
@@ -109,18 +110,47 @@ int run_trial(const TrialFlags& f) {
   if (!j.is_object()) throw InputError(f.config, "must hold a JSON object");
   // Flags override the file; the merged document is validated as a whole, so a bad flag value is
   // reported by its JSON pointer.
-  if (!f.learner.empty()) j["learner"] = f.learner;
-  if (!f.space.empty()) j["task_space"] = f.space;
-  if (f.population) j["xcsf"]["max_population"] = *f.population;
-  if (f.iterations) j["iterations"] = *f.iterations;
-  if (f.seed) j["seed"] = *f.seed;
-  if (f.test_tasks) j["test"]["tasks"] = *f.test_tasks;
-  if (f.test_interval) j["test"]["interval"] = *f.test_interval;
-  if (f.movement) j["movement"]["enabled"] = true;
+  // The flags given, by the pointer each sets, so that a problem there names the flag.
+  std::vector<std::pair<std::string, std::string>> flags;
+  const auto set = [&](const char* flag, const char* pointer, nlohmann::json value) {
+    j[nlohmann::json::json_pointer(pointer)] = std::move(value);
+    flags.emplace_back(pointer, flag);
+  };
+  if (!f.learner.empty()) set("--learner", "/learner", f.learner);
+  if (!f.space.empty()) set("--task-space", "/task_space", f.space);
+  if (f.population) set("--population", "/xcsf/max_population", *f.population);
+  if (f.iterations) set("--iterations", "/iterations", *f.iterations);
+  if (f.seed) set("--seed", "/seed", *f.seed);
+  if (f.test_tasks) set("--test-tasks", "/test/tasks", *f.test_tasks);
+  if (f.test_interval) set("--test-interval", "/test/interval", *f.test_interval);
+  if (f.movement) set("--movement", "/movement/enabled", true);
   const std::string base_dir =
       f.config.empty() ? "." : std::filesystem::path(f.config).parent_path().string();
-  const engine::TrialConfig config =
-      engine::trial_config_from_json(j, "", base_dir.empty() ? "." : base_dir);
+  engine::TrialConfig config;
+  try {
+    config = engine::trial_config_from_json(j, "", base_dir.empty() ? "." : base_dir);
+  } catch (const InputError& error) {
+    std::vector<InputProblem> problems;
+    for (InputProblem p : error.problems()) {
+      std::string source = f.config;
+      for (const auto& [pointer, flag] : flags) {
+        if (p.where == pointer) source = flag;
+      }
+      if (!source.empty()) p.where = source + ": " + p.where;
+      problems.push_back(std::move(p));
+    }
+    throw InputError(std::move(problems));
+  }
+  engine::OutputCheck outputs;
+  outputs.input("--config", f.config);
+  if (const auto arm = j.find("arm"); arm != j.end() && arm->is_string()) {
+    const std::filesystem::path file =
+        std::filesystem::path(base_dir.empty() ? "." : base_dir) / arm->get<std::string>();
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(file, ec)) outputs.input("the arm file", file.string());
+  }
+  outputs.output("--records", f.records);
+  outputs.verify();
 
   // Learning, the offline tests and the movement check for SIGINT and SIGTERM (engine/stop.hpp).
   engine::install_stop_handlers();
@@ -155,9 +185,7 @@ int run_trial(const TrialFlags& f) {
                                         m.q.row(m.q.rows() - 1).data() + m.q.cols())}};
   }
   if (!f.records.empty()) {
-    std::ofstream file(f.records);
-    if (!file) throw InputError("--records", "cannot open for writing: " + f.records);
-    file << records_json(records, config).dump() << "\n";
+    engine::write_file_atomically(f.records, records_json(records, config).dump() + "\n");
   }
   std::cout << out.dump(2) << "\n";
   return kExitOk;

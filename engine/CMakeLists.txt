@@ -15,6 +15,7 @@ add_library(xcsfarm_engine
   results_export.cpp
   retest.cpp
   files.cpp
+  outputs.cpp
   write_faults.cpp
   progress.cpp
   stop.cpp

@@ -106,8 +106,14 @@ void write_whole_file(const std::string& path, std::string_view bytes) {
 
 }  // namespace
 
-void write_file_atomically(const std::string& path, std::string_view bytes,
+void write_file_atomically(const std::string& given, std::string_view bytes,
                            const std::function<void(const std::string&)>& check) {
+  std::string path = given;
+  if (std::error_code ec; fs::is_symlink(given, ec)) {
+    path = fs::weakly_canonical(given, ec).string();
+    if (ec)
+      throw std::runtime_error("cannot follow the symbolic link " + given + ": " + ec.message());
+  }
   create_parent(path);
   const std::string temp = path + ".tmp";
   try {

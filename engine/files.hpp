@@ -14,7 +14,8 @@ namespace xcsfarm::engine {
 // Writes `bytes` to `path` atomically: to `path`.tmp in the same directory, synced and closed
 // (every call checked), read back and compared, then `check`ed (when given: it receives the
 // temporary file's path and throws to refuse it), renamed over `path`, and the directory synced.
-// Creates missing parent directories. Throws std::runtime_error naming the path (and the system's
+// Creates missing parent directories. A symbolic link at `path` is followed: the file it names is
+// replaced and the link stays. Throws std::runtime_error naming the path (and the system's
 // reason) on failure, leaving no temporary file behind and `path` as it was.
 void write_file_atomically(const std::string& path, std::string_view bytes,
                            const std::function<void(const std::string& temp)>& check = {});

@@ -435,7 +435,11 @@ Handle open_for_reading(const Context& ctx, const std::string& format, int schem
 Handle open_for_reading(const Context& ctx, const std::vector<std::string>& formats,
                         int schema_version, std::string* format) {
   std::error_code ec;
-  if (!fs::is_regular_file(ctx.file, ec)) throw InputError(ctx.file, "no such file");
+  if (!fs::is_regular_file(ctx.file, ec)) {
+    if (fs::is_directory(ctx.file, ec)) throw InputError(ctx.file, "is a directory, not a file");
+    if (fs::exists(ctx.file, ec)) throw InputError(ctx.file, "is not a regular file");
+    throw InputError(ctx.file, "no such file");
+  }
   check_seal(ctx);
   if (H5Fis_hdf5(ctx.file.c_str()) <= 0) {
     throw InputError(ctx.file, "not an HDF5 file (truncated or corrupt?)");

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "engine/files.hpp"
 #include "engine/hdf5.hpp"
 #include "engine/results.hpp"
 #include "engine/results_layout.hpp"
@@ -18,35 +19,30 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A CSV file built in memory and written whole by rename (engine/files.hpp): a CSV at its path is
+// complete, and one from an earlier export stays until its replacement is.
 class CsvFile {
  public:
-  explicit CsvFile(std::string path)
-      : path_(std::move(path)), file_(std::fopen(path_.c_str(), "w")) {
-    if (file_ == nullptr) {
-      throw std::runtime_error(path_ + ": cannot be written: " + std::strerror(errno));
+  explicit CsvFile(std::string path) : path_(std::move(path)) {}
+  // Appends one printf-formatted piece.
+  template <typename... Args>
+  void print(const char* format, Args... args) {
+    if constexpr (sizeof...(Args) == 0) {
+      text_ += format;
+    } else {
+      char piece[512];
+      const int n = std::snprintf(piece, sizeof piece, format, args...);
+      if (n < 0 || static_cast<std::size_t>(n) >= sizeof piece) {
+        throw std::runtime_error(path_ + ": a CSV field does not fit its buffer");
+      }
+      text_.append(piece, static_cast<std::size_t>(n));
     }
   }
-  CsvFile(const CsvFile&) = delete;
-  CsvFile& operator=(const CsvFile&) = delete;
-  // A file left unfinished (a failed write, a stop request) is removed: a CSV there is whole.
-  ~CsvFile() {
-    if (file_ == nullptr) return;
-    std::fclose(file_);
-    std::remove(path_.c_str());
-  }
-  std::FILE* get() const { return file_; }
-  void close() {
-    const bool failed = std::ferror(file_) != 0;
-    const int status = std::fclose(std::exchange(file_, nullptr));
-    if (failed || status != 0) {
-      std::remove(path_.c_str());
-      throw std::runtime_error(path_ + ": cannot be written");
-    }
-  }
+  void close() { write_file_atomically(path_, text_); }
 
  private:
   std::string path_;
-  std::FILE* file_;
+  std::string text_;
 };
 
 void export_quantiles(const Group& g, const std::string& name, const std::string& path) {
@@ -56,12 +52,11 @@ void export_quantiles(const Group& g, const std::string& name, const std::string
     g.fail(name + "_quantiles", "is not 5 x " + std::to_string(iterations.size()));
   }
   CsvFile csv(path);
-  std::fprintf(csv.get(), "iteration,min,q1,median,q3,max\n");
+  csv.print("iteration,min,q1,median,q3,max\n");
   for (std::size_t j = 0; j < iterations.size(); ++j) {
     const auto c = static_cast<Eigen::Index>(j);
-    std::fprintf(csv.get(), "%lld,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                 static_cast<long long>(iterations[j]), q(0, c), q(1, c), q(2, c), q(3, c),
-                 q(4, c));
+    csv.print("%lld,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(iterations[j]),
+              q(0, c), q(1, c), q(2, c), q(3, c), q(4, c));
   }
   csv.close();
 }
@@ -83,17 +78,17 @@ void export_curve(const Group& g, const std::string& path) {
     }
   }
   CsvFile csv(path);
-  std::fprintf(csv.get(), "trial,iteration");
-  for (const std::string& name : names) std::fprintf(csv.get(), ",%s", name.c_str());
-  std::fprintf(csv.get(), "\n");
+  csv.print("trial,iteration");
+  for (const std::string& name : names) csv.print(",%s", name.c_str());
+  csv.print("\n");
   for (Eigen::Index i = 0; i < rows; ++i) {
     throw_if_stop_requested();
     if (present[static_cast<std::size_t>(i)] == 0) continue;
     for (Eigen::Index j = 0; j < cols; ++j) {
-      std::fprintf(csv.get(), "%lld,%lld", static_cast<long long>(i),
-                   static_cast<long long>(iterations[static_cast<std::size_t>(j)]));
-      for (const Rows& s : series) std::fprintf(csv.get(), ",%.17g", s(i, j));
-      std::fprintf(csv.get(), "\n");
+      csv.print("%lld,%lld", static_cast<long long>(i),
+                static_cast<long long>(iterations[static_cast<std::size_t>(j)]));
+      for (const Rows& s : series) csv.print(",%.17g", s(i, j));
+      csv.print("\n");
     }
   }
   csv.close();

@@ -4,7 +4,8 @@ target_link_libraries(xcsf-arm-testing PRIVATE xcsfarm::cli)
 
 # End-to-end tests of the xcsf-arm command line: they run the real binary (and, where a trial must
 # fail, xcsf-arm-testing).
-add_executable(cli_test arm_command_test.cpp engine_commands_test.cpp slurm_command_test.cpp)
+add_executable(cli_test arm_command_test.cpp engine_commands_test.cpp output_rule_test.cpp
+  slurm_command_test.cpp)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(cli_test PRIVATE

@@ -1,6 +1,7 @@
 // End-to-end runs of xcsf-arm trial, validate and fit on tiny inputs, and their bad-input paths.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -59,6 +60,10 @@ TEST(TrialCommand, BadConfigurationsNameTheField) {
   const std::string config = write_temp("trial_bad.json", R"({"test": {"tasks": "many"}})");
   expect_bad("trial --config " + config, "/test/tasks: must be an integer");
   expect_bad("trial --config /nonexistent/trial.json", "/nonexistent/trial.json");
+  // A problem is named by the file that holds the value, or by the flag that set it.
+  const std::string odd = write_temp("trial_odd.json", R"({"iterations": 1500})");
+  expect_bad("trial --config " + odd, odd + ": /iterations: must be a multiple of /test/interval");
+  expect_bad("trial --config " + config + " --population 0", "--population: /xcsf/max_population");
 }
 
 // Integer flags are taken exactly: CLI11 2.1 alone clamped a 64-bit value that overflows to the
@@ -241,6 +246,29 @@ TEST(RetestCommand, RetestsAStoredTrialFile) {
   EXPECT_NE(std::system(("test -e " + none).c_str()), 0) << "a refused retest wrote " << none;
   expect_bad("retest /nonexistent/results.h5", "/nonexistent/results.h5");
   expect_bad("retest " + changes, "not an HDF5 file");
+}
+
+// A change whose problem lies at a stored value (a cross rule) is named by the key its file
+// holds, with the stored value's pointer in the rule.
+TEST(RetestCommand, ARefusedChangeIsNamedByTheKeyItsFileHolds) {
+  const std::string trial = std::string(XCSFARM_SOURCE_DIR) +
+                            "/tests/data/previous_release/study/trials/cartesian/trial-000.h5";
+  const std::string changes = write_temp("retest_interval.json", R"({"test": {"interval": 7}})");
+  expect_bad("retest " + trial + " --test " + changes,
+             changes + ": /test/interval: makes the stored configuration invalid: /iterations");
+}
+
+TEST(RetestCommand, ADirectoryAndAStudyWithNoTrialDoneAreRefusedWithTheReason) {
+  const std::string dir = ::testing::TempDir() + "/retest_empty_" + std::to_string(getpid());
+  std::system(("rm -rf '" + dir + "'").c_str());
+  const std::string manifest =
+      write_temp("retest_empty.json", R"({"study": "empty", "trials": 2, "base": {"iterations": 100,
+        "record_interval": 100, "test": {"interval": 100, "tasks": 2}}})");
+  ASSERT_EQ(run_cli("slurm " + manifest + " --out " + dir).exit_code, 0);
+  expect_bad("retest " + dir, dir + ": is a directory, not a file");
+  ASSERT_EQ(run_cli("merge " + dir).exit_code, 0);
+  expect_bad("retest " + dir + "/results.h5", "holds no finished trial");
+  std::system(("rm -rf '" + dir + "'").c_str());
 }
 
 }  // namespace

@@ -6,10 +6,7 @@
 // failures of tests/engine/durability_test.cpp hold the same promises everywhere).
 
 #include <gtest/gtest.h>
-#include <sys/mount.h>
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -20,6 +17,7 @@
 #include "tests/cli/cli_runner.hpp"
 #include "tests/engine/records_compare.hpp"
 #include "tests/support/scratch_dir.hpp"
+#include "tests/support/tmpfs.hpp"
 
 namespace xcsfarm::testing {
 namespace {
@@ -32,34 +30,6 @@ constexpr char kManifest[] = R"({
   "base": {"iterations": 4000, "record_interval": 500, "xcsf": {"max_population": 2000},
            "test": {"interval": 2000, "tasks": 20}, "movement": {"enabled": true}},
   "experiments": [{"name": "cartesian", "config": {"task_space": "cartesian"}}]})";
-
-// A mounted tmpfs, unmounted when the test ends however it ends.
-class Tmpfs {
- public:
-  explicit Tmpfs(std::string dir) : dir_(std::move(dir)) { fs::create_directories(dir_); }
-  ~Tmpfs() {
-    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
-  }
-  // Mounts (or, mounted, remounts) with `size` ("900k"); false and `error` when refused.
-  bool mount(const std::string& size, std::string* error) {
-    const std::string options = "size=" + size;
-    const unsigned long flags = mounted_ ? MS_REMOUNT : 0;
-    if (::mount("tmpfs", dir_.c_str(), "tmpfs", flags, options.c_str()) != 0) {
-      *error = std::strerror(errno);
-      return false;
-    }
-    mounted_ = true;
-    return true;
-  }
-  void unmount() {
-    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
-    mounted_ = false;
-  }
-
- private:
-  std::string dir_;
-  bool mounted_ = false;
-};
 
 TEST(FullDisk, ARealSmallFilesystemLosesNothingAndTheStudyResumes) {
   const std::string dir = scratch_dir("full_disk_test", "study");
