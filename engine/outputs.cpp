@@ -82,7 +82,7 @@ std::string study_file_reason(const fs::path& p, OutputCheck::Kind kind) {
   return "";
 }
 
-// The nearest folder of `p` (or `p` itself) that exists, as a path and its status.
+// The nearest of `p` and its parent folders that exists ("." for a relative path with none).
 fs::path nearest_existing(fs::path p) {
   std::error_code ec;
   while (!p.empty() && !fs::exists(p, ec)) {
