@@ -6,6 +6,7 @@
 #include <set>
 #include <utility>
 
+#include "core/check.hpp"
 #include "core/fields_json.hpp"
 #include "core/json_reader.hpp"
 
@@ -26,6 +27,24 @@ ArmSpec paper7_spec() {
       {"q6", Axis::kZ, -1.5, 1.5, 0.00},  // wrist abduction-adduction
       {"q7", Axis::kY, -0.5, 0.7, 0.25},  // wrist flexion-extension; hand
   };
+  return spec;
+}
+
+ArmSpec chain_spec(int joints) {
+  XCSFARM_CHECK(joints >= 1 && joints <= kMaxJoints, "chain_spec: joints out of range");
+  const ArmSpec paper = paper7_spec();
+  ArmSpec spec = paper;
+  // (Appended, not "chain" + ...: GCC 12 warns falsely about that concatenation, -Wrestrict.)
+  spec.name = "chain";
+  spec.name += std::to_string(joints);
+  spec.joints.clear();
+  for (int k = 0; k < joints; ++k) {
+    JointSpec joint = paper.joints[static_cast<std::size_t>(k % 7)];
+    joint.name = "q";
+    joint.name += std::to_string(k + 1);
+    joint.length = 1.0 / joints;
+    spec.joints.push_back(joint);
+  }
   return spec;
 }
 

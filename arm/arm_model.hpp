@@ -96,6 +96,11 @@ struct ArmSpec {
 // forearm 0.35 m, hand 0.25 m; q1 about y, q2 about z, q3 about x, q4 about y, q5 about x, q6 about
 // z, q7 about y; the paper's joint limits; 0.01 rad per step.
 ArmSpec paper7_spec();
+// A generated chain of `joints` revolute joints (1 to kMaxJoints) built like the paper's arm:
+// joint k takes the axis and limits of paper7's joint k mod 7 (alternating axes), every joint is
+// followed by a segment of 1 m / joints (about the paper arm's length), 0.01 rad per step, the
+// paper's shoulder in view; named q1, q2, ... For arms beyond the paper's seven joints.
+ArmSpec chain_spec(int joints);
 
 // `spec` with exactly the named joints active (the others fixed at their centres). Throws
 // InputError naming `where` for an unknown name or an empty list.

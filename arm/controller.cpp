@@ -34,22 +34,12 @@ JacobianInverse pseudoinverse(const Jacobian& jacobian, const PseudoinverseOptio
 
 namespace {
 
-// J^+ v for J (3 x n, column-major at `j`) into `out` (n entries), as pseudoinverse() defines it.
-// Closed form where that definition reduces to J^T (J J^T + mu^2 I)^-1 (mu = 0 when truncating),
-// i.e. where no singular value is cut: B = J J^T (+ mu^2 I) is inverted through its adjugate,
-// which needs B well away from singular. Its smallest eigenvalue is 1 / ||B^-1||_2 >=
-// 1 / ||B^-1||_F = det(B) / ||adj(B)||_F, and its largest at most trace(B); the fast path is taken
-// only when these bounds decide the cut with a factor of 2 to spare, so the choice never rests on
-// rounding. Everything else (near-singular or rank-deficient J, the zero Jacobian of an untrained
-// model) goes through the eigen-decomposition. N > 0: the number of joints, fixed at compile time;
-// 0: any n.
-// J^+ v for two joints (J 3 x 2): J J^T is singular, so the closed form goes through the 2 x 2
+// The two-joint closed form's analysis (J 3 x 2): J J^T is singular, so it goes through the 2 x 2
 // B = J^T J (+ mu^2 I): J^+ = B^-1 J^T when neither singular value is cut, and the damped J^T
 // (J J^T + mu^2 I)^-1 = (J^T J + mu^2 I)^-1 J^T. Truncated, the same bounds as the 3 x 3 case
 // decide (smallest eigenvalue >= det / ||adj(B)||_F, largest <= trace, a factor 2 to spare);
-// returns false where they do not (the caller takes the eigen path).
-bool apply_pseudoinverse_2(const double* j, const Eigen::Vector3d& v,
-                           const PseudoinverseOptions& options, double* out) {
+// returns false where they do not (the 3 x 3 analysis follows).
+bool analyse_2(const double* j, const PseudoinverseOptions& options, InverseForm& form) {
   const double* c0 = j;
   const double* c1 = j + 3;
   double b00 = c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2];
@@ -58,7 +48,7 @@ bool apply_pseudoinverse_2(const double* j, const Eigen::Vector3d& v,
   const double trace_jtj = b00 + b11;  // = trace(J J^T) >= lambda_max >= trace / 2
   const double abs2 = options.absolute_cutoff * options.absolute_cutoff;
   if (trace_jtj < 0.5 * abs2) {
-    out[0] = out[1] = 0.0;  // every singular value is cut, as in apply_pseudoinverse()
+    form.path = InverseForm::kAllCut;  // every singular value is cut, as in pseudoinverse()
     return true;
   }
   double threshold = 0.0;
@@ -78,19 +68,28 @@ bool apply_pseudoinverse_2(const double* j, const Eigen::Vector3d& v,
   const double adj_f2 = b00 * b00 + b11 * b11 + 2 * b01 * b01;
   if (!(threshold >= 0 && det > 0 && det * det > 4 * threshold * threshold * adj_f2)) return false;
   // (With threshold 0, det > 0 alone decides: B is positive definite.)
-  const double u0 = c0[0] * v[0] + c0[1] * v[1] + c0[2] * v[2];  // J^T v
-  const double u1 = c1[0] * v[0] + c1[1] * v[1] + c1[2] * v[2];
-  const double inv = 1.0 / det;
-  out[0] = (b11 * u0 - b01 * u1) * inv;
-  out[1] = (b00 * u1 - b01 * u0) * inv;
+  form.path = InverseForm::kClosed2;
+  form.c[0] = b00;
+  form.c[1] = b11;
+  form.c[2] = b01;
+  form.inv = 1.0 / det;
   return true;
 }
 
+// J^+ v for J (3 x n, column-major at `j`), as pseudoinverse() defines it. Closed form where that
+// definition reduces to J^T (J J^T + mu^2 I)^-1 (mu = 0 when truncating), i.e. where no singular
+// value is cut: B = J J^T (+ mu^2 I) is inverted through its adjugate, which needs B well away
+// from singular. Its smallest eigenvalue is 1 / ||B^-1||_2 >= 1 / ||B^-1||_F = det(B) /
+// ||adj(B)||_F, and its largest at most trace(B); the fast path is taken only when these bounds
+// decide the cut with a factor of 2 to spare, so the choice never rests on rounding. Everything
+// else (near-singular or rank-deficient J, the zero Jacobian of an untrained model) goes through
+// the eigen-decomposition. Two joints try the 2 x 2 form first. N > 0: the number of joints,
+// fixed at compile time; 0: any n.
 template <int N>
-void apply_pseudoinverse(const double* j, int n_dynamic, const Eigen::Vector3d& v,
-                         const PseudoinverseOptions& options, double* out) {
+InverseForm analyse(const double* j, int n_dynamic, const PseudoinverseOptions& options) {
   const int n = N > 0 ? N : n_dynamic;
-  if ((N == 0 || N == 2) && n == 2 && apply_pseudoinverse_2(j, v, options, out)) return;
+  InverseForm form;
+  if ((N == 0 || N == 2) && n == 2 && analyse_2(j, options, form)) return form;
   double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
   for (int k = 0; k < n; ++k) {
     const double j0 = j[3 * k], j1 = j[3 * k + 1], j2 = j[3 * k + 2];
@@ -106,8 +105,8 @@ void apply_pseudoinverse(const double* j, int n_dynamic, const Eigen::Vector3d& 
   if (trace_jjt < 0.5 * abs2) {
     // sigma_max <= absolute_cutoff: every singular value is cut (truncated), and the damped
     // inverse is zero by definition.
-    for (int k = 0; k < n; ++k) out[k] = 0.0;
-    return;
+    form.path = InverseForm::kAllCut;
+    return form;
   }
   double threshold = 0.0;  // lambda_min(B) must exceed this (with the factor 2)
   if (options.damping > 0) {
@@ -136,15 +135,62 @@ void apply_pseudoinverse(const double* j, int n_dynamic, const Eigen::Vector3d& 
   const double trace2 = trace_jjt * trace_jjt;
   if (threshold >= 0 && det > 0 && det * det > 4 * threshold * threshold * adj_f2 &&
       adj_f2 > 1e-20 * trace2 * trace2) {
-    const double inv = 1.0 / det;
-    const double z0 = (c00 * v[0] + c01 * v[1] + c02 * v[2]) * inv;
-    const double z1 = (c01 * v[0] + c11 * v[1] + c12 * v[2]) * inv;
-    const double z2 = (c02 * v[0] + c12 * v[1] + c22 * v[2]) * inv;
-    for (int k = 0; k < n; ++k) out[k] = j[3 * k] * z0 + j[3 * k + 1] * z1 + j[3 * k + 2] * z2;
-    return;
+    form.path = InverseForm::kClosed3;
+    form.c[0] = c00;
+    form.c[1] = c01;
+    form.c[2] = c02;
+    form.c[3] = c11;
+    form.c[4] = c12;
+    form.c[5] = c22;
+    form.inv = 1.0 / det;
+    return form;
   }
-  const Jacobian copy = Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>>(j, 3, n);
-  Eigen::Map<Eigen::VectorXd>(out, n) = pseudoinverse(copy, options) * v;
+  form.path = InverseForm::kEigen;
+  return form;
+}
+
+// J^+ v by `form` (analyse() of J), into `out` (n entries); `eigen` is pseudoinverse(J) where the
+// form's path is kEigen (null: computed here).
+template <int N>
+void apply(const InverseForm& form, const double* j, int n_dynamic, const Eigen::Vector3d& v,
+           const PseudoinverseOptions& options, const JacobianInverse* eigen, double* out) {
+  const int n = N > 0 ? N : n_dynamic;
+  const double* c = form.c;
+  switch (form.path) {
+    case InverseForm::kAllCut:
+      for (int k = 0; k < n; ++k) out[k] = 0.0;
+      return;
+    case InverseForm::kClosed2: {
+      const double* c0 = j;
+      const double* c1 = j + 3;
+      const double u0 = c0[0] * v[0] + c0[1] * v[1] + c0[2] * v[2];  // J^T v
+      const double u1 = c1[0] * v[0] + c1[1] * v[1] + c1[2] * v[2];
+      out[0] = (c[1] * u0 - c[2] * u1) * form.inv;
+      out[1] = (c[0] * u1 - c[2] * u0) * form.inv;
+      return;
+    }
+    case InverseForm::kClosed3: {
+      const double z0 = (c[0] * v[0] + c[1] * v[1] + c[2] * v[2]) * form.inv;
+      const double z1 = (c[1] * v[0] + c[3] * v[1] + c[4] * v[2]) * form.inv;
+      const double z2 = (c[2] * v[0] + c[4] * v[1] + c[5] * v[2]) * form.inv;
+      for (int k = 0; k < n; ++k) out[k] = j[3 * k] * z0 + j[3 * k + 1] * z1 + j[3 * k + 2] * z2;
+      return;
+    }
+    default: {
+      if (eigen != nullptr) {
+        Eigen::Map<Eigen::VectorXd>(out, n) = *eigen * v;
+        return;
+      }
+      const Jacobian copy = Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>>(j, 3, n);
+      Eigen::Map<Eigen::VectorXd>(out, n) = pseudoinverse(copy, options) * v;
+    }
+  }
+}
+
+template <int N>
+void apply_pseudoinverse(const double* j, int n_dynamic, const Eigen::Vector3d& v,
+                         const PseudoinverseOptions& options, double* out) {
+  apply<N>(analyse<N>(j, n_dynamic, options), j, n_dynamic, v, options, nullptr, out);
 }
 
 // ---- eight models at a time (the 7-joint arm) ---------------------------------------------------
@@ -231,6 +277,35 @@ XCSFARM_CLONES void pinv_lanes7(const double* jt, const double* xi, const double
   }
 }
 
+// For eight models at once whose InverseForm is the 3 x 3 closed form (Controller::prepare), the
+// residual r = xi_dot - J q0 and J^+ r as apply<7>() computes them: the same operations in the same
+// order in each lane, so the same bits. jt[e * kLanes + u] is entry e of lane u's Jacobian, and
+// form[f * kLanes + u] its form's c[f] (f < 6) and inv (f = 6). Out: qi[k * kLanes + u].
+XCSFARM_CLONES void prepared_lanes7(const double* jt, const double* form, const double* xi,
+                                    const double* q0, double* qi) {
+  constexpr int n = 7;
+  Lanes j[3 * n], c[7];
+  std::memcpy(j, jt, sizeof j);
+  std::memcpy(c, form, sizeof c);
+  Lanes r0, r1, r2;
+  for (int u = 0; u < kLanes; ++u) {
+    r0[u] = xi[0];
+    r1[u] = xi[1];
+    r2[u] = xi[2];
+  }
+  for (int k = 0; k < n; ++k) {
+    r0 -= j[3 * k] * q0[k];
+    r1 -= j[3 * k + 1] * q0[k];
+    r2 -= j[3 * k + 2] * q0[k];
+  }
+  const Lanes z0 = (c[0] * r0 + c[1] * r1 + c[2] * r2) * c[6];
+  const Lanes z1 = (c[1] * r0 + c[3] * r1 + c[4] * r2) * c[6];
+  const Lanes z2 = (c[2] * r0 + c[4] * r1 + c[5] * r2) * c[6];
+  Lanes out[n];
+  for (int k = 0; k < n; ++k) out[k] = j[3 * k] * z0 + j[3 * k + 1] * z1 + j[3 * k + 2] * z2;
+  std::memcpy(qi, out, sizeof out);
+}
+
 }  // namespace
 
 JointVector apply_pseudoinverse(const Jacobian& jacobian, const Eigen::Vector3d& v,
@@ -261,19 +336,51 @@ SecondaryTask& SecondaryTask::prefer(const ArmModel& model, const std::string& j
 Controller::Controller(const ArmModel& model, ControllerOptions options)
     : model_(model), options_(options) {}
 
+PreparedModels Controller::prepare(const ModelTable& table) const {
+  XCSFARM_CHECK(table.task_dim() == 3 && table.dof() == model_.dof(),
+                "model table has the wrong shape");
+  const int n = table.dof();
+  PreparedModels p;
+  p.table_ = &table;
+  p.options_ = options_.inverse;
+  const auto count = static_cast<std::size_t>(table.size());
+  p.forms_.resize(count);
+  p.eigen_.assign(count, -1);
+  p.finite_.assign(count, 0);
+  for (int key = 0; key < table.size(); ++key) {
+    const double* j = table.jacobian_data(key);
+    const auto k = static_cast<std::size_t>(key);
+    p.finite_[k] = Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>>(j, 3, n).allFinite();
+    if (!p.finite_[k]) continue;  // command() takes its per-step path, which zeroes such a model
+    p.forms_[k] = analyse<0>(j, n, options_.inverse);
+    if (p.forms_[k].path == InverseForm::kEigen) {
+      const Jacobian copy = Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>>(j, 3, n);
+      p.eigen_[k] = static_cast<int>(p.inverses_.size());
+      p.inverses_.push_back(pseudoinverse(copy, options_.inverse));
+    }
+  }
+  return p;
+}
+
 JointVector Controller::solve(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
-                              const JointVector& q0, const JointVector& frozen) const {
+                              const JointVector& q0, const JointVector& frozen,
+                              const PreparedModels* prepared) const {
   switch (model_.dof()) {
+    case 2:
+      return solve_fixed<2>(models, xi_dot, q0, frozen, prepared);
+    case 3:
+      return solve_fixed<3>(models, xi_dot, q0, frozen, prepared);
     case 7:
-      return solve_fixed<7>(models, xi_dot, q0, frozen);
+      return solve_fixed<7>(models, xi_dot, q0, frozen, prepared);
     default:
-      return solve_fixed<0>(models, xi_dot, q0, frozen);
+      return solve_fixed<0>(models, xi_dot, q0, frozen, prepared);
   }
 }
 
 template <int N>
 JointVector Controller::solve_fixed(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
-                                    const JointVector& q0, const JointVector& frozen) const {
+                                    const JointVector& q0, const JointVector& frozen,
+                                    const PreparedModels* prepared) const {
   const int n = N > 0 ? N : model_.dof();
   double total = 0.0;
   bool weights_ok = true;
@@ -315,6 +422,66 @@ JointVector Controller::solve_fixed(const LocalModelSet& models, const Eigen::Ve
     const double weight = weight_of(i);
     for (int k = 0; k < n; ++k) out[k] += weight * (free_q0[k] + qi[k]);
   };
+  // With the constants of the set's table: per model only what depends on the vector (no joint is
+  // frozen: a frozen joint changes the Jacobian the constants were derived from).
+  if (prepared != nullptr && prepared->table_ == models.table() && !any_frozen) {
+    XCSFARM_CHECK(std::memcmp(&prepared->options_, &options_.inverse, sizeof options_.inverse) == 0,
+                  "prepared models of a controller with other options");
+    // Model i's command from its constants (its per-step path where it has none).
+    const auto add_prepared = [&](int i) {
+      const int key = models.key(i);
+      const auto k = static_cast<std::size_t>(key);
+      if (key < 0 || !prepared->finite_[k]) {
+        add_model(i);
+        return;
+      }
+      const double* j = models.jacobian_data(i);
+      Eigen::Vector3d residual = xi_dot;
+      for (int c = 0; c < n; ++c) {
+        residual[0] -= j[3 * c] * free_q0[c];
+        residual[1] -= j[3 * c + 1] * free_q0[c];
+        residual[2] -= j[3 * c + 2] * free_q0[c];
+      }
+      const int e = prepared->eigen_[k];
+      apply<N>(prepared->forms_[k], j, n, residual, options_.inverse,
+               e >= 0 ? &prepared->inverses_[static_cast<std::size_t>(e)] : nullptr, qi);
+      const double weight = weight_of(i);
+      for (int c = 0; c < n; ++c) out[c] += weight * (free_q0[c] + qi[c]);
+    };
+    int first = 0;  // the models before it are summed into out
+    if constexpr (N == 7) {
+      // Groups of eight closed-form models through the lanes, summed in order; a group with
+      // another model model by model.
+      const auto closed3 = [&](int i) {
+        const int key = models.key(i);
+        return key >= 0 && prepared->finite_[static_cast<std::size_t>(key)] &&
+               prepared->forms_[static_cast<std::size_t>(key)].path == InverseForm::kClosed3;
+      };
+      alignas(64) double jt[21 * kLanes], form[7 * kLanes], lanes[7 * kLanes];
+      for (; first + kLanes <= models.size(); first += kLanes) {
+        bool all = true;
+        for (int u = 0; u < kLanes && all; ++u) all = closed3(first + u);
+        if (!all) {
+          for (int u = 0; u < kLanes; ++u) add_prepared(first + u);
+          continue;
+        }
+        for (int u = 0; u < kLanes; ++u) {
+          const double* j = models.jacobian_data(first + u);
+          for (int e = 0; e < 21; ++e) jt[e * kLanes + u] = j[e];
+          const InverseForm& f = prepared->forms_[static_cast<std::size_t>(models.key(first + u))];
+          for (int e = 0; e < 6; ++e) form[e * kLanes + u] = f.c[e];
+          form[6 * kLanes + u] = f.inv;
+        }
+        prepared_lanes7(jt, form, xi_dot.data(), free_q0.data(), lanes);
+        for (int u = 0; u < kLanes; ++u) {
+          const double weight = weight_of(first + u);
+          for (int c = 0; c < n; ++c) out[c] += weight * (free_q0[c] + lanes[c * kLanes + u]);
+        }
+      }
+    }
+    for (int i = first; i < models.size(); ++i) add_prepared(i);
+    return out;
+  }
   int first = 0;  // the models before it are summed into out
   if constexpr (N == 7) {
     if (!any_frozen) first = solve_lanes7(models, xi_dot, free_q0, weight_of, add_model, out);
@@ -377,7 +544,8 @@ int Controller::solve_lanes7(const LocalModelSet& models, const Eigen::Vector3d&
 }
 
 JointVector Controller::command(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
-                                const JointVector& q, const SecondaryTask& task) const {
+                                const JointVector& q, const SecondaryTask& task,
+                                const PreparedModels* prepared) const {
   const int n = model_.dof();
   XCSFARM_CHECK(q.size() == n && task.target.size() == n, "posture or task has the wrong size");
   if (models.empty()) return JointVector::Zero(n);
@@ -386,7 +554,7 @@ JointVector Controller::command(const LocalModelSet& models, const Eigen::Vector
   const JointVector posture = model_.clamp(q);
   const JointVector q0 = task.velocity(posture);
   JointVector frozen = JointVector::Zero(n);
-  JointVector out = solve(models, goal, q0, frozen);
+  JointVector out = solve(models, goal, q0, frozen, prepared);
   if (!options_.limit_aware) return out;
   // Freeze joints pushed into a limit they sit at, until no further joint is; at most n passes.
   for (int pass = 0; pass < n; ++pass) {
@@ -400,7 +568,7 @@ JointVector Controller::command(const LocalModelSet& models, const Eigen::Vector
       }
     }
     if (!changed) break;
-    out = solve(models, goal, q0, frozen);
+    out = solve(models, goal, q0, frozen, prepared);
     for (int k = 0; k < n; ++k) {
       if (frozen[k] != 0) out[k] = 0.0;
     }

@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "arm/arm_model.hpp"
 #include "core/fields.hpp"
@@ -57,6 +58,41 @@ JacobianInverse pseudoinverse(const Jacobian& jacobian, const PseudoinverseOptio
 JointVector apply_pseudoinverse(const Jacobian& jacobian, const Eigen::Vector3d& v,
                                 const PseudoinverseOptions& options);
 
+// What applying J^+ to a vector needs of J alone (and the pseudoinverse options): which path
+// applies and the closed form's matrix. The controller splits each model's J^+ v into analysing J
+// and applying the result to v, so that it may analyse a constant model once for many vectors
+// (Controller::prepare) with the same operations in the same order as at every step.
+struct InverseForm {
+  enum Path : int {
+    kAllCut,   // every singular value is cut: J^+ v = 0
+    kClosed2,  // two joints: c = (b00, b11, b01) of J^T J (+ mu^2 I), inv = 1 / det
+    kClosed3,  // c = (c00, c01, c02, c11, c12, c22) of adj(J J^T (+ mu^2 I)), inv = 1 / det
+    kEigen,    // near-singular or rank-deficient: the eigen-decomposition's J^+
+  };
+  int path = kAllCut;
+  double c[6] = {};
+  double inv = 0.0;
+};
+
+// The controller's constants of a ModelTable (core/local_models.hpp), made by
+// Controller::prepare(): per model its InverseForm, the pseudoinverse where that is the eigen
+// path's, and whether it is finite. A command given them computes the bits it computes without.
+class PreparedModels {
+ public:
+  const ModelTable& table() const { return *table_; }
+  // Model `key`'s analysis (its path: how often the eigen path is taken, for tests and reports).
+  const InverseForm& form(int key) const { return forms_[static_cast<std::size_t>(key)]; }
+
+ private:
+  friend class Controller;
+  const ModelTable* table_ = nullptr;
+  PseudoinverseOptions options_;    // what they were made for
+  std::vector<InverseForm> forms_;  // per key
+  std::vector<int> eigen_;          // per key: index into inverses_, or -1
+  std::vector<JacobianInverse> inverses_;
+  std::vector<unsigned char> finite_;  // per key: every entry of the Jacobian is finite
+};
+
 // The secondary task q_dot_0 = gain (target - q) (paper section 2.1): target is the centre of each
 // joint's range, except for joints given a preferred angle (paper section 4.4). Switch tasks during
 // a movement by passing a different one to Controller::command().
@@ -82,19 +118,28 @@ class Controller {
   // The joint velocity (dof entries, rad per step, before velocity limiting) that moves the end
   // effector by `xi_dot` according to `models`, resolving redundancy with `task` at posture `q`.
   // An empty set (nothing learnt yet) gives zero. Non-positive or non-finite activities are
-  // replaced by equal weights. `models` must be 3 x dof.
+  // replaced by equal weights. `models` must be 3 x dof. With `prepared` (prepare() of
+  // models.table()), the constant models' analysis is taken from it: the same command, bit for
+  // bit, in less time.
   JointVector command(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
-                      const JointVector& q, const SecondaryTask& task) const;
+                      const JointVector& q, const SecondaryTask& task,
+                      const PreparedModels* prepared = nullptr) const;
+
+  // What command() derives from the Jacobians of `table` alone, for many commands over its models
+  // (a test of a frozen learner). The table must outlive the result.
+  PreparedModels prepare(const ModelTable& table) const;
 
   const ControllerOptions& options() const { return options_; }
 
  private:
   // One pass of eqs. 4 and 5 with the joints in `frozen` (1 = frozen) taken out.
   JointVector solve(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
-                    const JointVector& q0, const JointVector& frozen) const;
+                    const JointVector& q0, const JointVector& frozen,
+                    const PreparedModels* prepared) const;
   template <int N>  // N joints fixed at compile time (0: any)
   JointVector solve_fixed(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
-                          const JointVector& q0, const JointVector& frozen) const;
+                          const JointVector& q0, const JointVector& frozen,
+                          const PreparedModels* prepared) const;
   template <typename WeightOf, typename AddModel>
   int solve_lanes7(const LocalModelSet& models, const Eigen::Vector3d& xi_dot,
                    const JointVector& free_q0, WeightOf&& weight_of, AddModel&& add_model,

@@ -6,8 +6,9 @@
 //
 // The trained trials are built once per process (cached by their parameters) and take a few
 // seconds each. Arguments: task space (0 Cartesian, 1 egocentric), N, learning iterations before
-// measuring, and the arm's active joints (7: paper7, 3: paper3dof, 2: paper2dof). The scaling
-// rows (docs/PERFORMANCE.md) vary N at 7 joints and the joints at N = 2,000.
+// measuring, and the arm's active joints (7: paper7, 3: paper3dof, 2: paper2dof; 10 and 14: the
+// generated chains of arm::chain_spec, which take the controller's and the matching's generic
+// paths). The scaling rows (docs/PERFORMANCE.md) vary N at 7 joints and the joints at N = 2,000.
 
 #include <benchmark/benchmark.h>
 
@@ -26,7 +27,10 @@ namespace {
 
 TrialConfig bench_config(int space, int population, std::int64_t iterations, int joints = 7) {
   TrialConfig config;
-  config.arm = arm::builtin_arm(joints == 7 ? "paper7" : joints == 3 ? "paper3dof" : "paper2dof");
+  config.arm = joints == 7   ? arm::builtin_arm("paper7")
+               : joints == 3 ? arm::builtin_arm("paper3dof")
+               : joints == 2 ? arm::builtin_arm("paper2dof")
+                             : arm::chain_spec(joints);
   config.task_space = space == 0 ? arm::TaskSpace::kCartesian : arm::TaskSpace::kEgocentric;
   config.xcsf.max_population = population;
   config.iterations = iterations;
@@ -151,6 +155,14 @@ void trained_args(benchmark::internal::Benchmark* b) {
   for (const int space : {0, 1}) b->Args({space, 2000, 50'000, 7});
 }
 
+// The offline test's rows: both spaces on the paper's arm, the 3-DoF Cartesian arm, and the 10-
+// and 14-joint chains (Cartesian), at N = 2,000 after 50,000 iterations.
+void test_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"space", "N", "trained", "joints"});
+  for (const int space : {0, 1}) b->Args({space, 2000, 50'000, 7});
+  for (const int joints : {3, 10, 14}) b->Args({0, 2000, 50'000, joints});
+}
+
 // Scaling (Cartesian): N = 500, 1,000, 4,000, 8,000 at 7 joints, each after 25 N iterations
 // (about where its population fills, as N = 2,000 after 50,000), and 2 and 3 joints at N = 2,000
 // (N = 2,000 at 7 joints is a trained_args row).
@@ -163,7 +175,7 @@ void scaling_args(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_ControlStep)->Apply(trained_args)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LocalModels)->Apply(trained_args)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LearningIteration)->Apply(trained_args)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_OfflineTest)->Apply(trained_args)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_OfflineTest)->Apply(test_args)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ControlStep)->Apply(scaling_args)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LearningIteration)->Apply(scaling_args)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Trial20k)->Args({0, 2000})->Unit(benchmark::kSecond)->Iterations(1);

@@ -5,6 +5,8 @@
 // a secondary task, and its execution with motor noise.
 
 #include <Eigen/Core>
+#include <memory>
+#include <optional>
 
 #include "arm/arm_model.hpp"
 #include "arm/controller.hpp"
@@ -15,11 +17,32 @@
 
 namespace xcsfarm::engine {
 
-// What a control step drives: the arm, the task space and the controller.
+// What a control step drives: the arm, the task space and the controller, and the controller's
+// constants of the learner's models while the learner does not change (TestConstants; null: none).
 struct Plant {
   const arm::ArmModel& model;
   arm::TaskSpace space;
   const arm::Controller& controller;
+  const arm::PreparedModels* prepared = nullptr;
+};
+
+// The constants of a run that does not change its learner (an offline test, the single movement):
+// the learner's constant models and the controller's analysis of them, made once and shared by
+// every step and thread of the run. Empty for a learner without constant models (the oracle). The
+// steps compute the same bits with them as without.
+class TestConstants {
+ public:
+  TestConstants(const KinematicsLearner& learner, const arm::Controller& controller);
+  // `plant` (of `controller`) using the constants.
+  Plant plant(const Plant& plant) const;
+  // Makes `models` receive the constant models by reference (LocalModelSet::use_table).
+  void bind(LocalModelSet& models) const { models.use_table(table_.get()); }
+  // The constant models (null: none).
+  const ModelTable* table() const { return table_.get(); }
+
+ private:
+  std::shared_ptr<const ModelTable> table_;
+  std::optional<arm::PreparedModels> prepared_;
 };
 
 // The step from posture `q`, whose end effector in the task space is `xi`, toward `goal` (task

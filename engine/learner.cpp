@@ -1,5 +1,6 @@
 #include "engine/learner.hpp"
 
+#include <atomic>
 #include <utility>
 
 #include "learners/xcsf.hpp"
@@ -77,6 +78,12 @@ class XcsfArmWorkspace : public LearnerWorkspace {
   learners::XcsfWorkspace data;
 };
 
+// A state number no learner has had before: a model table names the state it was made of.
+std::uint64_t next_state() {
+  static std::atomic<std::uint64_t> counter{0};
+  return counter.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+
 learners::XcsfDims arm_dims(const arm::ArmModel& model) {
   learners::XcsfDims dims;
   dims.condition_dim = model.dof();
@@ -103,8 +110,22 @@ class XcsfLearner : public KinematicsLearner {
   }
   void models(const LearnerWorkspace& ws, LocalModelSet& out) const override {
     out.reset(3, model_.dof());
-    xcsf_.local_models(workspace_as<XcsfArmWorkspace>(ws).data, out, row_scale_.data(),
-                       column_scale_.data());
+    const learners::XcsfWorkspace& w = workspace_as<XcsfArmWorkspace>(ws).data;
+    const ModelTable* table = out.table();
+    if (table != nullptr && table->owner() == this && table->version() == state_) {
+      xcsf_.local_model_keys(w, out);
+      return;
+    }
+    xcsf_.local_models(w, out, row_scale_.data(), column_scale_.data());
+  }
+  std::shared_ptr<const ModelTable> constant_models() const override {
+    // Every field, in arm units, as models() would copy it.
+    const int fields = xcsf_.macro_size();
+    auto table = std::make_shared<ModelTable>(3, model_.dof(), fields, this, state_);
+    for (int i = 0; i < fields; ++i) {
+      xcsf_.model_jacobian(i, row_scale_.data(), column_scale_.data(), table->jacobian_data(i));
+    }
+    return table;
   }
   Eigen::Vector3d predict(const LearnerWorkspace& ws,
                           const arm::JointVector& q_dot) const override {
@@ -116,6 +137,7 @@ class XcsfLearner : public KinematicsLearner {
   bool learn(LearnerWorkspace& ws, const arm::JointVector& q_dot, const Eigen::Vector3d& xi_dot,
              Rng& rng) override {
     const Eigen::Vector3d y = xi_dot.cwiseProduct(output_scale_);
+    state_ = next_state();  // every model table of the learner before is stale
     return xcsf_.learn(workspace_as<XcsfArmWorkspace>(ws).data,
                        q_dot.cwiseQuotient(model_.max_velocity()), y, rng);
   }
@@ -132,8 +154,9 @@ class XcsfLearner : public KinematicsLearner {
   learners::Xcsf xcsf_;
   Eigen::Vector3d output_scale_;
   // From the learner's units to the arm's: J_arm = diag(row_scale_) J diag(column_scale_).
-  Eigen::Vector3d row_scale_;      // 1 / output_scale_
-  arm::JointVector column_scale_;  // 1 / max_velocity
+  Eigen::Vector3d row_scale_;           // 1 / output_scale_
+  arm::JointVector column_scale_;       // 1 / max_velocity
+  std::uint64_t state_ = next_state();  // changes with every learn()
 };
 
 }  // namespace

@@ -16,6 +16,11 @@
 // look_at, models and predict never change the learner, so many threads may test one learner,
 // each with its own workspace.
 //
+// While the learner does not change (a test, the single movement), what depends on its models
+// alone is a constant of the whole run: constant_models() hands out the models once, and a set
+// that uses the table (LocalModelSet::use_table) receives them by reference from models(), the
+// same models with the same activities, in the same order, as the copies it receives otherwise.
+//
 // Two learners are built in: XCSF (learners/xcsf.hpp, adapted to the arm's units here) and the
 // oracle (the arm's analytic Jacobian as one local model of weight 1, its columns scaled by the
 // motors' gains; the stale oracle keeps the body it was made for). make_learner() is the one
@@ -80,8 +85,13 @@ class KinematicsLearner {
   // previous look (XCSF matches incrementally); the answers are the same bit for bit.
   virtual void look_at(const arm::JointVector& q, LearnerWorkspace& ws) const = 0;
   // The local models active at the posture looked at: Jacobians 3 x dof, task units per rad.
-  // Replaces the contents of `out`.
+  // Replaces the contents of `out`; refers to the models of out.table() where that table is this
+  // learner's (constant_models()) and still valid, and copies them otherwise.
   virtual void models(const LearnerWorkspace& ws, LocalModelSet& out) const = 0;
+  // Every model models() can give while the learner stays as it is, once, keyed (3 x dof): valid
+  // until the learner next changes (learn(), body_changed()), after which models() ignores it.
+  // Null where no model is constant (the oracle's moves with the posture).
+  virtual std::shared_ptr<const ModelTable> constant_models() const { return nullptr; }
   // The predicted task-space motion (3 entries, task units per step) of joint motion `q_dot` at
   // the posture looked at (the executed motion or the command, as the trial's learn_from says).
   virtual Eigen::Vector3d predict(const LearnerWorkspace& ws,

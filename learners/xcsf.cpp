@@ -247,21 +247,22 @@ Eigen::VectorXd Xcsf::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
 void Xcsf::local_models(const Eigen::Ref<const Eigen::VectorXd>& x, LocalModelSet& out,
                         const double* row_scale, const double* column_scale) const {
   XCSFARM_CHECK(x.size() == n_, "local_models: x has the wrong size");
-  local_models_with(x.data(), out, row_scale, column_scale,
-                    [&](auto&& f) { for_each_match(x.data(), f); });
+  XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
+  control_models(
+      x.data(), [&](auto&& f) { for_each_match(x.data(), f); },
+      [&](int i, double d2) { copy_model(i, d2, out, row_scale, column_scale); });
 }
 
-// local_models() with `match(f)` calling f(i, d2) for every matching field in index order.
-template <typename Match>
-void Xcsf::local_models_with(const double* x, LocalModelSet& out, const double* row_scale,
-                             const double* column_scale, Match&& match) const {
-  XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
+template <typename Match, typename Sink>
+void Xcsf::control_models(const double* x, Match&& match, Sink&& sink) const {
   const std::int64_t experienced = control_experience();
-  const auto before = out.size();
+  bool any = false;
   match([&](int i, double d) {
-    if (stats_[i].experience >= experienced) copy_model(i, d, out, row_scale, column_scale);
+    if (stats_[i].experience < experienced) return;
+    sink(i, d);
+    any = true;
   });
-  if (out.size() == before) append_closest_fallback(x, out, row_scale, column_scale);
+  if (!any) closest_fallback(x, sink);
 }
 
 bool Xcsf::control_falls_back() const {
@@ -269,8 +270,8 @@ bool Xcsf::control_falls_back() const {
          macro_size() > 0;
 }
 
-void Xcsf::append_closest_fallback(const double* x, LocalModelSet& out, const double* row_scale,
-                                   const double* column_scale) const {
+template <typename Sink>
+void Xcsf::closest_fallback(const double* x, Sink&& sink) const {
   // No experienced field matches. During condensation covering has stopped, and learn() and
   // predict() use the closest-classifier set; the controller falls back to the same set, so no
   // posture is left without a model. With control_fallback_always also before condensation.
@@ -281,16 +282,21 @@ void Xcsf::append_closest_fallback(const double* x, LocalModelSet& out, const do
   for (int a = 0; a < count; ++a) {
     const int i = set[a];
     if (stats_[i].experience < experienced) continue;
-    copy_model(i, squared_distance(n_, centre(i), shape(i), x), out, row_scale, column_scale);
+    sink(i, squared_distance(n_, centre(i), shape(i), x));
   }
 }
 
 void Xcsf::copy_model(int i, double d2, LocalModelSet& out, const double* row_scale,
                       const double* column_scale) const {
+  double* j = out.append_uninitialised(std::exp(-d2));
+  model_jacobian(i, row_scale, column_scale, j);
+}
+
+void Xcsf::model_jacobian(int i, const double* row_scale, const double* column_scale,
+                          double* j) const {
   // J (m x p, column-major: the first m * p weights), each entry (row_scale[o] * J_ok) *
   // column_scale[k] when scaled.
   const double* w = weights(i);
-  double* j = out.append_uninitialised(std::exp(-d2));
   if (row_scale == nullptr) {
     std::copy(w, w + m_ * p_, j);
     return;
@@ -331,9 +337,15 @@ void Xcsf::match(const Eigen::Ref<const Eigen::VectorXd>& x, XcsfWorkspace& w) c
 void Xcsf::local_models(const XcsfWorkspace& w, LocalModelSet& out, const double* row_scale,
                         const double* column_scale) const {
   XCSFARM_CHECK(w.open_, "local_models: no match()");
-  local_models_with(w.x_.data(), out, row_scale, column_scale, [&](auto&& f) {
-    for (std::size_t a = 0; a < w.match_.size(); ++a) f(w.match_[a], w.d2_[a]);
-  });
+  XCSFARM_CHECK(out.task_dim() == m_ && out.dof() == p_, "local_models: set has the wrong shape");
+  control_models(w.x_.data(), remembered_match(w),
+                 [&](int i, double d2) { copy_model(i, d2, out, row_scale, column_scale); });
+}
+
+void Xcsf::local_model_keys(const XcsfWorkspace& w, LocalModelSet& out) const {
+  XCSFARM_CHECK(w.open_, "local_model_keys: no match()");
+  control_models(w.x_.data(), remembered_match(w),
+                 [&](int i, double d2) { out.append_constant(std::exp(-d2), i); });
 }
 
 void Xcsf::predict(const XcsfWorkspace& w, const Eigen::Ref<const Eigen::VectorXd>& phi,

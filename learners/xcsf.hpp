@@ -200,6 +200,13 @@ class Xcsf {
   void match(const Eigen::Ref<const Eigen::VectorXd>& x, XcsfWorkspace& w) const;
   void local_models(const XcsfWorkspace& w, LocalModelSet& out, const double* row_scale = nullptr,
                     const double* column_scale = nullptr) const;
+  // The same models and activities by reference: each appended with out.append_constant(exp(-d^2),
+  // i) for field i, whose Jacobian the caller's table holds (model_jacobian()).
+  void local_model_keys(const XcsfWorkspace& w, LocalModelSet& out) const;
+  // Field i's Jacobian as local_models() gives it (with the same scales, or none), into `out`
+  // (m x p, column-major).
+  void model_jacobian(int i, const double* row_scale, const double* column_scale,
+                      double* out) const;
   void predict(const XcsfWorkspace& w, const Eigen::Ref<const Eigen::VectorXd>& phi,
                Eigen::Ref<Eigen::VectorXd> out) const;
   // Learns from the sample (x of the open match, phi: p or empty for kCentredCondition, y: m).
@@ -292,18 +299,24 @@ class Xcsf {
   template <typename Accumulate>
   void predict_threshold(const double* x, const double* phi, double* out,
                          Accumulate&& accumulate) const;
-  // local_models() with `match(f)` calling f(i, d2) for every matching field in index order.
-  template <typename Match>
-  void local_models_with(const double* x, LocalModelSet& out, const double* row_scale,
-                         const double* column_scale, Match&& match) const;
+  // sink(i, d2) for every model of the controller's view at x, in local_models()'s order, with
+  // `match(f)` calling f(i, d2) for every matching field in index order.
+  template <typename Match, typename Sink>
+  void control_models(const double* x, Match&& match, Sink&& sink) const;
+  // The match set of w's open match() as a `match(f)` of control_models().
+  static auto remembered_match(const XcsfWorkspace& w) {
+    return [&w](auto&& f) {
+      for (std::size_t a = 0; a < w.match_.size(); ++a) f(w.match_[a], w.d2_[a]);
+    };
+  }
   void copy_model(int i, double d2, LocalModelSet& out, const double* row_scale,
                   const double* column_scale) const;
   // Whether the controller's view falls back to the closest-classifier set where no experienced
   // field matches (during condensation, or always with control_fallback_always), and that
-  // fallback: the set's experienced fields appended to `out`.
+  // fallback: sink(i, d2) for each of the set's experienced fields.
   bool control_falls_back() const;
-  void append_closest_fallback(const double* x, LocalModelSet& out, const double* row_scale,
-                               const double* column_scale) const;
+  template <typename Sink>
+  void closest_fallback(const double* x, Sink&& sink) const;
   // One learning iteration at w's input; `matched`: w's match set is the threshold match set at
   // that input (match()), unchanged since.
   bool learn_at(XcsfWorkspace& w, const double* phi, const double* y, Rng& rng, bool matched);

@@ -145,7 +145,10 @@ void MatchIndex::update(int i, const double* centre, const double* half_widths, 
   const double shortest = *std::min_element(stretches, stretches + n_);
   box_lipschitz_[field] = (1.0 + 1e-9) / shortest;
   touch(keep);
-  if (keep != nullptr && keep->owner_ == this) keep->clear_[field] = -HUGE_VAL;
+  if (keep != nullptr && keep->owner_ == this) {
+    keep->clear_[field] = -HUGE_VAL;
+    if (keep->slot_[field] >= 0) keep->evict(i, n_);  // its copy is of the old geometry
+  }
 }
 
 void MatchIndex::touch(MatchTracker* keep) {
@@ -176,6 +179,41 @@ void MatchIndex::bind(const double* x, MatchTracker& t) const {
   t.path_ = 0.0;
   t.x_.assign(x, x + n_);
   t.clear_.assign(cap, -HUGE_VAL);
+  t.slot_.assign(cap, -1);
+  t.cached_ = 0;
+  if (n_ <= 7) {
+    // The copy holds at most every field; allocated once for the index's capacity.
+    const auto rows = static_cast<std::size_t>(2 * n_ + n_ * n_);
+    t.stride_ = cap + 8;
+    t.copy_.resize(rows * t.stride_ + 8);
+    t.field_.resize(cap);
+    t.worst_.resize(cap);
+    t.radial_.resize(cap);
+    t.sum_.resize(cap + 8);
+    t.enter_.reserve(cap);
+    t.leave_.reserve(cap);
+  }
+}
+
+void MatchTracker::evict(int i, int n) {
+  const int s = slot_[static_cast<std::size_t>(i)];
+  const int last = --cached_;
+  slot_[static_cast<std::size_t>(i)] = -1;
+  if (s == last) return;
+  // The last slot moves into the hole.
+  const int moved = field_[static_cast<std::size_t>(last)];
+  const auto rows = static_cast<std::size_t>(2 * n + n * n);
+  for (std::size_t e = 0; e < rows; ++e) copy_[e * stride_ + s] = copy_[e * stride_ + last];
+  field_[static_cast<std::size_t>(s)] = moved;
+  slot_[static_cast<std::size_t>(moved)] = s;
+}
+
+void MatchTracker::add(int i, int n, const double* geometry) {
+  const int s = cached_++;
+  const auto rows = static_cast<std::size_t>(2 * n + n * n);
+  for (std::size_t e = 0; e < rows; ++e) copy_[e * stride_ + s] = geometry[e];
+  field_[static_cast<std::size_t>(s)] = i;
+  slot_[static_cast<std::size_t>(i)] = s;
 }
 
 }  // namespace xcsfarm::learners

@@ -33,21 +33,43 @@ class MatchIndex;
 // its caller (one per thread); it rebinds itself to an index whose fields changed since its last
 // use, so it is never stale, only slower for the one pass that rebinds. Inputs that jump far on
 // every call (a data set in random order) gain nothing.
+//
+// A field that matches is examined again at the next pass, and along a path most of the fields
+// examined are those that matched before. The tracker keeps a compact structure-of-arrays copy of
+// their geometry (up to 7-D), so that the next pass finds their d^2 in one vectorised sweep over
+// the copy instead of over the blocks of the whole population (the same kernels, the same bits).
 class MatchTracker {
  public:
   // Forgets everything: the next pass examines every field.
   void reset() { owner_ = nullptr; }
   // Fields the last pass examined (the others were proven not to match).
   int examined() const { return examined_; }
+  // Fields in the compact copy (those that matched at the last pass).
+  int cached() const { return cached_; }
 
  private:
   friend class MatchIndex;
+  // Field i's slot in the copy, or -1; entry e (centre: 0..n-1, half-widths: n..2n-1, shape A
+  // row-major: 2n..) of slot s at copy_[e * stride_ + s].
+  void evict(int i, int n);
+  void add(int i, int n, const double* geometry);
+
   const MatchIndex* owner_ = nullptr;
   std::uint64_t version_ = 0;  // the owner's geometry version this tracker is valid for
   double path_ = 0.0;          // path length so far (sum of the steps between passes)
   std::vector<double> x_;      // the input of the last pass
   std::vector<double> clear_;  // field i cannot match while path_ < clear_[i]
   int examined_ = 0;
+  // The compact copy of the fields that matched at the last pass.
+  std::vector<int> slot_;     // per field
+  std::vector<int> field_;    // per slot
+  std::vector<double> copy_;  // (2n + n^2) rows of stride_ entries, and a register of padding
+  std::size_t stride_ = 0;
+  int cached_ = 0;  // slots in use
+  // The copy's box excess, radial distance and d^2 at this pass, per slot; and the fields to add
+  // and to evict after it.
+  std::vector<double> worst_, radial_, sum_;  // sum_ padded by a register
+  std::vector<int> enter_, leave_;
 };
 
 // The matching kernels on the structure-of-arrays copies of a block of `len` fields (coordinate j
@@ -276,15 +298,35 @@ void MatchIndex::match_tracked_fixed(const double* x, const FieldGeometry& g, Ma
   const double* clear = t.clear_.data();
   const double slack = 1e-12 * (1.0 + path);
   const auto cap = static_cast<std::size_t>(capacity_);
+  const int* slot = t.slot_.data();
+  // The copy's fields (those that matched at the last pass and still exist): their verdicts'
+  // numbers in one sweep, by the block kernels on the copy.
+  for (int s = t.cached_ - 1; s >= 0; --s) {
+    if (t.field_[static_cast<std::size_t>(s)] >= g.count) t.evict(t.field_[s], n);
+  }
+  if constexpr (N > 0) {
+    if (t.cached_ > 0) {
+      const double* copy = t.copy_.data();
+      kernels::box_test(N, x, copy, copy + N * t.stride_, t.stride_, t.cached_, t.worst_.data(),
+                        t.radial_.data());
+      kernels::dense_distances(N, x, copy, copy + 2 * N * t.stride_, t.stride_, t.cached_,
+                               t.sum_.data());
+    }
+  }
+  t.enter_.clear();
+  t.leave_.clear();
   // Field i's verdict from its box excess, radial distance and d^2 (as computed by
   // match_fixed()'s kernels or its scalar code, which agree bit for bit).
   const auto settle = [&](int i, double worst, double radial, double d2) {
     const bool inside_sphere = !kSphere || radial <= box_radius2_[static_cast<std::size_t>(i)];
+    const bool in_copy = slot[i] >= 0;
     if (worst <= 0.0 && inside_sphere && d2 < 1.0) {
       t.clear_[static_cast<std::size_t>(i)] = path;
+      if (N > 0 && !in_copy) t.enter_.push_back(i);
       f(i, d2);
       return;
     }
+    if (in_copy) t.leave_.push_back(i);
     double room = std::max(worst, (std::sqrt(d2) - 1.0) / box_lipschitz_[i]);
     room = room * (1.0 - 1e-9) - slack;
     t.clear_[static_cast<std::size_t>(i)] = room > 0.0 ? path + room : path;
@@ -300,10 +342,12 @@ void MatchIndex::match_tracked_fixed(const double* x, const FieldGeometry& g, Ma
       count += clear[b + u] <= path ? 1 : 0;
     }
     examined += count;
+    int fresh = 0;  // candidates outside the copy
+    for (int c = 0; c < count; ++c) fresh += slot[b + candidates[c]] < 0 ? 1 : 0;
     if constexpr (N > 0) {
-      if (4 * count > len) {
-        // Many fields to examine (overgeneral populations): the block's kernels, vectorised
-        // across fields, as in match_fixed().
+      if (4 * fresh > len) {
+        // Many fields to examine (overgeneral populations, a jump): the block's kernels,
+        // vectorised across fields, as in match_fixed().
         alignas(64) double worst[kBlock], radial[kBlock], sum[kBlock];
         kernels::box_test(N, x, box_centre_.data() + b, box_half_.data() + b, cap, len, worst,
                           radial);
@@ -318,6 +362,12 @@ void MatchIndex::match_tracked_fixed(const double* x, const FieldGeometry& g, Ma
     }
     for (int c = 0; c < count; ++c) {
       const int i = b + candidates[c];
+      const int s = slot[i];
+      if (s >= 0) {
+        const auto k = static_cast<std::size_t>(s);
+        settle(i, t.worst_[k], kSphere ? t.radial_[k] : 0.0, t.sum_[k]);
+        continue;
+      }
       const double* ce = g.centre(i);
       const double* h = ce + n;
       double worst = -HUGE_VAL, radial = 0.0;
@@ -330,6 +380,8 @@ void MatchIndex::match_tracked_fixed(const double* x, const FieldGeometry& g, Ma
     }
   }
   t.examined_ = examined;
+  for (const int i : t.leave_) t.evict(i, n);
+  for (const int i : t.enter_) t.add(i, n, g.centre(i));
 }
 
 template <typename F>

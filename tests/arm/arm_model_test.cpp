@@ -97,6 +97,16 @@ TEST(ArmJson, ShippedConfigsEqualBuiltins) {
         load_arm_file(std::string(XCSFARM_SOURCE_DIR) + "/configs/arms/" + name + ".json");
     EXPECT_EQ(to_json(file), to_json(builtin_arm(name))) << name;
   }
+  // And the generated chains beyond seven joints: like the paper's arm, about 1 m long.
+  for (const int joints : {10, 14}) {
+    const std::string name = "chain" + std::to_string(joints);
+    const ArmSpec file =
+        load_arm_file(std::string(XCSFARM_SOURCE_DIR) + "/configs/arms/" + name + ".json");
+    EXPECT_EQ(to_json(file), to_json(chain_spec(joints))) << name;
+    const ArmModel arm(file);
+    EXPECT_EQ(arm.dof(), joints);
+    EXPECT_NEAR(arm.length(), 1.0, 1e-12);
+  }
 }
 
 TEST(ArmJson, DefaultsApply) {

@@ -300,6 +300,116 @@ TEST_F(ControllerTest, EightLanePathEqualsTheModelByModelSum) {
   EXPECT_GT(eigen_cases, 50);
 }
 
+// A test's controller analyses its constant models once (Controller::prepare); a command over
+// them must give the bits of the per-step path, for every joint count's path (two joints' 2 x 2
+// form, three, the paper's seven, generated chains of 10 and 14), truncated, damped and
+// limit-aware (frozen joints take the per-step path), and for models of every kind: generic,
+// near-singular (the eigen path), rank-deficient, below the absolute cutoff, non-finite.
+TEST(PreparedModels, GiveTheCommandOfThePerStepPathBitForBit) {
+  Rng rng(21);
+  std::uniform_real_distribution<double> activity(0.05, 1.0);
+  std::uniform_int_distribution<int> kind(0, 9);
+  int eigen_cases = 0, frozen_cases = 0, commands = 0;
+  std::vector<ArmSpec> arms = {paper7_spec(), chain_spec(10), chain_spec(14)};
+  arms.push_back(with_active_joints(paper7_spec(), {"q1", "q4"}));
+  arms.push_back(with_active_joints(paper7_spec(), {"q1", "q2", "q4"}));
+  for (const ArmSpec& spec : arms) {
+    const ArmModel model(spec);
+    const int n = model.dof();
+    for (const ControllerOptions options :
+         {ControllerOptions{}, ControllerOptions{PseudoinverseOptions{1e-3, 1e-9, 0.01}, false},
+          ControllerOptions{PseudoinverseOptions{}, true}}) {
+      const Controller controller(model, options);
+      ModelTable table(3, n, 120, nullptr, 1);
+      for (int key = 0; key < table.size(); ++key) {
+        Jacobian j = random_jacobian(n, rng);
+        switch (kind(rng)) {
+          case 0:
+            j.row(2) = j.row(0) + 1.2e-3 * j.row(2);  // near the relative cut: eigen path
+            break;
+          case 1:
+            j.row(2) = j.row(0);  // rank 2
+            break;
+          case 2:
+            j *= 1e-12;  // below the absolute cutoff
+            break;
+          case 3:
+            if (key % 3 == 0) j(1, n - 1) = std::nan("");  // the per-step path zeroes it
+            break;
+          default:
+            j *= 0.1 + activity(rng);
+        }
+        std::copy(j.data(), j.data() + 3 * n, table.jacobian_data(key));
+      }
+      const PreparedModels prepared = controller.prepare(table);
+      std::uniform_int_distribution<int> any_key(0, table.size() - 1);
+      for (const int size : {1, 2, 8, 9, 40, 120}) {
+        for (int repeat = 0; repeat < 3; ++repeat) {
+          LocalModelSet keyed(3, n), copied(3, n);
+          keyed.use_table(&table);
+          for (int i = 0; i < size; ++i) {
+            const int key = any_key(rng);
+            const double a = repeat == 1 && i == 0 ? 0.0 : activity(rng);  // 0: equal weights
+            keyed.append_constant(a, key);
+            copied.add(a, Eigen::Map<const Jacobian>(table.jacobian_data(key), 3, n));
+          }
+          // At the limits (limit_aware freezes joints there) or inside them.
+          JointVector q = random_posture(model, rng);
+          if (repeat == 2) q = model.lower();
+          const Eigen::Vector3d xi_dot = random_vector(3, rng).head<3>();
+          const SecondaryTask task = SecondaryTask::centre(model, 0.3);
+          const JointVector expected = controller.command(copied, xi_dot, q, task);
+          const JointVector fast = controller.command(keyed, xi_dot, q, task, &prepared);
+          const JointVector keyed_only = controller.command(keyed, xi_dot, q, task);
+          for (int k = 0; k < n; ++k) {
+            ASSERT_EQ(fast[k], expected[k]) << spec.name << " n " << n << " size " << size
+                                            << " repeat " << repeat << " joint " << k;
+            ASSERT_EQ(keyed_only[k], expected[k]);
+          }
+          ++commands;
+          frozen_cases += options.limit_aware && repeat == 2 ? 1 : 0;
+        }
+      }
+      for (int key = 0; key < table.size(); ++key) {
+        eigen_cases += prepared.form(key).path == InverseForm::kEigen ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_EQ(commands, 5 * 3 * 6 * 3);
+  EXPECT_GT(eigen_cases, 50);
+  EXPECT_GT(frozen_cases, 10);
+}
+
+// A table of another shape, or prepared constants of another controller's options, are refused;
+// constants of another table are not used.
+TEST(PreparedModels, BelongToTheirTableAndOptions) {
+  const ArmModel model(paper7_spec());
+  const Controller controller(model);
+  ModelTable wrong(3, 6, 4, nullptr, 1);
+  EXPECT_THROW(controller.prepare(wrong), std::logic_error);
+  Rng rng(3);
+  ModelTable table(3, 7, 4, nullptr, 1), other(3, 7, 4, nullptr, 2);
+  for (int key = 0; key < 4; ++key) {
+    const Jacobian j = random_jacobian(7, rng);
+    std::copy(j.data(), j.data() + 21, table.jacobian_data(key));
+    const Jacobian k = random_jacobian(7, rng);
+    std::copy(k.data(), k.data() + 21, other.jacobian_data(key));
+  }
+  LocalModelSet models(3, 7);
+  models.use_table(&table);
+  models.append_constant(1.0, 2);
+  const JointVector q = random_posture(model, rng);
+  const SecondaryTask task = SecondaryTask::centre(model);
+  const PreparedModels of_other = controller.prepare(other);
+  EXPECT_EQ(controller.command(models, {0.01, 0, 0}, q, task, &of_other),
+            controller.command(models, {0.01, 0, 0}, q, task));
+  ControllerOptions damped;
+  damped.inverse.damping = 0.1;
+  const Controller another(model, damped);
+  const PreparedModels wrong_options = another.prepare(table);
+  EXPECT_THROW(controller.command(models, {0.01, 0, 0}, q, task, &wrong_options), std::logic_error);
+}
+
 TEST_F(ControllerTest, EmptySetCommandsNothing) {
   const LocalModelSet none(3, 7);
   EXPECT_EQ(controller.command(none, {0.1, 0, 0}, model.centre(), SecondaryTask::centre(model)),

@@ -225,6 +225,42 @@ TEST(Xcsf, TrackerFollowsChangesOfItsLearner) {
   EXPECT_EQ(ws.tracker().examined(), learner.macro_size());
 }
 
+// The tracker keeps a compact copy of the fields that matched (up to 7-D) and takes their d^2
+// from it; learning through the tracker's own workspace changes fields under it (updates keep the
+// tracker, covering, offspring and deletions move and remove fields), so its copy must follow
+// every change: at every pass the full pass's models, bit for bit, and most matches found in the
+// copy.
+TEST(Xcsf, TheTrackersCopyFollowsItsOwnLearning) {
+  for (const int n : {3, 7}) {
+    Xcsf learner = varied_population(n, 2000, 11 + n);
+    XcsfWorkspace ws(learner);
+    LocalModelSet full(3, n), tracked(3, n);
+    Rng rng(12), data(13);
+    Eigen::VectorXd x = random_vector(n, rng);
+    double cached = 0.0;
+    const std::int64_t ga_before = learner.statistics().ga_events;
+    for (int t = 0; t < 3000; ++t) {
+      x = walk_step(x, rng);
+      full.clear();
+      tracked.clear();
+      learner.local_models(x, full, nullptr, nullptr);
+      learner.match(x, ws);
+      learner.local_models(ws, tracked, nullptr, nullptr);
+      expect_same_models(full, tracked, t);
+      if (HasFatalFailure()) return;
+      // The copy holds every matching field (the models are the experienced ones among them).
+      ASSERT_GE(ws.tracker().cached(), full.size()) << "step " << t;
+      cached += ws.tracker().cached();
+      const Eigen::VectorXd phi = random_vector(n, data, -1.0, 1.0);
+      learner.learn(ws, phi, Eigen::Vector3d(phi[0], -phi[1], x[0] * phi[n - 1]), data);
+    }
+    EXPECT_GT(cached, 3000.0) << "n = " << n;
+    // A full population (every insertion deletes) that evolved under the tracker.
+    EXPECT_GT(learner.statistics().ga_events, ga_before + 50) << "n = " << n;
+    EXPECT_EQ(learner.micro_size(), 300) << "n = " << n;
+  }
+}
+
 TEST(Xcsf, MatchedCallsEqualLocalModelsPredictAndLearn) {
   // Random inputs, and a walk of small steps (match() matches incrementally).
   // With control_fallback_always the controller's view falls back before condensation too.
