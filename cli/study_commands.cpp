@@ -37,7 +37,7 @@ std::string trial_number(int trial) {
 }
 
 struct RunFlags {
-  std::string manifest;
+  std::vector<std::string> manifests;  // run: one or more
   std::string dir;
   int jobs = 0;
   std::optional<std::string> trials;
@@ -96,12 +96,31 @@ engine::RunOptions run_options(const RunFlags& f, const Hooks& hooks, int trial_
 }
 
 int run_run(const RunFlags& f, const Hooks& hooks) {
-  const engine::Manifest manifest = engine::load_manifest(f.manifest);
-  engine::check_study_output("--out", f.dir.empty() ? "results/" + manifest.study : f.dir);
-  // Checks --trials before anything runs.
-  const engine::RunOptions options = run_options(f, hooks, manifest.trials);
+  if (f.manifests.size() > 1 && !f.dir.empty()) {
+    throw InputError("--out", "names one study directory, but " +
+                                  std::to_string(f.manifests.size()) +
+                                  " manifests are given: each study goes to results/<study>");
+  }
+  // Everything is read and checked (the outputs, --trials against each study) before anything
+  // runs.
+  std::vector<engine::Manifest> manifests;
+  for (const std::string& path : f.manifests) manifests.push_back(engine::load_manifest(path));
+  std::vector<const engine::Manifest*> studies;
+  std::vector<engine::RunOptions> options;
+  for (const engine::Manifest& manifest : manifests) {
+    engine::check_study_output("--out", f.dir.empty() ? "results/" + manifest.study : f.dir);
+    options.push_back(run_options(f, hooks, manifest.trials));
+    // One live progress line cannot show several studies: log lines instead.
+    if (manifests.size() > 1) options.back().live = false;
+    studies.push_back(&manifest);
+  }
   engine::install_stop_handlers();
-  return report(engine::run_study(manifest, options));
+  int status = kExitOk;
+  for (const engine::RunSummary& summary : engine::run_studies(studies, options)) {
+    const int code = report(summary);
+    if (code > status) status = code;
+  }
+  return status;
 }
 
 int run_resume(const RunFlags& f, const Hooks& hooks) {
@@ -258,8 +277,12 @@ void add_run_flags(CLI::App* cmd, RunFlags& f) {
 void add_study_commands(CLI::App& app, std::function<int()>& action, const Hooks& hooks) {
   auto f = std::make_shared<RunFlags>();
   CLI::App* run = app.add_subcommand(
-      "run", "Run (or resume) every trial of a study manifest in parallel; results in DIR");
-  run->add_option("manifest", f->manifest, "The study manifest (JSON)")->required();
+      "run",
+      "Run (or resume) every trial of one or more study manifests in parallel; results in DIR");
+  run->add_option("manifest", f->manifests,
+                  "The study manifest (JSON); several run as one run, each study in its own "
+                  "directory, the longest trials first")
+      ->required();
   run->add_option("--out,-o", f->dir, "The study directory (default: results/<study>)");
   run->add_flag("--restart", f->restart,
                 "Discard what the study directory holds and start over (also when the manifest "

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <thread>
 
 #include "cli/commands.hpp"
 #include "cli/common.hpp"
@@ -13,6 +14,7 @@
 #include "engine/files.hpp"
 #include "engine/outputs.hpp"
 #include "engine/stop.hpp"
+#include "engine/study.hpp"
 #include "engine/trial.hpp"
 
 namespace xcsfarm::cli {
@@ -31,6 +33,7 @@ struct TrialFlags {
   bool movement = false;
   std::string records;
   bool progress = false;
+  int jobs = 1;
 };
 
 nlohmann::json load_config(const std::string& path) {
@@ -155,11 +158,16 @@ int run_trial(const TrialFlags& f) {
   // Learning, the offline tests and the movement check for SIGINT and SIGTERM (engine/stop.hpp).
   engine::install_stop_handlers();
   engine::Trial trial(config);
-  const engine::TrialRecords records = trial.run([&](const engine::TestPoint& t) {
-    if (f.progress) {
-      std::cerr << "iteration " << t.iteration << ": reach " << t.result.reach_share
-                << ", path efficiency " << t.result.path_efficiency << "\n";
-    }
+  const int threads = f.jobs > 0 ? f.jobs : static_cast<int>(std::thread::hardware_concurrency());
+  trial.set_test_threads(threads);
+  engine::TrialRecords records;
+  engine::with_test_threads(threads, [&] {
+    records = trial.run([&](const engine::TestPoint& t) {
+      if (f.progress) {
+        std::cerr << "iteration " << t.iteration << ": reach " << t.result.reach_share
+                  << ", path efficiency " << t.result.path_efficiency << "\n";
+      }
+    });
   });
   const engine::LearnerStatistics s = trial.learner().statistics();
   nlohmann::json out = {
@@ -211,6 +219,10 @@ void add_trial_command(CLI::App& app, std::function<int()>& action) {
                 "Run the single movement (paper section 4.4) at the end");
   cmd->add_option("--records", f->records, "Write the full records (JSON) to this file");
   cmd->add_flag("--progress", f->progress, "Print each test point to stderr");
+  add_integer_option(cmd, "--jobs,-j", f->jobs,
+                     "Threads for the offline tests' tasks (default 1; 0: all cores); the results "
+                     "are the same for any number")
+      ->check(integer_range(0, engine::kMaxJobs, "0: all cores"));
   cmd->callback([f, &action] { action = [f] { return run_trial(*f); }; });
 }
 

@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "arm/arm_model.hpp"
@@ -67,8 +68,17 @@ struct TaskOutcome {
 // test point of a trial sees the same noise on the same tasks (common random numbers), so test
 // points differ only by what was learnt.
 // With `outcomes`, every task's outcome is stored there too, in task order.
+//
+// With `threads` > 1 the tasks run in parallel, on the threads of the calling task arena (TBB: a
+// study's idle workers join in) or, under ThreadSanitizer, on `threads` threads of their own. Each
+// thread follows its tasks with its own workspace, and the sums are formed in task order, so the
+// result is bit for bit the serial one.
 TestResult run_offline_test(const EvaluationContext& context, const KinematicsLearner& learner,
                             const std::vector<ReachingTask>& tasks, std::uint64_t seed,
-                            std::vector<TaskOutcome>* outcomes = nullptr);
+                            std::vector<TaskOutcome>* outcomes = nullptr, int threads = 1);
+
+// Runs `work` where run_offline_test(..., threads) has `threads` threads to run on (a task arena of
+// that size), e.g. a single trial given several cores.
+void with_test_threads(int threads, const std::function<void()>& work);
 
 }  // namespace xcsfarm::engine

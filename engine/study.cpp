@@ -29,9 +29,13 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+class TrialRunner;
+
 struct WorkItem {
   const Experiment* experiment = nullptr;
   int trial = 0;
+  const TrialRunner* runner = nullptr;  // of the item's study
+  double cost = 0.0;                    // expected compute seconds (expected_cost())
 };
 
 // kLeft: another process holds the trial's lock; kFoundDone: another process finished it since
@@ -183,6 +187,9 @@ class TrialRunner {
       status.iteration = trial->iteration();
       write_status(status_path, status);
 
+      // The tests' tasks may use the run's idle workers (the last trials of a study, fewer trials
+      // than jobs): the results are the same.
+      trial->set_test_threads(options_.jobs > 0 ? options_.jobs : tbb::info::default_concurrency());
       int tests_since_checkpoint = 0;
       while (!trial->done()) {
         if (const int signal = stop_signal(); signal != 0) return stop(signal, "");
@@ -245,7 +252,6 @@ class TrialRunner {
 struct WorkerPool {
   const std::vector<WorkItem>* work = nullptr;
   std::vector<TrialResult>* results = nullptr;
-  const TrialRunner* runner = nullptr;
   std::atomic<std::size_t> next{0};
   std::atomic<int> finished{0};
 };
@@ -262,14 +268,90 @@ void work_loop() {
       (*pool->results)[i] = {Outcome::kInterrupted, "not started"};
       continue;
     }
-    (*pool->results)[i] = pool->runner->run((*pool->work)[i]);
+    const WorkItem& item = (*pool->work)[i];
+    (*pool->results)[i] = item.runner->run(item);
   }
   pool->finished.fetch_add(1, std::memory_order_release);
 }
 
-}  // namespace
+// What a trial is expected to cost, in compute seconds, to order a run's trials longest first:
+// from its measured time where it has run before (seconds per iteration so far, for the
+// iterations left), else from a model of this engine's costs on 2 AVX2 cores (docs/PERFORMANCE.md):
+// a learning iteration about 50 ns per field and joint, an offline test step about 20 ns, a test
+// of T tasks about 100 T steps. Only the order depends on it.
+double expected_cost(const TrialConfig& config, const std::optional<TrialStatus>& status) {
+  const double left = static_cast<double>(config.iterations - (status ? status->iteration : 0));
+  if (status && status->iteration > 0 && status->seconds > 0) {
+    return status->seconds / static_cast<double>(status->iteration) * left;
+  }
+  const double fields =
+      config.learner == LearnerKind::kXcsf ? static_cast<double>(config.xcsf.max_population) : 1.0;
+  const double joints = static_cast<double>(arm::ArmModel(config.arm).dof());
+  const double tests = static_cast<double>(test_iterations(config).size());
+  const double test_steps = tests * config.test.tasks * 100.0;
+  return fields * joints * (50e-9 * left + 20e-9 * test_steps);
+}
 
-RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
+// One study of a run: its claim, its trials to run and, by finish(), its summary and results.h5.
+class StudyRun {
+ public:
+  // Checks the options and the stored study, claims the selected trials and lists those to run
+  // (throws as run_study() says, with nothing claimed).
+  StudyRun(const Manifest& manifest, const RunOptions& options);
+  std::vector<WorkItem>& work() { return work_; }
+  // Sums up the outcomes of work()'s trials and writes results.h5 when the study is done.
+  RunSummary finish(const std::vector<TrialResult>& results);
+
+ private:
+  const Manifest& manifest_;
+  RunOptions options_;
+  std::string dir_;
+  RunSummary summary_;
+  RunClaim claim_;
+  std::vector<WorkItem> work_;
+  std::unique_ptr<Progress> progress_;
+  std::unique_ptr<TrialRunner> runner_;
+};
+
+// Runs `work` (of one or more studies) on `jobs` workers; results[i] is work[i]'s outcome.
+void run_work(const std::vector<WorkItem>& work, int jobs, std::vector<TrialResult>& results) {
+  results.assign(work.size(), TrialResult{});
+  if (work.empty()) return;
+  WorkerPool pool{&work, &results};
+  const int workers = std::min<int>(jobs, static_cast<int>(work.size()));
+  std::lock_guard<std::mutex> one_run(g_pool_mutex);
+  g_pool.store(&pool, std::memory_order_release);
+#ifndef __SANITIZE_THREAD__
+  // Room for every job even with fewer trials: a worker without a trial helps with the tests of
+  // the trials still running (run_offline_test()).
+  tbb::task_arena arena(jobs);
+  arena.execute([workers] {
+    tbb::task_group group;
+    for (int w = 0; w < workers; ++w) group.run([] { work_loop(); });
+    group.wait();
+  });
+#else
+  // Under ThreadSanitizer the same worker loop runs on std::threads: Debian's libtbb is not
+  // instrumented, so TSan cannot see how a task object passes to the thread that runs it and
+  // reports TBB's own task bookkeeping (task_group.h's function_task::finalize) as a race on
+  // some runs. What the TSan tests check -- the workers' shared state and everything a trial
+  // does -- is the same code either way.
+  std::vector<std::thread> threads;
+  for (int w = 0; w < workers; ++w) threads.emplace_back(work_loop);
+  for (std::thread& t : threads) t.join();
+#endif
+  // group.wait() has joined the workers, but inside libtbb; this acquire makes their writes
+  // visible in a way ThreadSanitizer also sees.
+  while (pool.finished.load(std::memory_order_acquire) < workers) std::this_thread::yield();
+  g_pool.store(nullptr, std::memory_order_release);
+}
+
+int effective_jobs(const RunOptions& options) {
+  return options.jobs > 0 ? options.jobs : tbb::info::default_concurrency();
+}
+
+StudyRun::StudyRun(const Manifest& manifest, const RunOptions& options)
+    : manifest_(manifest), options_(options) {
   for (int t : options.trials) {
     if (t < 0 || t >= manifest.trials) {
       throw InputError("--trials", "trial index " + std::to_string(t) + " is outside 0.." +
@@ -283,24 +365,24 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
                                    "] (0: all cores; got " + std::to_string(options.jobs) + ")");
   }
 
-  RunSummary summary;
+  RunSummary& summary = summary_;
   const std::string dir =
       options.out_dir.empty() ? (fs::path("results") / manifest.study).string() : options.out_dir;
+  dir_ = dir;
   summary.study_dir = dir;
   const fs::path root(dir);
-
   const std::vector<const Experiment*> experiments =
       select_experiments(manifest, options.experiments, "--experiments");
   std::vector<int> selection = options.trials;
   if (selection.empty()) {
     for (int t = 0; t < manifest.trials; ++t) selection.push_back(t);
   }
-  const int jobs = options.jobs > 0 ? options.jobs : tbb::info::default_concurrency();
+  const int jobs = effective_jobs(options);
   // Claim the study: check or create its identity, then claim every selected trial that no
   // other live run claims or runs. The claim is one lock held for the whole run; each trial's own
   // lock is taken only while it runs (TrialRunner), so the descriptors a run holds do not grow
   // with its trials.
-  RunClaim claim;
+  RunClaim& claim = claim_;
   std::set<std::pair<const Experiment*, int>> left;  // run by another process (skip_running)
   std::string version_note;
   {
@@ -345,7 +427,7 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     }
   }
 
-  std::vector<WorkItem> work;
+  std::vector<WorkItem>& work = work_;
   std::vector<std::string> warnings;
   std::int64_t total = 0, done_iterations = 0;
   for (const Experiment* e_ptr : experiments) {
@@ -356,7 +438,7 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
       total += e.config.iterations;
       const std::string trial_file = trial_path(dir, e.name, t, ".h5");
       if (stop_signal() != 0) {  // reading every trial file back takes a while in a large study
-        work.push_back({&e, t});
+        work.push_back({&e, t, nullptr, 0.0});
         continue;
       }
       if (fs::exists(trial_file)) {
@@ -375,16 +457,20 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
           rename_file(trial_file, trial_file + ".bad");
         }
       }
-      if (auto s = read_status(trial_path(dir, e.name, t, ".status.json"));
-          s && fs::exists(trial_path(dir, e.name, t, ".ckpt"))) {
-        done_iterations += s->iteration;
+      std::optional<TrialStatus> status = read_status(trial_path(dir, e.name, t, ".status.json"));
+      if (status && fs::exists(trial_path(dir, e.name, t, ".ckpt"))) {
+        done_iterations += status->iteration;
+      } else {
+        status.reset();  // no checkpoint: the trial starts afresh
       }
-      work.push_back({&e, t});
+      work.push_back({&e, t, nullptr, expected_cost(e.config, status)});
     }
   }
 
-  Progress progress((root / "run.log").string(), options.quiet ? nullptr : options.progress,
-                    options.live, total, done_iterations, summary.selected - summary.skipped);
+  progress_ = std::make_unique<Progress>(
+      (root / "run.log").string(), options.quiet ? nullptr : options.progress, options.live, total,
+      done_iterations, summary.selected - summary.skipped);
+  Progress& progress = *progress_;
   {
     std::ostringstream s;
     s << "run of study " << manifest.study << " in " << dir << " (engine " << version_string()
@@ -398,36 +484,17 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
     for (const std::string& w : warnings) progress.line(w, true);
   }
 
-  std::vector<TrialResult> results(work.size());
-  if (!work.empty()) {
-    const TrialRunner runner(dir, manifest, options, progress);
-    WorkerPool pool{&work, &results, &runner};
-    const int workers = std::min<int>(jobs, static_cast<int>(work.size()));
-    std::lock_guard<std::mutex> one_study(g_pool_mutex);
-    g_pool.store(&pool, std::memory_order_release);
-#ifndef __SANITIZE_THREAD__
-    tbb::task_arena arena(workers);
-    arena.execute([workers] {
-      tbb::task_group group;
-      for (int w = 0; w < workers; ++w) group.run([] { work_loop(); });
-      group.wait();
-    });
-#else
-    // Under ThreadSanitizer the same worker loop runs on std::threads: Debian's libtbb is not
-    // instrumented, so TSan cannot see how a task object passes to the thread that runs it and
-    // reports TBB's own task bookkeeping (task_group.h's function_task::finalize) as a race on
-    // some runs. What the TSan tests check -- the workers' shared state and everything a trial
-    // does -- is the same code either way.
-    std::vector<std::thread> threads;
-    for (int w = 0; w < workers; ++w) threads.emplace_back(work_loop);
-    for (std::thread& t : threads) t.join();
-#endif
-    // group.wait() has joined the workers, but inside libtbb; this acquire makes their writes
-    // visible in a way ThreadSanitizer also sees.
-    while (pool.finished.load(std::memory_order_acquire) < workers) std::this_thread::yield();
-    g_pool.store(nullptr, std::memory_order_release);
-  }
+  runner_ = std::make_unique<TrialRunner>(dir_, manifest_, options_, progress);
+  for (WorkItem& item : work_) item.runner = runner_.get();
+}
 
+RunSummary StudyRun::finish(const std::vector<TrialResult>& results) {
+  RunSummary& summary = summary_;
+  const std::vector<WorkItem>& work = work_;
+  const std::string& dir = dir_;
+  const Manifest& manifest = manifest_;
+  const fs::path root(dir);
+  Progress& progress = *progress_;
   for (std::size_t i = 0; i < work.size(); ++i) {
     const std::string name = trial_name(work[i].experiment->name, work[i].trial);
     switch (results[i].outcome) {
@@ -456,7 +523,7 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
         summary.missing.push_back(trial_name(e.name, t));
     }
   }
-  claim.release();
+  claim_.release();
   // A run that found everything done leaves results.h5 as it is if it is intact and this study's
   // complete results; a damaged, partial or foreign one is rebuilt.
   const std::string results_path = (root / "results.h5").string();
@@ -492,6 +559,58 @@ RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
   progress.line(s.str());
   progress.stop();
   return summary;
+}
+
+}  // namespace
+
+std::vector<RunSummary> run_studies(const std::vector<const Manifest*>& manifests,
+                                    const std::vector<RunOptions>& options) {
+  XCSFARM_CHECK(manifests.size() == options.size() && !manifests.empty(),
+                "run_studies: one set of options per manifest");
+  std::set<std::string> dirs;
+  for (std::size_t k = 0; k < manifests.size(); ++k) {
+    const std::string dir = options[k].out_dir.empty()
+                                ? (fs::path("results") / manifests[k]->study).string()
+                                : options[k].out_dir;
+    if (!dirs.insert(fs::weakly_canonical(fs::absolute(dir)).string()).second) {
+      throw InputError("manifest", "two of the manifests are the same study (" + dir +
+                                       "): give each study once");
+    }
+  }
+  // Claimed in the given order; a study that cannot be claimed releases those before it.
+  std::vector<std::unique_ptr<StudyRun>> studies;
+  for (std::size_t k = 0; k < manifests.size(); ++k) {
+    studies.push_back(std::make_unique<StudyRun>(*manifests[k], options[k]));
+  }
+  // Every study's trials in one pool, the longest expected first (ties in the studies' order),
+  // so that no core is left with a long trial at the end while the other idles.
+  std::vector<WorkItem> work;
+  std::vector<std::pair<std::size_t, std::size_t>> origin;  // (study, index in its work)
+  for (std::size_t k = 0; k < studies.size(); ++k) {
+    for (std::size_t i = 0; i < studies[k]->work().size(); ++i) origin.emplace_back(k, i);
+  }
+  std::stable_sort(origin.begin(), origin.end(), [&](const auto& a, const auto& b) {
+    return studies[a.first]->work()[a.second].cost > studies[b.first]->work()[b.second].cost;
+  });
+  for (const auto& [k, i] : origin) work.push_back(studies[k]->work()[i]);
+  std::vector<TrialResult> results;
+  run_work(work, effective_jobs(options.front()), results);
+  std::vector<std::vector<TrialResult>> by_study(studies.size());
+  for (std::size_t k = 0; k < studies.size(); ++k) {
+    by_study[k].resize(studies[k]->work().size());
+  }
+  for (std::size_t w = 0; w < work.size(); ++w) {
+    by_study[origin[w].first][origin[w].second] = results[w];
+  }
+  std::vector<RunSummary> summaries;
+  for (std::size_t k = 0; k < studies.size(); ++k) {
+    summaries.push_back(studies[k]->finish(by_study[k]));
+  }
+  return summaries;
+}
+
+RunSummary run_study(const Manifest& manifest, const RunOptions& options) {
+  return run_studies({&manifest}, {options}).front();
 }
 
 std::vector<int> parse_trial_list(const std::string& text, const std::string& where,

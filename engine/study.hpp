@@ -64,6 +64,17 @@ struct RunSummary {
 // movement, and the call returns with them counted as interrupted.
 RunSummary run_study(const Manifest& manifest, const RunOptions& options);
 
+// Several studies as one run, each in its own directory with its own options (out_dir, trials,
+// ...; the first's jobs for all): every study is claimed as run_study() claims it, in the given
+// order (a study that cannot be claimed throws, releasing those before it), then the trials of
+// all of them share one pool of workers, the longest expected first (a trial's measured time
+// where it ran before, else a model of the engine's costs from its arm, N, iterations and tests),
+// so that both cores stay busy to the end; each study is then summed up and its results.h5
+// written as run_study() does. The order changes no result. Throws InputError for two manifests
+// of one study directory.
+std::vector<RunSummary> run_studies(const std::vector<const Manifest*>& manifests,
+                                    const std::vector<RunOptions>& options);
+
 // Parses a trial selection of a study of `trial_count` trials per experiment: comma-separated
 // indices and inclusive ranges, e.g. "0,3,5-9", each index in 0 .. trial_count - 1. Throws
 // InputError naming `where` and saying what is wrong with the part for anything else.

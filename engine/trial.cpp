@@ -233,8 +233,8 @@ TestPoint Trial::test() const {
 TestPoint Trial::test(std::vector<TaskOutcome>* outcomes) const {
   const EvaluationContext context{plant(), current().centre, config_.noise, config_.test,
                                   model_->length()};
-  return {iteration_,
-          run_offline_test(context, *learner_, current().tasks, config_.seed, outcomes)};
+  return {iteration_, run_offline_test(context, *learner_, current().tasks, config_.seed, outcomes,
+                                       test_threads_)};
 }
 
 MovementTrace Trial::movement() const {
@@ -258,7 +258,11 @@ MovementTrace Trial::movement() const {
   trace.cartesian.resize(m.steps, 3);
   trace.egocentric.resize(m.steps, 3);
   trace.distance.resize(static_cast<std::size_t>(m.steps));
+  // The learner does not change during the movement: its constants are made once.
+  const TestConstants constants(*learner_, *current().controller);
+  const Plant frozen = constants.plant(plant());
   LocalModelSet models(3, n);
+  constants.bind(models);
   const std::unique_ptr<LearnerWorkspace> ws = learner_->make_workspace();
   arm::MotorStep step;
   for (int t = 0; t < m.steps; ++t) {
@@ -272,7 +276,7 @@ MovementTrace Trial::movement() const {
     const double distance = (cartesian - m.goal).norm();
     trace.distance[static_cast<std::size_t>(t)] = distance;
     if (trace.reached_at < 0 && distance < tolerance) trace.reached_at = t;
-    control_step(plant(), *learner_, *ws, t < m.switch_at ? current().centre : preferred, q, xi,
+    control_step(frozen, *learner_, *ws, t < m.switch_at ? current().centre : preferred, q, xi,
                  goal, m.noise ? &noise : nullptr, &rng, models, step);
     q = step.posture;
   }

@@ -26,6 +26,7 @@
 // locked joint is moved to its lock angle.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -117,6 +118,11 @@ class Trial {
   std::int64_t iteration() const { return iteration_; }
   const arm::JointVector& posture() const { return q_; }  // goal babbling's current posture
 
+  // The offline tests' tasks may run on up to `threads` threads (run_offline_test(): the result is
+  // the same bit for bit); 1 (the default): serially.
+  void set_test_threads(int threads) { test_threads_ = std::max(1, threads); }
+  int test_threads() const { return test_threads_; }
+
   // Lower-level steps, in the order run() uses them.
   void learn(std::int64_t iterations);  // that many learning iterations (recording the curve)
   TestPoint test() const;               // an offline test at the current iteration
@@ -158,6 +164,7 @@ class Trial {
   LocalModelSet models_;
   arm::MotorStep step_;
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
+  int test_threads_ = 1;
 
   arm::JointVector q_;
   Eigen::Vector3d goal_cartesian_ = Eigen::Vector3d::Zero();

@@ -276,6 +276,47 @@ TEST(RunCommand, OneAndTwoJobsWriteIdenticalResults) {
   EXPECT_EQ(h5diff(dir + "/one/results.h5", dir + "/other/results.h5"), 1);
 }
 
+// Several manifests run as one run: each study in its own directory (results/<study>), with the
+// results of running it alone, the longest trials first across the studies (here, with one job,
+// every trial of the longer study finishes before any of the shorter one starts); --out and a
+// study given twice are refused before anything is created.
+TEST(RunCommand, SeveralManifestsRunAsOneRunLongestTrialsFirst) {
+  if (!have_h5diff()) GTEST_SKIP() << "h5diff (hdf5-tools) is not installed";
+  const std::string dir = scratch("several");
+  std::string shorter = kTiny;
+  shorter.replace(shorter.find("\"tiny\""), 6, "\"short\"");
+  shorter.replace(shorter.find("\"iterations\": 3000"), 18, "\"iterations\": 1000");
+  const std::string a = dir + "/a.json", b = dir + "/b.json";
+  std::ofstream(a) << kTiny;
+  std::ofstream(b) << shorter;
+  const std::string in_dir = "cd '" + dir + "' &&";
+  // The shorter study first on the command line: the order of the run is by expected length.
+  const CliResult r = run_cli("run b.json a.json --jobs 1 -q", in_dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("results/tiny/results.h5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("results/short/results.h5"), std::string::npos) << r.out;
+  fs::file_time_type last_long = fs::file_time_type::min(), first_short = fs::file_time_type::max();
+  for (const auto& e : fs::recursive_directory_iterator(dir + "/results")) {
+    if (e.path().extension() != ".h5" || e.path().filename() == "results.h5") continue;
+    const auto t = fs::last_write_time(e.path());
+    if (e.path().string().find("/tiny/") != std::string::npos) last_long = std::max(last_long, t);
+    if (e.path().string().find("/short/") != std::string::npos) {
+      first_short = std::min(first_short, t);
+    }
+  }
+  EXPECT_LT(last_long, first_short) << "the longer study's trials run first";
+  ASSERT_EQ(run_cli("run '" + a + "' --out '" + dir + "/alone' -q").exit_code, 0);
+  EXPECT_EQ(h5diff(dir + "/results/tiny/results.h5", dir + "/alone/results.h5"), 0);
+
+  const CliResult out = run_cli("run a.json b.json --out x -q", in_dir);
+  EXPECT_EQ(out.exit_code, 2);
+  EXPECT_NE(out.err.find("--out"), std::string::npos) << out.err;
+  const CliResult twice = run_cli("run a.json a.json -q", in_dir);
+  EXPECT_EQ(twice.exit_code, 2);
+  EXPECT_NE(twice.err.find("same study"), std::string::npos) << twice.err;
+  EXPECT_FALSE(fs::exists(dir + "/x"));
+}
+
 // One uninterrupted run of the kill tests' study.
 const std::string& killed_reference() {
   static const std::string results = [] {
