@@ -71,13 +71,23 @@ double Xcsf::storage_bytes(const XcsfDims& dims, const XcsfOptions& options) {
   const double capacity = static_cast<double>(options.max_population) + 4;
   // Per field, in doubles, as reserve_storage(), MatchIndex::reset() and prepare() reserve them:
   // geometry, genome, weights, gain and statistics; the index's box centre, half-widths, radius,
-  // Lipschitz bound and shape; the workspace's match set, distances, predictions and scratch, the
-  // tracker's memo and the tournament table.
+  // Lipschitz bound and shape; and one workspace (workspace_bytes()).
   const double learner = (2 * n + n * n) + (n + n * (n - 1) / 2) + m * q + q * q +
                          static_cast<double>(sizeof(FieldStats)) / sizeof(double);
   const double index = n + n + 1 + 1 + n * n;
+  return capacity * (learner + index) * sizeof(double) + workspace_bytes(dims, options);
+}
+
+double Xcsf::workspace_bytes(const XcsfDims& dims, const XcsfOptions& options) {
+  const double n = dims.condition_dim, m = dims.output_dim;
+  const double capacity = static_cast<double>(options.max_population) + 4;
+  // Per field: the match set, distances, predictions and scratch, the tracker's memo and the
+  // tournament table; up to 7-D the tracker's compact copy (centre, half-widths and shape, its
+  // sweep's three results, slot and field indices and the lists of the fields entering and
+  // leaving it).
   const double workspace = 1 + 1 + m + 1 + 1 + 1;
-  return capacity * (learner + index + workspace) * sizeof(double);
+  const double copy = n <= 7 ? (2 * n + n * n) + 3 + 2 : 0.0;
+  return capacity * (workspace + copy) * sizeof(double);
 }
 
 void Xcsf::reserve_storage() {

@@ -164,6 +164,8 @@ class Xcsf {
   // construction: for refusing an absurd max_population before it is allocated. In double: it
   // may exceed any integer type's range for absurd inputs.
   static double storage_bytes(const XcsfDims& dims, const XcsfOptions& options);
+  // About the bytes of one workspace (a part of storage_bytes()).
+  static double workspace_bytes(const XcsfDims& dims, const XcsfOptions& options);
 
   // ---- Reading the model at one input: a full matching pass, nothing changes ------------------
 
