@@ -551,6 +551,11 @@ void write_durably(const std::string& path, const std::function<void(Group&)>& f
     const Handle fcpl =
         checked(H5Pcreate(H5P_FILE_CREATE), H5Pclose, ctx, "", "cannot create a property list");
     if (H5Pset_userblock(fcpl.get(), kUserBlock) < 0) ctx.fail("", "cannot set the user block");
+    // The root group too is created without times, so that a file's bytes do not depend on the
+    // second it was written in.
+    if (H5Pset_obj_track_times(fcpl.get(), false) < 0) {
+      ctx.fail("", "cannot disable time tracking");
+    }
     Handle file = checked(counted_create([&] {
                             return H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
                           }),

@@ -145,7 +145,6 @@ TEST(Durability, EveryWriteCallOfResultsFailsLoudlyAndKeepsThePreviousFile) {
   const std::string dir = scratch("results");
   ASSERT_TRUE(run_study(m, quiet(dir)).results_written);
   const std::string results = dir + "/results.h5";
-  const std::string before = read_file(results);
 
   write_faults::disarm();
   write_results(dir, m, results);
@@ -165,7 +164,8 @@ TEST(Durability, EveryWriteCallOfResultsFailsLoudlyAndKeepsThePreviousFile) {
   };
   const auto expected = tables(results);
   ASSERT_GT(expected.size(), 3u);
-  std::string previous = before;
+  // The file on disk before each faulty call: the counting write's, then each call's own.
+  std::string previous = read_file(results);
   for (const Fault fault : {Fault::kError, Fault::kLost}) {
     for (std::int64_t at = 1; at <= calls; ++at) {
       SCOPED_TRACE("fault " + std::to_string(static_cast<int>(fault)) + " at write call " +

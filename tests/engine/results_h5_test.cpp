@@ -325,6 +325,34 @@ TEST_F(ResultsH5, H5diffSeesOnlyWhatIsOutsideTiming) {
   EXPECT_EQ(h5diff(path("a.h5"), path("d.h5")), 1);
 }
 
+// Every object of a written file, the root group included, carries no access, modification, change
+// or birth time: the same records give the same bytes in any second.
+std::vector<std::string> objects_with_times(const std::string& file) {
+  std::vector<std::string> timed;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  H5Ovisit2(
+      f, H5_INDEX_NAME, H5_ITER_NATIVE,
+      [](hid_t, const char* name, const H5O_info_t* info, void* out) -> herr_t {
+        if (info->atime != 0 || info->mtime != 0 || info->ctime != 0 || info->btime != 0) {
+          static_cast<std::vector<std::string>*>(out)->push_back(name);
+        }
+        return 0;
+      },
+      &timed, H5O_INFO_TIME);
+  H5Fclose(f);
+  return timed;
+}
+
+TEST_F(ResultsH5, NoObjectCarriesATime) {
+  write_trials("xcsf", {0});
+  write_trials("oracle", {0});
+  const std::string out = path("results.h5");
+  write_results(dir_.string(), manifest(), out);
+  EXPECT_EQ(objects_with_times(out), std::vector<std::string>{});
+  EXPECT_EQ(objects_with_times(trial_result_path(dir_.string(), "xcsf", 0)),
+            std::vector<std::string>{});
+}
+
 TEST_F(ResultsH5, FullMergeHoldsEverySeriesAndItsQuantiles) {
   write_trials("oracle", {0, 1, 2});
   write_trials("xcsf", {0, 1, 2});
