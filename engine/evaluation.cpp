@@ -221,6 +221,8 @@ void with_test_threads(int threads, const std::function<void()>& work) {
     arena.execute(work);
     return;
   }
+#else
+  (void)threads;  // run_tasks_parallel() starts its own std::threads under ThreadSanitizer
 #endif
   work();
 }
