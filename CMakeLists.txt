@@ -33,6 +33,8 @@ if(XCSFARM_SANITIZE)
   add_link_options(-fsanitize=${XCSFARM_SANITIZE})
 endif()
 
+include(cmake/build_speed.cmake)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX HL)

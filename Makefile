@@ -26,7 +26,14 @@ reference: build
 	./build/release/cli/xcsf-arm schema > configs/manifest.schema.json
 	./build/release/cli/xcsf-arm options > docs/OPTIONS.md
 
-test: setup test-release test-asan test-tsan test-fuzz
+# Each stage's wall time is recorded and printed at the end (scripts/timed.sh), also after a failure.
+test: setup
+	@bash scripts/timed.sh --reset
+	@bash scripts/timed.sh release $(MAKE) --no-print-directory test-release || { bash scripts/timed.sh --report; exit 1; }
+	@bash scripts/timed.sh asan $(MAKE) --no-print-directory test-asan || { bash scripts/timed.sh --report; exit 1; }
+	@bash scripts/timed.sh tsan $(MAKE) --no-print-directory test-tsan || { bash scripts/timed.sh --report; exit 1; }
+	@bash scripts/timed.sh fuzz $(MAKE) --no-print-directory test-fuzz || { bash scripts/timed.sh --report; exit 1; }
+	@bash scripts/timed.sh --report
 
 test-release: build
 	ctest --preset release $(CTEST_ARGS)

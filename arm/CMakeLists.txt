@@ -11,3 +11,4 @@ target_include_directories(xcsfarm_arm PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xcsfarm_arm
   PUBLIC xcsfarm::core Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json)
+xcsfarm_build_speed(xcsfarm_arm lib)

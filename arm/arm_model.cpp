@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <set>
 #include <utility>
@@ -30,18 +31,27 @@ ArmSpec paper7_spec() {
   return spec;
 }
 
+namespace {
+
+// "q3", "chain10": built in a buffer and moved in (GCC 12 warns falsely, -Wrestrict and
+// -Wstringop-overflow, about concatenating or assigning such short strings once inlined).
+std::string numbered(const char* prefix, int number) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%s%d", prefix, number);
+  return std::string(text);
+}
+
+}  // namespace
+
 ArmSpec chain_spec(int joints) {
   XCSFARM_CHECK(joints >= 1 && joints <= kMaxJoints, "chain_spec: joints out of range");
   const ArmSpec paper = paper7_spec();
   ArmSpec spec = paper;
-  // (Appended, not "chain" + ...: GCC 12 warns falsely about that concatenation, -Wrestrict.)
-  spec.name = "chain";
-  spec.name += std::to_string(joints);
+  spec.name = numbered("chain", joints);
   spec.joints.clear();
   for (int k = 0; k < joints; ++k) {
     JointSpec joint = paper.joints[static_cast<std::size_t>(k % 7)];
-    joint.name = "q";
-    joint.name += std::to_string(k + 1);
+    joint.name = numbered("q", k + 1);
     joint.length = 1.0 / joints;
     spec.joints.push_back(joint);
   }

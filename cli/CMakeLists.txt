@@ -16,6 +16,7 @@ add_library(xcsfarm::cli ALIAS xcsfarm_cli)
 target_include_directories(xcsfarm_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xcsfarm_cli
   PUBLIC xcsfarm::engine xcsfarm::arm CLI11::CLI11 nlohmann_json::nlohmann_json)
+xcsfarm_build_speed(xcsfarm_cli cli)
 
 add_executable(xcsf-arm main.cpp)
 target_link_libraries(xcsf-arm PRIVATE xcsfarm::cli)

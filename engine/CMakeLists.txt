@@ -39,3 +39,8 @@ target_link_libraries(xcsfarm_engine
   PUBLIC xcsfarm::arm xcsfarm::learners
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE TBB::tbb HDF5::HDF5)
+xcsfarm_build_speed(xcsfarm_engine lib)
+# Kept out of the unity batches: version.cpp includes the commit header, which changes with every
+# commit (so a new commit recompiles that file alone); trial.cpp's checkpoint format number
+# kTrialFormat would be ambiguous beside results_layout.hpp's trial-file format name.
+set_source_files_properties(version.cpp trial.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -11,3 +11,4 @@ add_library(xcsfarm::learners ALIAS xcsfarm_learners)
 target_include_directories(xcsfarm_learners PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xcsfarm_learners PUBLIC xcsfarm::core Eigen3::Eigen
                       nlohmann_json::nlohmann_json)
+xcsfarm_build_speed(xcsfarm_learners lib)

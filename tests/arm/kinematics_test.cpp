@@ -14,8 +14,8 @@ namespace xcsfarm::arm {
 namespace {
 
 using testing::joints;
+using testing::kPi;
 using testing::random_posture;
-constexpr double kPi = std::numbers::pi;
 
 class Paper7 : public ::testing::Test {
  protected:

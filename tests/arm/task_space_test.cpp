@@ -6,11 +6,12 @@
 #include <numbers>
 
 #include "arm/kinematics.hpp"
+#include "tests/arm/test_util.hpp"
 
 namespace xcsfarm::arm {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 
 // The paper's conversion of the Cartesian goal [25, 0, -70] cm (section 4.4). d and psi agree with
 // the paper to three decimals; rho is +0.519 as formula (6) gives it (the paper prints -0.519).

@@ -1,10 +1,13 @@
 #pragma once
+#include <numbers>
 #include <random>
 
 #include "arm/arm_model.hpp"
 #include "core/random.hpp"
 
 namespace xcsfarm::arm::testing {
+
+inline constexpr double kPi = std::numbers::pi;
 
 // A posture drawn uniformly within the joint limits.
 inline JointVector random_posture(const ArmModel& model, Rng& rng) {

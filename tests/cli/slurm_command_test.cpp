@@ -23,7 +23,7 @@ std::string scratch(const std::string& name) {
   return scratch_dir("slurm_cli", name);
 }
 
-constexpr const char* kManifest = R"({
+constexpr const char* kSlurmManifest = R"({
   "study": "arrayed", "seed": 9, "trials": 3,
   "base": {"iterations": 2000, "record_interval": 500,
            "test": {"interval": 1000, "tasks": 10}, "xcsf": {"max_population": 80}},
@@ -46,7 +46,7 @@ TEST(SlurmCommand, ItsScriptsRunAsArrayTasksGiveTheResultsOfOneRun) {
   // The scripts quote the manifest's path (the study directory's may not hold such characters).
   fs::create_directories(dir + "/my 'configs'");
   const std::string m = dir + "/my 'configs'/m $HOME.json";
-  std::ofstream(m) << kManifest;
+  std::ofstream(m) << kSlurmManifest;
   ASSERT_EQ(run_cli("run " + q(m) + " --out " + q(dir + "/local") + " --jobs 2 --quiet").exit_code,
             0);
   // Some trials done beforehand: the array covers only the rest.
@@ -118,7 +118,7 @@ constexpr const char* kRunningSbatch =
 TEST(SlurmCommand, SubmitChainsTheMergeJobAfterTheArray) {
   const std::string dir = scratch("submit");
   const std::string m = dir + "/m.json";
-  std::ofstream(m) << kManifest;
+  std::ofstream(m) << kSlurmManifest;
   const std::string env = fake_sbatch(dir, kRunningSbatch);
   CliResult r = run_cli("slurm " + q(m) + " --out " + q(dir + "/study") + " --submit --wait", env);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -137,7 +137,7 @@ TEST(SlurmCommand, SubmitChainsTheMergeJobAfterTheArray) {
 TEST(SlurmCommand, WaitExitsOneNamingTheTrialsThatAreNotDone) {
   const std::string dir = scratch("notdone");
   const std::string m = dir + "/m.json";
-  std::ofstream(m) << kManifest;
+  std::ofstream(m) << kSlurmManifest;
   // The array runs, but trial cart/1 throws part-way (the failure seam of xcsf-arm-testing, whose
   // scripts run it again); the merge runs.
   const std::string env = fake_sbatch(dir, kRunningSbatch) + " XCSFARM_FAIL_AT=cart/1@1000";
@@ -164,7 +164,7 @@ TEST(SlurmCommand, WaitExitsOneNamingTheTrialsThatAreNotDone) {
 TEST(SlurmCommand, AFailedSubmissionNamesTheScript) {
   const std::string dir = scratch("refused");
   const std::string m = dir + "/m.json";
-  std::ofstream(m) << kManifest;
+  std::ofstream(m) << kSlurmManifest;
   const std::string env = fake_sbatch(dir, "echo 'sbatch: error: invalid partition' >&2\nexit 1\n");
   const CliResult r = run_cli("slurm " + q(m) + " --out " + q(dir + "/study") + " --submit", env);
   EXPECT_EQ(r.exit_code, 1);
@@ -176,7 +176,7 @@ TEST(SlurmCommand, AFailedSubmissionNamesTheScript) {
 TEST(SlurmCommand, NoSbatchOnPathIsNamed) {
   const std::string dir = scratch("nosbatch");
   const std::string m = dir + "/m.json";
-  std::ofstream(m) << kManifest;
+  std::ofstream(m) << kSlurmManifest;
   const CliResult r =
       run_cli("slurm " + q(m) + " --out " + q(dir + "/study") + " --submit", "PATH=/nonexistent");
   EXPECT_EQ(r.exit_code, 1);
@@ -186,7 +186,7 @@ TEST(SlurmCommand, NoSbatchOnPathIsNamed) {
 TEST(SlurmCommand, BadFlagsExitTwoNamingTheFlagAndCreateNothing) {
   const std::string dir = scratch("flags");
   const std::string m = dir + "/m.json";
-  std::ofstream(m) << kManifest;
+  std::ofstream(m) << kSlurmManifest;
   const std::string out = " --out " + q(dir + "/study");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--trials-per-task 0", "--trials-per-task: must be at least 1"},
@@ -219,7 +219,7 @@ TEST(SlurmCommand, BadFlagsExitTwoNamingTheFlagAndCreateNothing) {
 TEST(RunCommand, ExperimentsSelectsByNameAndNamesAnUnknownOne) {
   const std::string dir = scratch("experiments");
   const std::string m = dir + "/m.json";
-  std::ofstream(m) << kManifest;
+  std::ofstream(m) << kSlurmManifest;
   CliResult r =
       run_cli("run " + q(m) + " --out " + q(dir + "/study") + " --experiments ego,nope --quiet");
   EXPECT_EQ(r.exit_code, 2);

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 const std::string kFixture = std::string(XCSFARM_SOURCE_DIR) + "/tests/data/previous_release";
 
-RunOptions quiet(const std::string& dir) {
+RunOptions two_jobs(const std::string& dir) {
   RunOptions o;
   o.out_dir = dir;
   o.jobs = 2;
@@ -62,7 +62,7 @@ TEST(PreviousRelease, AStoredStudyResumesAndMatchesAFreshRun) {
   const std::string old = copy_of_fixture("resume");
   const std::string done_before = read_file(trial_result_path(old, "cartesian", 0));
   const Manifest stored = load_study(old);
-  const RunSummary s = run_study(stored, quiet(old));
+  const RunSummary s = run_study(stored, two_jobs(old));
   EXPECT_EQ(s.skipped, 2);  // cartesian/0 and egocentric/0 were done
   EXPECT_EQ(s.done, 4);
   EXPECT_TRUE(s.failed.empty());
@@ -76,13 +76,13 @@ TEST(PreviousRelease, AStoredStudyResumesAndMatchesAFreshRun) {
 
   const Manifest manifest = manifest_with_stored_defaults();
   const std::string fresh = testing::scratch_dir("previous_release", "fresh");
-  ASSERT_TRUE(run_study(manifest, quiet(fresh)).results_written);
+  ASSERT_TRUE(run_study(manifest, two_jobs(fresh)).results_written);
   expect_same_trials(manifest, old, fresh);
 
   // This engine's defaults learn something else: the resumed trials kept the stored semantics.
   const Manifest now = load_manifest(kFixture + "/manifest.json");
   const std::string current = testing::scratch_dir("previous_release", "current");
-  RunOptions o = quiet(current);
+  RunOptions o = two_jobs(current);
   o.trials = {1};
   ASSERT_TRUE(run_study(now, o).done == 2);
   EXPECT_NE(read_trial_file(trial_result_path(old, "cartesian", 1), stored.experiments[0])
@@ -96,7 +96,7 @@ TEST(PreviousRelease, AStoredStudyResumesAndMatchesAFreshRun) {
 // changed.
 TEST(PreviousRelease, TheManifestWithTheStoredValuesIdentifiesTheStoredStudy) {
   const std::string old = copy_of_fixture("manifest");
-  RunOptions o = quiet(old);
+  RunOptions o = two_jobs(old);
   o.trials = {0};
   const RunSummary s = run_study(manifest_with_stored_defaults(), o);
   EXPECT_EQ(s.skipped, 2);
@@ -108,7 +108,7 @@ TEST(PreviousRelease, TheManifestWithTheStoredValuesIdentifiesTheStoredStudy) {
 TEST(PreviousRelease, TheManifestAsGivenIsRefusedNamingTheChangedDefaults) {
   const std::string old = copy_of_fixture("refused");
   const std::string study_before = read_file(old + "/study.json");
-  RunOptions o = quiet(old);
+  RunOptions o = two_jobs(old);
   try {
     run_study(load_manifest(kFixture + "/manifest.json"), o);
     FAIL() << "the manifest with this engine's defaults was run on the stored study";

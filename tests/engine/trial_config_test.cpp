@@ -14,7 +14,7 @@ namespace {
 using testing::describe;
 using testing::names;
 
-std::vector<InputProblem> problems_of(const std::string& text) {
+std::vector<InputProblem> config_problems(const std::string& text) {
   return testing::problems_of(
       [&] { trial_config_from_json(nlohmann::json::parse(text), "", XCSFARM_SOURCE_DIR); });
 }
@@ -52,7 +52,7 @@ TEST(TrialConfig, ArmFromAFileRelativeToTheBaseDirectory) {
 }
 
 TEST(TrialConfig, BadFieldsAreNamedAllAtOnce) {
-  const auto p = problems_of(R"({
+  const auto p = config_problems(R"({
       "task_space": "polar", "learner": "lwpr", "iterations": 12345, "seed": -1,
       "xcsf": {"beta": 2, "max_populaton": 10}, "noise": {"basis": "both"},
       "test": {"tasks": 0, "start_margin": 0.5}, "babbling": {"max_steps": 0},
@@ -71,37 +71,37 @@ TEST(TrialConfig, BadFieldsAreNamedAllAtOnce) {
 }
 
 TEST(TrialConfig, CrossFieldRules) {
-  EXPECT_TRUE(names(problems_of(R"({"iterations": 12345})"), "/iterations", "multiple of"));
+  EXPECT_TRUE(names(config_problems(R"({"iterations": 12345})"), "/iterations", "multiple of"));
   // A learning curve whose last record_interval would not end at the last iteration.
-  EXPECT_TRUE(names(problems_of(R"({"iterations": 30000, "record_interval": 20000})"),
+  EXPECT_TRUE(names(config_problems(R"({"iterations": 30000, "record_interval": 20000})"),
                     "/record_interval", "must divide /iterations (30000)"));
-  EXPECT_TRUE(names(problems_of(R"({"arm": "paper2dof", "movement": {"enabled": true}})"),
+  EXPECT_TRUE(names(config_problems(R"({"arm": "paper2dof", "movement": {"enabled": true}})"),
                     "/movement/joint", "must name an active joint"));
-  EXPECT_TRUE(names(problems_of(R"({"movement": {"enabled": true, "start": [0, 0]}})"),
+  EXPECT_TRUE(names(config_problems(R"({"movement": {"enabled": true, "start": [0, 0]}})"),
                     "/movement/start", "one angle per active joint"));
 }
 
 TEST(TrialConfig, IntegersAreRangeCheckedExactly) {
   // 2^63 is an unsigned JSON integer whose double equals INT64_MAX's: it used to pass and wrap.
-  auto p = problems_of(R"({"test": {"interval": 9223372036854775808}})");
+  auto p = config_problems(R"({"test": {"interval": 9223372036854775808}})");
   EXPECT_TRUE(names(p, "/test/interval", "must be in [-9223372036854775808, 9223372036854775807]"))
       << describe(p);
-  p = problems_of(R"({"record_interval": 9223372036854775808})");
+  p = config_problems(R"({"record_interval": 9223372036854775808})");
   EXPECT_TRUE(
       names(p, "/record_interval", "must be in [-9223372036854775808, 9223372036854775807]"))
       << describe(p);
   // Beyond the int64 range the parser keeps a double, which rounds to -2^63.
-  p = problems_of(R"({"record_interval": -9223372036854775809})");
+  p = config_problems(R"({"record_interval": -9223372036854775809})");
   EXPECT_TRUE(names(p, "/record_interval", "representable range")) << describe(p);
   // 2^64 is parsed as a double; it used to be cast (undefined) to seed 0.
   for (const char* seed : {"18446744073709551616", "1.8446744073709552e19", "-1", "-1.0"}) {
-    p = problems_of(std::string(R"({"seed": )") + seed + "}");
+    p = config_problems(std::string(R"({"seed": )") + seed + "}");
     EXPECT_TRUE(names(p, "/seed", "must be in [0, 18446744073709551615]")) << seed << describe(p);
   }
-  EXPECT_TRUE(names(problems_of(R"({"seed": 2.5})"), "/seed", "must be an integer"));
+  EXPECT_TRUE(names(config_problems(R"({"seed": 2.5})"), "/seed", "must be an integer"));
   // The type's limits are read exactly: INT64_MAX is no int64 that wrapped, and is refused by the
   // range alone; UINT64_MAX is a seed.
-  p = problems_of(R"({"test": {"interval": 9223372036854775807}})");
+  p = config_problems(R"({"test": {"interval": 9223372036854775807}})");
   EXPECT_TRUE(names(p, "/test/interval", "must be in [1, 1000000000000] (got 9223372036854775807)"))
       << describe(p);
   const TrialConfig c = trial_config_from_json(nlohmann::json::parse(
@@ -116,22 +116,22 @@ TEST(TrialConfig, IntegersAreRangeCheckedExactly) {
 
 TEST(TrialConfig, AnAbsurdMemoryNeedIsRefusedAtItsLargestPart) {
   // Each part of the estimate alone beyond 1 GiB, reported at the field that makes it.
-  auto p = problems_of(R"({"iterations": 1000000000000, "record_interval": 1,
+  auto p = config_problems(R"({"iterations": 1000000000000, "record_interval": 1,
                            "test": {"interval": 1000000000000}})");
   EXPECT_TRUE(names(p, "/iterations", "must keep a trial within 1 GiB of memory")) << describe(p);
   EXPECT_TRUE(names(p, "/iterations", "1000000000000 curve points")) << describe(p);
-  p = problems_of(R"({"iterations": 1000000000000, "record_interval": 1000000000000,
+  p = config_problems(R"({"iterations": 1000000000000, "record_interval": 1000000000000,
                       "test": {"interval": 1}})");
   EXPECT_TRUE(names(p, "/iterations", "1000000000000 test points")) << describe(p);
-  p = problems_of(R"({"xcsf": {"max_population": 2147483647}})");
+  p = config_problems(R"({"xcsf": {"max_population": 2147483647}})");
   EXPECT_TRUE(names(p, "/xcsf/max_population", "2147483647 receptive fields")) << describe(p);
   // The oracle's trial reserves room for max_population local models too.
-  p = problems_of(R"({"learner": "oracle", "xcsf": {"max_population": 2147483647}})");
+  p = config_problems(R"({"learner": "oracle", "xcsf": {"max_population": 2147483647}})");
   EXPECT_TRUE(names(p, "/xcsf/max_population", "must keep a trial within 1 GiB")) << describe(p);
   // The paper's trial is far within the limit; so is the largest of each range alone.
   const TrialConfig paper = trial_config_from_json(nlohmann::json::object());
   EXPECT_LT(estimate_trial_memory(paper).total(), 64.0 * (1 << 20));
-  EXPECT_TRUE(problems_of(R"({"test": {"tasks": 100000},
+  EXPECT_TRUE(config_problems(R"({"test": {"tasks": 100000},
                               "movement": {"enabled": true, "steps": 100000}})")
                   .empty());
 }
@@ -139,7 +139,7 @@ TEST(TrialConfig, AnAbsurdMemoryNeedIsRefusedAtItsLargestPart) {
 TEST(TrialConfig, AnInvalidArmFileIsReportedAtTheField) {
   // A file that exists but is no arm (a manifest): the field, then the file, then the pointer in
   // it.
-  const auto p = problems_of(R"({"arm": "tests/schema/examples/valid/minimal.json"})");
+  const auto p = config_problems(R"({"arm": "tests/schema/examples/valid/minimal.json"})");
   const std::string file =
       std::string(XCSFARM_SOURCE_DIR) + "/tests/schema/examples/valid/minimal.json";
   EXPECT_TRUE(names(p, "/arm", "arm file " + file + ": /joints: is required")) << describe(p);

@@ -1,0 +1,1 @@
+// The one source of the targets that compile a precompiled header (cmake/build_speed.cmake).
