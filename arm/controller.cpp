@@ -277,33 +277,98 @@ XCSFARM_CLONES void pinv_lanes7(const double* jt, const double* xi, const double
   }
 }
 
-// For eight models at once whose InverseForm is the 3 x 3 closed form (Controller::prepare), the
-// residual r = xi_dot - J q0 and J^+ r as apply<7>() computes them: the same operations in the same
-// order in each lane, so the same bits. jt[e * kLanes + u] is entry e of lane u's Jacobian, and
-// form[f * kLanes + u] its form's c[f] (f < 6) and inv (f = 6). Out: qi[k * kLanes + u].
-XCSFARM_CLONES void prepared_lanes7(const double* jt, const double* form, const double* xi,
-                                    const double* q0, double* qi) {
-  constexpr int n = 7;
-  Lanes j[3 * n], c[7];
-  std::memcpy(j, jt, sizeof j);
-  std::memcpy(c, form, sizeof c);
-  Lanes r0, r1, r2;
-  for (int u = 0; u < kLanes; ++u) {
-    r0[u] = xi[0];
-    r1[u] = xi[1];
-    r2[u] = xi[2];
-  }
+// ---- prepared closed-form models, joints in lanes
+// ------------------------------------------------
+//
+// A prepared kClosed3 model's record (Controller::prepare): the Jacobian's columns as 4-vectors
+// (j[3k], j[3k + 1], j[3k + 2], 0), the form's columns (c0, c1, c2, 0), (c1, c3, c4, 0),
+// (c2, c4, c5, 0) and (inv, inv, inv, inv), then the Jacobian's three rows as vectors of W doubles
+// (row o: j[3k + o] in lane k, zeros beyond n). With them a model's command is a few vector
+// operations, each lane doing what apply<N>() and solve_fixed() do for one residual row or one
+// joint, in their order: the same bits.
+
+// Four doubles: a row of the residual, or four joints of a row (GCC vector extensions: every
+// operation acts on each lane as the scalar operation would).
+using Quad = double __attribute__((vector_size(4 * sizeof(double))));
+
+constexpr int record_lanes(int n) {
+  return n <= 4 ? 4 : n <= 8 ? 8 : 16;
+}
+constexpr int record_stride(int lanes) {
+  return 4 * lanes + 16 + 3 * lanes;
+}
+
+void write_record(const double* j, int n, const InverseForm& form, int lanes, double* record) {
+  std::fill(record, record + record_stride(lanes), 0.0);
   for (int k = 0; k < n; ++k) {
-    r0 -= j[3 * k] * q0[k];
-    r1 -= j[3 * k + 1] * q0[k];
-    r2 -= j[3 * k + 2] * q0[k];
+    for (int o = 0; o < 3; ++o) record[4 * k + o] = j[3 * k + o];
   }
-  const Lanes z0 = (c[0] * r0 + c[1] * r1 + c[2] * r2) * c[6];
-  const Lanes z1 = (c[1] * r0 + c[3] * r1 + c[4] * r2) * c[6];
-  const Lanes z2 = (c[2] * r0 + c[4] * r1 + c[5] * r2) * c[6];
-  Lanes out[n];
-  for (int k = 0; k < n; ++k) out[k] = j[3 * k] * z0 + j[3 * k + 1] * z1 + j[3 * k + 2] * z2;
-  std::memcpy(qi, out, sizeof out);
+  double* c = record + 4 * lanes;
+  const double* f = form.c;
+  const double columns[3][3] = {{f[0], f[1], f[2]}, {f[1], f[3], f[4]}, {f[2], f[4], f[5]}};
+  for (int col = 0; col < 3; ++col) {
+    for (int o = 0; o < 3; ++o) c[4 * col + o] = columns[col][o];
+  }
+  for (int o = 0; o < 4; ++o) c[12 + o] = form.inv;
+  double* rows = c + 16;
+  for (int o = 0; o < 3; ++o) {
+    for (int k = 0; k < n; ++k) rows[o * lanes + k] = j[3 * k + o];
+  }
+}
+
+// Four doubles read at any address (aligned to 8 bytes; may alias the doubles), by reference:
+// a returned vector would change the ABI between the kernel's variants.
+using QuadAt = double __attribute__((vector_size(4 * sizeof(double)), aligned(8), may_alias));
+inline const QuadAt& load(const double* p) {
+  return *reinterpret_cast<const QuadAt*>(p);
+}
+
+// acc[k] += weight[m] * (q0[k] + (J_m^+ (xi - J_m q0))[k]) for the models m < count in order, from
+// their records of W = 4 H lanes; acc and q0 hold W doubles (zeros beyond n).
+template <int H>
+inline __attribute__((always_inline)) void closed3_sum(const double* const* records,
+                                                       const double* weights, int count, int n,
+                                                       const double* xi, const double* q0,
+                                                       double* acc) {
+  constexpr int W = 4 * H;
+  Quad q0_lanes[W];
+  for (int k = 0; k < n; ++k) q0_lanes[k] = Quad{q0[k], q0[k], q0[k], q0[k]};
+  const Quad x{xi[0], xi[1], xi[2], 0.0};
+  Quad q0_row[H], sum[H];
+  for (int h = 0; h < H; ++h) {
+    q0_row[h] = load(q0 + 4 * h);
+    sum[h] = load(acc + 4 * h);
+  }
+  for (int m = 0; m < count; ++m) {
+    const double* record = records[m];
+    Quad r = x;  // xi - J q0, one residual row per lane
+    for (int k = 0; k < n; ++k) r -= load(record + 4 * k) * q0_lanes[k];
+    const double* form = record + 4 * W;
+    const Quad z = (load(form) * r[0] + load(form + 4) * r[1] + load(form + 8) * r[2]) *
+                   load(form + 12);  // adj(J J^T) r / det
+    const double* rows = form + 16;
+    const double weight = weights[m];
+    for (int h = 0; h < H; ++h) {
+      // J^T z, one joint per lane
+      const Quad qi = load(rows + 4 * h) * z[0] + load(rows + W + 4 * h) * z[1] +
+                      load(rows + 2 * W + 4 * h) * z[2];
+      sum[h] += weight * (q0_row[h] + qi);
+    }
+  }
+  for (int h = 0; h < H; ++h) std::memcpy(acc + 4 * h, &sum[h], sizeof sum[h]);
+}
+
+XCSFARM_CLONES void closed3_sum4(const double* const* records, const double* weights, int count,
+                                 int n, const double* xi, const double* q0, double* acc) {
+  closed3_sum<1>(records, weights, count, n, xi, q0, acc);
+}
+XCSFARM_CLONES void closed3_sum8(const double* const* records, const double* weights, int count,
+                                 int n, const double* xi, const double* q0, double* acc) {
+  closed3_sum<2>(records, weights, count, n, xi, q0, acc);
+}
+XCSFARM_CLONES void closed3_sum16(const double* const* records, const double* weights, int count,
+                                  int n, const double* xi, const double* q0, double* acc) {
+  closed3_sum<4>(records, weights, count, n, xi, q0, acc);
 }
 
 }  // namespace
@@ -347,6 +412,10 @@ PreparedModels Controller::prepare(const ModelTable& table) const {
   p.forms_.resize(count);
   p.eigen_.assign(count, -1);
   p.finite_.assign(count, 0);
+  p.record_.assign(count, -1);
+  p.lanes_ = record_lanes(n);
+  p.stride_ = record_stride(p.lanes_);
+  int records = 0;
   for (int key = 0; key < table.size(); ++key) {
     const double* j = table.jacobian_data(key);
     const auto k = static_cast<std::size_t>(key);
@@ -358,6 +427,14 @@ PreparedModels Controller::prepare(const ModelTable& table) const {
       p.eigen_[k] = static_cast<int>(p.inverses_.size());
       p.inverses_.push_back(pseudoinverse(copy, options_.inverse));
     }
+    if (p.forms_[k].path == InverseForm::kClosed3) p.record_[k] = records++;
+  }
+  p.records_.resize(static_cast<std::size_t>(records) * static_cast<std::size_t>(p.stride_));
+  for (int key = 0; key < table.size(); ++key) {
+    const int r = p.record_[static_cast<std::size_t>(key)];
+    if (r < 0) continue;
+    write_record(table.jacobian_data(key), n, p.forms_[static_cast<std::size_t>(key)], p.lanes_,
+                 p.records_.data() + static_cast<std::size_t>(r) * p.stride_);
   }
   return p;
 }
@@ -448,38 +525,42 @@ JointVector Controller::solve_fixed(const LocalModelSet& models, const Eigen::Ve
       const double weight = weight_of(i);
       for (int c = 0; c < n; ++c) out[c] += weight * (free_q0[c] + qi[c]);
     };
-    int first = 0;  // the models before it are summed into out
-    if constexpr (N == 7) {
-      // Groups of eight closed-form models through the lanes, summed in order; a group with
-      // another model model by model.
-      const auto closed3 = [&](int i) {
-        const int key = models.key(i);
-        return key >= 0 && prepared->finite_[static_cast<std::size_t>(key)] &&
-               prepared->forms_[static_cast<std::size_t>(key)].path == InverseForm::kClosed3;
-      };
-      alignas(64) double jt[21 * kLanes], form[7 * kLanes], lanes[7 * kLanes];
-      for (; first + kLanes <= models.size(); first += kLanes) {
-        bool all = true;
-        for (int u = 0; u < kLanes && all; ++u) all = closed3(first + u);
-        if (!all) {
-          for (int u = 0; u < kLanes; ++u) add_prepared(first + u);
-          continue;
-        }
-        for (int u = 0; u < kLanes; ++u) {
-          const double* j = models.jacobian_data(first + u);
-          for (int e = 0; e < 21; ++e) jt[e * kLanes + u] = j[e];
-          const InverseForm& f = prepared->forms_[static_cast<std::size_t>(models.key(first + u))];
-          for (int e = 0; e < 6; ++e) form[e * kLanes + u] = f.c[e];
-          form[6 * kLanes + u] = f.inv;
-        }
-        prepared_lanes7(jt, form, xi_dot.data(), free_q0.data(), lanes);
-        for (int u = 0; u < kLanes; ++u) {
-          const double weight = weight_of(first + u);
-          for (int c = 0; c < n; ++c) out[c] += weight * (free_q0[c] + lanes[c * kLanes + u]);
-        }
+    // Runs of consecutive closed-form models through the kernel, the others model by model, all
+    // summed in order.
+    alignas(64) double acc[kMaxJoints], q0_lanes[kMaxJoints];
+    std::fill(q0_lanes, q0_lanes + kMaxJoints, 0.0);
+    std::copy(free_q0.data(), free_q0.data() + n, q0_lanes);
+    constexpr int kRun = 64;
+    const double* run_records[kRun];
+    double run_weights[kRun];
+    const auto closed3_run = [&](int count) {
+      std::fill(acc, acc + kMaxJoints, 0.0);
+      std::copy(out.data(), out.data() + n, acc);
+      const auto sum = prepared->lanes_ == 4   ? closed3_sum4
+                       : prepared->lanes_ == 8 ? closed3_sum8
+                                               : closed3_sum16;
+      sum(run_records, run_weights, count, n, xi_dot.data(), q0_lanes, acc);
+      std::copy(acc, acc + n, out.data());
+    };
+    int count = 0;
+    for (int i = 0; i < models.size(); ++i) {
+      const int key = models.key(i);
+      const int record = key >= 0 ? prepared->record_[static_cast<std::size_t>(key)] : -1;
+      if (record < 0) {
+        if (count > 0) closed3_run(count);
+        count = 0;
+        add_prepared(i);
+        continue;
+      }
+      run_records[count] =
+          prepared->records_.data() + static_cast<std::size_t>(record) * prepared->stride_;
+      run_weights[count] = weight_of(i);
+      if (++count == kRun) {
+        closed3_run(count);
+        count = 0;
       }
     }
-    for (int i = first; i < models.size(); ++i) add_prepared(i);
+    if (count > 0) closed3_run(count);
     return out;
   }
   int first = 0;  // the models before it are summed into out

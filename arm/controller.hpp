@@ -91,6 +91,13 @@ class PreparedModels {
   std::vector<int> eigen_;          // per key: index into inverses_, or -1
   std::vector<JacobianInverse> inverses_;
   std::vector<unsigned char> finite_;  // per key: every entry of the Jacobian is finite
+  // Per closed-form (kClosed3) key its record in records_ (else -1): the Jacobian's columns and
+  // the form as 4-vectors and the Jacobian's rows as vectors of `lanes_` doubles, the layout of
+  // the kernel that applies them (arm/controller.cpp).
+  std::vector<int> record_;
+  std::vector<double> records_;
+  int lanes_ = 0;
+  int stride_ = 0;  // doubles per record
 };
 
 // The secondary task q_dot_0 = gain (target - q) (paper section 2.1): target is the centre of each
