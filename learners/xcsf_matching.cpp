@@ -208,6 +208,26 @@ void MatchTracker::evict(int i, int n) {
   slot_[static_cast<std::size_t>(moved)] = s;
 }
 
+void MatchTracker::drop_leavers(int n) {
+  for (const int i : leave_) slot_[static_cast<std::size_t>(i)] = -2;
+  const auto rows = static_cast<std::size_t>(2 * n + n * n);
+  int kept = 0;
+  for (int s = 0; s < cached_; ++s) {
+    const int i = field_[static_cast<std::size_t>(s)];
+    if (slot_[static_cast<std::size_t>(i)] == -2) {
+      slot_[static_cast<std::size_t>(i)] = -1;
+      continue;
+    }
+    if (kept != s) {
+      for (std::size_t e = 0; e < rows; ++e) copy_[e * stride_ + kept] = copy_[e * stride_ + s];
+    }
+    field_[static_cast<std::size_t>(kept)] = i;
+    slot_[static_cast<std::size_t>(i)] = kept;
+    ++kept;
+  }
+  cached_ = kept;
+}
+
 void MatchTracker::add(int i, int n, const double* geometry) {
   const int s = cached_++;
   const auto rows = static_cast<std::size_t>(2 * n + n * n);

@@ -53,6 +53,10 @@ class MatchTracker {
   // row-major: 2n..) of slot s at copy_[e * stride_ + s].
   void evict(int i, int n);
   void add(int i, int n, const double* geometry);
+  // Removes the fields of leave_ from the copy, the others keeping their order: one sweep, for a
+  // pass after which many fields leave (a jump), where evicting them one by one would move a
+  // slot's column per field.
+  void drop_leavers(int n);
 
   const MatchIndex* owner_ = nullptr;
   std::uint64_t version_ = 0;  // the owner's geometry version this tracker is valid for
@@ -380,7 +384,11 @@ void MatchIndex::match_tracked_fixed(const double* x, const FieldGeometry& g, Ma
     }
   }
   t.examined_ = examined;
-  for (const int i : t.leave_) t.evict(i, n);
+  if (4 * t.leave_.size() > static_cast<std::size_t>(t.cached_)) {
+    t.drop_leavers(n);
+  } else {
+    for (const int i : t.leave_) t.evict(i, n);
+  }
   for (const int i : t.enter_) t.add(i, n, g.centre(i));
 }
 

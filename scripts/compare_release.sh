@@ -126,8 +126,9 @@ for round in $(seq 1 "$ROUNDS"); do
 done
 
 CPU=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
-SIMD=$(grep -o -w -m1 -E 'avx512f' /proc/cpuinfo | head -1)
-[ -n "$SIMD" ] || SIMD=$(grep -o -w -m1 -E 'avx2' /proc/cpuinfo | head -1)
+# (grep finds nothing on a machine without the extension: not an error.)
+SIMD=$(grep -o -w -m1 -E 'avx512f' /proc/cpuinfo | head -1 || true)
+[ -n "$SIMD" ] || SIMD=$(grep -o -w -m1 -E 'avx2' /proc/cpuinfo | head -1 || true)
 mkdir -p "$(dirname "$REPORT")"
 /usr/bin/python3 - "$WORK" "$REPORT" "$REV" "$COMMIT" "$(git -C "$ROOT" rev-parse HEAD)" \
   "$CPU" "${SIMD:-baseline}" "$ROUNDS" <<'PY'
