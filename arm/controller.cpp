@@ -401,6 +401,11 @@ SecondaryTask& SecondaryTask::prefer(const ArmModel& model, const std::string& j
 Controller::Controller(const ArmModel& model, ControllerOptions options)
     : model_(model), options_(options) {}
 
+double Controller::prepared_bytes_per_model(int dof) {
+  return sizeof(InverseForm) + 2 * sizeof(int) + sizeof(unsigned char) +
+         record_stride(record_lanes(dof)) * sizeof(double);
+}
+
 PreparedModels Controller::prepare(const ModelTable& table) const {
   XCSFARM_CHECK(table.task_dim() == 3 && table.dof() == model_.dof(),
                 "model table has the wrong shape");

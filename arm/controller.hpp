@@ -135,6 +135,9 @@ class Controller {
   // What command() derives from the Jacobians of `table` alone, for many commands over its models
   // (a test of a frozen learner). The table must outlive the result.
   PreparedModels prepare(const ModelTable& table) const;
+  // The bytes prepare() holds per model of an arm with `dof` joints (not counting the rare eigen
+  // path's J^+): the memory estimate's share.
+  static double prepared_bytes_per_model(int dof);
 
   const ControllerOptions& options() const { return options_; }
 

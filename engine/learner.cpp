@@ -3,6 +3,7 @@
 #include <atomic>
 #include <utility>
 
+#include "arm/controller.hpp"
 #include "learners/xcsf.hpp"
 
 namespace xcsfarm::engine {
@@ -174,10 +175,10 @@ double learner_storage_bytes(const arm::ArmModel& model, const TrialConfig& conf
                         (1 + 3.0 * model.dof()) * sizeof(double);
   if (config.learner != LearnerKind::kXcsf) return models;
   // An offline test's own workspace (one per thread it runs on; counted once) and its constants:
-  // the model table (a Jacobian per field) and the controller's analysis of it (the form, its
-  // eigen index and finiteness; the eigen path's J^+ is rare and not counted).
+  // the model table (a Jacobian per field) and the controller's analysis of it.
   const double capacity = static_cast<double>(config.xcsf.max_population) + 4;
-  const double constants = capacity * (3.0 * model.dof() + 8 + 2) * sizeof(double);
+  const double constants = capacity * (3.0 * model.dof() * sizeof(double) +
+                                       arm::Controller::prepared_bytes_per_model(model.dof()));
   return learners::Xcsf::storage_bytes(arm_dims(model), config.xcsf) +
          learners::Xcsf::workspace_bytes(arm_dims(model), config.xcsf) + constants + models;
 }
